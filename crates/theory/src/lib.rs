@@ -1,0 +1,41 @@
+//! Dilute-stream theory of the force on a tilted ellipse (SPEC §5; the paper's eq. `lift_AD`).
+//!
+//! Every grain of the incoming stream moves at `(U, 0)`, hits the upstream face once and leaves
+//! with normal restitution `e`, frictionlessly. A surface element `ds` with outward normal `n̂`
+//! (`n_x < 0`) is hit by `(4ν/πd²) U |n_x| ds` grains per unit time, each transferring momentum
+//! `m (1+e) U |n_x| n̂` inward, so the force on the obstacle is
+//!
+//! ```text
+//! F = −(1 + e) ρ U² ∫_front n_x² n̂ ds,     ρ = 4 m ν/(π d²).
+//! ```
+//!
+//! Lift is `F_y` (the paper's `−½ρU²(1+e)∫ sin 2θ cos θ ds`, since `cos²θ sin θ = ½ sin 2θ cos θ`),
+//! drag is `F_x`. [`dilute::dilute_force`] evaluates it by adaptive Gauss–Kronrod quadrature
+//! ([`quadrature`]) over the eccentric anomaly of the front arc C–A–D; the tests check it
+//! against the circle's closed form, the flat-plate limit, symmetries, a second
+//! parametrisation (by the normal angle θ) and the paper's own α-form with geom's θ–α mapping.
+//!
+//! This crate depends on `granlift-geom` only: it is the engine's independent oracle.
+
+pub mod dilute;
+pub mod quadrature;
+
+pub use dilute::{dilute_force, DiluteForce, Obstacle, Stream};
+
+/// Errors from the theory.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TheoryError {
+    /// The obstacle is not a valid ellipse.
+    #[error("invalid obstacle")]
+    Geom(#[from] granlift_geom::GeomError),
+    /// A stream parameter is out of range.
+    #[error("stream parameter `{name}` = {value} is out of range ({expected})")]
+    OutOfRange {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+}
