@@ -1,1 +1,48 @@
-fn main() {}
+//! `granlift`: the command-line front end of the granlift workspace.
+//!
+//! Only this crate prints, parses arguments, exits or knows file layouts; everything it does
+//! is a thin layer over the library crates. `main` converts the raw flags into validated
+//! library inputs before any work starts (ripgrep's `main → run` pattern).
+
+mod cmd;
+mod svg;
+
+use clap::{Parser, Subcommand};
+use std::process::ExitCode;
+
+/// Granular stream of soft frictional disks past a fixed tilted ellipse: lift and drag from
+/// discrete-element simulation and from the dilute-stream theory.
+///
+/// Units (SPEC §2): disk diameter d = 1, disk mass m = 1, spring constant κ sets the force
+/// scale; the stream moves along +x at speed U; lift is the force on the obstacle along +y,
+/// drag along +x; the tilt φ is the angle of the ellipse's major axis from +x, counter-clockwise
+/// positive, in radians.
+#[derive(Debug, Parser)]
+#[command(name = "granlift", version, about, long_about)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Dilute-stream theory of the lift and drag (SPEC §5; the paper's Fig. 2 by default).
+    Theory(cmd::theory::TheoryArgs),
+}
+
+fn run() -> anyhow::Result<ExitCode> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Theory(args) => cmd::theory::run(&args),
+    }
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => code,
+        Err(err) => {
+            eprintln!("granlift: error: {err:#}");
+            ExitCode::from(2)
+        }
+    }
+}

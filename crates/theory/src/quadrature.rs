@@ -40,17 +40,25 @@ const WG: [f64; 4] = [
     0.417_959_183_673_469_4,
 ];
 
-fn rule<const N: usize>(f: &impl Fn(f64) -> [f64; N], lo: f64, hi: f64) -> ([f64; N], f64) {
+/// Kronrod estimate, error estimate (max over components of |K15 − G7|) and the Kronrod
+/// estimate of `max_i ∫|f_i|`, the scale against which a relative tolerance is measured (so an
+/// integral that cancels to ~0 is not chased to absolute precision).
+/// Number of equal pieces the interval is split into before adaptive refinement starts.
+const PRESPLIT: usize = 64;
+
+fn rule<const N: usize>(f: &impl Fn(f64) -> [f64; N], lo: f64, hi: f64) -> ([f64; N], f64, f64) {
     let c = 0.5 * (lo + hi);
     let h = 0.5 * (hi - lo);
     let mut k = [0.0; N];
     let mut g = [0.0; N];
+    let mut abs = [0.0; N];
     for (j, (&x, &w)) in XGK.iter().zip(WGK.iter()).enumerate() {
         let pts: &[f64] = if x == 0.0 { &[0.0] } else { &[x, -x] };
         for &s in pts {
             let v = f(c + h * s);
             for i in 0..N {
                 k[i] += w * v[i];
+                abs[i] += w * v[i].abs();
                 if j % 2 == 1 {
                     g[i] += WG[j / 2] * v[i];
                 }
@@ -58,14 +66,16 @@ fn rule<const N: usize>(f: &impl Fn(f64) -> [f64; N], lo: f64, hi: f64) -> ([f64
         }
     }
     let mut err: f64 = 0.0;
+    let mut scale: f64 = 0.0;
     for i in 0..N {
         k[i] *= h;
         err = err.max((k[i] - g[i] * h).abs());
+        scale = scale.max(abs[i] * h.abs());
     }
-    (k, err)
+    (k, err, scale)
 }
 
-/// Integrates `f` over `[lo, hi]` to an absolute error `≤ max(abs_tol, rel_tol · max_i |I_i|)`
+/// Integrates `f` over `[lo, hi]` to an absolute error `≤ max(abs_tol, rel_tol · max_i ∫|f_i|)`
 /// (estimated), subdividing at most `max_intervals` times. Returns the integral and the
 /// estimated error.
 pub fn integrate<const N: usize>(
@@ -76,18 +86,32 @@ pub fn integrate<const N: usize>(
     abs_tol: f64,
     max_intervals: usize,
 ) -> ([f64; N], f64) {
-    let (whole, err0) = rule(&f, lo, hi);
-    let scale = whole.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    // A pre-split into PRESPLIT pieces: a single 15-point rule can miss a narrow feature
+    // entirely (the end caps of a slender ellipse have width ~ k) and then looks converged.
+    let width = (hi - lo) / PRESPLIT as f64;
+    let piece = |i: usize| {
+        (
+            lo + i as f64 * width,
+            if i + 1 == PRESPLIT {
+                hi
+            } else {
+                lo + (i + 1) as f64 * width
+            },
+        )
+    };
+    let scale = (0..PRESPLIT)
+        .map(|i| {
+            let (a, b) = piece(i);
+            rule(&f, a, b).2
+        })
+        .sum::<f64>();
     let tol = abs_tol.max(rel_tol * scale);
-    if err0 <= tol {
-        return (whole, err0);
-    }
     let mut total = [0.0; N];
     let mut total_err = 0.0;
-    let mut stack = vec![(lo, hi)];
+    let mut stack: Vec<(f64, f64)> = (0..PRESPLIT).rev().map(piece).collect();
     let mut used = 0;
     while let Some((a, b)) = stack.pop() {
-        let (v, e) = rule(&f, a, b);
+        let (v, e, _) = rule(&f, a, b);
         let share = tol * (b - a) / (hi - lo);
         used += 1;
         if e <= share || used >= max_intervals {
@@ -118,7 +142,7 @@ mod tests {
     #[test]
     fn exact_for_polynomials_and_accurate_for_analytic() {
         // Kronrod-15 is exact to degree 22, Gauss-7 to degree 13.
-        let (v, _) = rule(&|x: f64| [x.powi(22), x.powi(13)], -1.0, 1.0);
+        let (v, _, _) = rule(&|x: f64| [x.powi(22), x.powi(13)], -1.0, 1.0);
         assert!((v[0] - 2.0 / 23.0).abs() < 1e-15);
         let (v, _) = integrate(
             |x: f64| [x.sin(), (x * 3.0).exp()],

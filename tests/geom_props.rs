@@ -1,0 +1,103 @@
+//! Closest-point properties of the tilted ellipse, checked on random inputs (proptest), and
+//! cross-checked against parry's distance queries: a circle must match parry's `Ball` exactly,
+//! and any ellipse must match a fine inscribed convex polygon within the polygon's own
+//! sagitta bound.
+
+use granlift::geom::{Ellipse, Point, Vector};
+use parry2d_f64::na as pna;
+use parry2d_f64::query::PointQuery;
+use parry2d_f64::shape::{Ball, ConvexPolygon};
+use proptest::prelude::*;
+use std::f64::consts::TAU;
+
+fn ellipse_strategy() -> impl Strategy<Value = Ellipse> {
+    (
+        0.5f64..50.0,
+        0.02f64..=1.0,
+        -10.0f64..10.0,
+        -10.0f64..10.0,
+        -4.0f64..4.0,
+    )
+        .prop_map(|(a, k, cx, cy, phi)| {
+            Ellipse::from_aspect(a, k, Point::new(cx, cy), phi).unwrap()
+        })
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(2000))]
+
+    /// The closest point lies on the ellipse, p − q is along the normal with the signed
+    /// distance, and no sampled boundary point is closer.
+    #[test]
+    fn closest_point_properties(e in ellipse_strategy(), u in -3.0f64..3.0, v in -3.0f64..3.0) {
+        let p = e.centre() + Vector::new(u * e.a(), v * e.a());
+        let c = e.closest_point(p);
+        let scale = e.a().max((p - e.centre()).norm());
+        // On the ellipse: the local implicit value times b² is a length scale error.
+        let q = e.point_to_local(c.point);
+        let on = ((q.x / e.a()).powi(2) + (q.y / e.b()).powi(2) - 1.0) * e.b();
+        prop_assert!(on.abs() < 1e-12 * scale, "off boundary by {on}");
+        // p = q + distance · n.
+        let recon = c.point + c.normal * c.distance;
+        prop_assert!((recon - p).norm() < 1e-12 * scale * e.a() / e.b(), "{:?}", recon - p);
+        prop_assert!((c.normal.norm() - 1.0).abs() < 1e-14);
+        prop_assert_eq!(c.distance < 0.0, e.contains(p) && c.distance.abs() > 1e-12 * scale);
+        // Minimality against 2000 sampled boundary points.
+        for i in 0..2000 {
+            let s = e.point_at(i as f64 * TAU / 2000.0);
+            prop_assert!(c.distance.abs() <= (s - p).norm() + 1e-12 * scale);
+        }
+    }
+}
+
+#[test]
+fn circle_matches_parry_ball() {
+    let e = Ellipse::new(3.0, 3.0, Point::new(1.0, -2.0), 0.7).unwrap();
+    let ball = Ball::new(3.0);
+    for i in 0..500 {
+        let ang = i as f64 * 0.137;
+        let r = 0.01 + (i % 50) as f64 * 0.2;
+        let local = pna::Point2::new(r * ang.cos(), r * ang.sin());
+        let p = e.centre() + Vector::new(local.x, local.y);
+        let ours = e.closest_point(p).distance;
+        // Non-solid query: parry returns the distance to the boundary, negative inside.
+        let signed = ball.distance_to_local_point(&local, false);
+        assert_eq!(signed < 0.0, ball.contains_local_point(&local), "r={r}");
+        assert!((ours - signed).abs() < 1e-12, "r={r}: {ours} vs {signed}");
+    }
+}
+
+#[test]
+fn ellipse_matches_parry_polygon_within_sagitta() {
+    // parry merges nearly collinear vertices, which would coarsen a much finer polygon.
+    let n = 1000;
+    for &k in &[0.8, 0.5, 0.2, 0.05] {
+        for &phi in &[0.0, -0.4, -1.2] {
+            let e = Ellipse::from_aspect(10.0, k, Point::new(50.0, 50.0), phi).unwrap();
+            let verts: Vec<pna::Point2<f64>> = (0..n)
+                .map(|i| {
+                    let q = e.local_point_at(i as f64 * TAU / n as f64);
+                    pna::Point2::new(q.x, q.y)
+                })
+                .collect();
+            let poly = ConvexPolygon::from_convex_polyline(verts).expect("convex polygon");
+            let dt = TAU / n as f64;
+            let sagitta = (e.a() / (e.b() * e.b())) * (e.a() * dt).powi(2) / 8.0;
+            for i in 0..400 {
+                let ang = i as f64 * 0.0571;
+                let r = 1.0 + (i % 20) as f64 * 0.3;
+                let local = pna::Point2::new(r * e.a() * ang.cos(), r * e.b() * ang.sin() + 0.1);
+                let p = e.point_to_global(Point::new(local.x, local.y));
+                let ours = e.closest_point(p).distance;
+                if ours <= 0.0 {
+                    continue;
+                }
+                let theirs = poly.distance_to_local_point(&local, true);
+                assert!(
+                    theirs >= ours - 1e-10 && theirs - ours <= sagitta + 1e-10,
+                    "k={k} phi={phi} ours={ours} parry={theirs} sagitta={sagitta}"
+                );
+            }
+        }
+    }
+}
