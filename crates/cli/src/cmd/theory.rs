@@ -16,7 +16,7 @@ use std::process::ExitCode;
 /// Flags of `granlift theory`.
 #[derive(Debug, Args)]
 pub struct TheoryArgs {
-    /// Major semi-axis a of the ellipse [d].
+    /// Major semi-axis a of the ellipse (unit: d).
     #[arg(long, default_value_t = 10.0)]
     a: f64,
     /// Aspect ratio k = b/a in (0, 1]; repeat or comma-separate for several curves
@@ -33,13 +33,13 @@ pub struct TheoryArgs {
     /// Area fraction ν of the incoming stream.
     #[arg(long, default_value_t = 0.196)]
     nu: f64,
-    /// Stream speed U along +x [d per time unit].
+    /// Stream speed U along +x (unit: d per time unit).
     #[arg(long, default_value_t = 10.0)]
     u: f64,
-    /// Grain mass m [m].
+    /// Grain mass m (unit: m).
     #[arg(long, default_value_t = 1.0)]
     m: f64,
-    /// Grain diameter d [d].
+    /// Grain diameter d (unit: d).
     #[arg(long, default_value_t = 1.0)]
     d: f64,
     /// Use the obstacle enlarged by d/2 (grain centres hit the curve parallel to the ellipse
