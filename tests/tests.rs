@@ -1,7 +1,13 @@
 //! Cross-crate validation of granlift: one integration binary (links once, runs fast).
 //!
-//! Each module states the invariant it checks in its own `//!`.
+//! Each module states the invariant it checks in its own `//!`. Long runs are `#[ignore]`d;
+//! run them with `cargo test --release --test integration -- --ignored`.
 
 mod contact_collision;
+mod engine_conservation;
+mod engine_ideal_stream;
+mod engine_placement;
+mod engine_restitution;
+mod engine_symmetry;
 mod geom_props;
 mod theory_paper_form;

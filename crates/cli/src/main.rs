@@ -28,12 +28,18 @@ struct Cli {
 enum Command {
     /// Dilute-stream theory of the lift and drag (SPEC §5; the paper's Fig. 2 by default).
     Theory(cmd::theory::TheoryArgs),
+    /// Run one simulation (the paper's default case with no config) and write its results.
+    Run(cmd::run::RunArgs),
+    /// Measure the restitution of a head-on collision with the engine's integrator.
+    Collide(cmd::collide::CollideArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
     let cli = Cli::parse();
     match cli.command {
         Command::Theory(args) => cmd::theory::run(&args),
+        Command::Run(args) => cmd::run::run(&args),
+        Command::Collide(args) => cmd::collide::run(&args),
     }
 }
 

@@ -1,1 +1,98 @@
-//! stub
+//! The granlift engine: the paper's discrete-element simulation of a granular stream past a
+//! fixed tilted ellipse (SPEC §3, §4).
+//!
+//! # Units
+//! Disk diameter `d = 1`, disk mass `m = 1`, moment of inertia `I = m d²/8`; the spring
+//! constant κ sets the force scale; time in the paper's numerical units (κ = 50000,
+//! Δt = 0.001, U = 10). The stream moves along +x; lift is the force on the obstacle along +y,
+//! drag along +x; the tilt φ is counter-clockwise from +x (SPEC §2).
+//!
+//! # What a run is
+//! A pure function of its [`Config`] (seed included): [`Simulation::new`] places the grains,
+//! [`Simulation::step`] advances one time step, [`Simulation::run`] does the thermalization and
+//! measurement phases and [`Simulation::summary`] reduces the accumulators. State lives in flat
+//! arrays ([`Particles`]); the neighbour search is a cell list rebuilt every step by counting
+//! sort ([`cells`]), O(N) with no allocation per step. There is no global state and nothing
+//! here prints.
+//!
+//! # Integration
+//! Kick–drift–kick velocity Verlet with rotation. Forces at step n+1 are computed from the
+//! positions at n+1 and the *half-step* velocities `v(n+½)` (the velocities available at that
+//! moment, as in LAMMPS' `fix nve`); the damping and friction terms therefore lag by half a step.
+
+pub mod cells;
+pub mod collide;
+pub mod config;
+mod forces;
+mod insert;
+pub mod measure;
+pub mod particles;
+pub mod sim;
+pub mod stats;
+pub mod summary;
+
+pub use config::{BoundaryX, BoundaryY, Config};
+pub use particles::Particles;
+pub use sim::Simulation;
+pub use summary::Summary;
+
+/// Errors of the engine; each names what is wrong.
+#[derive(Debug, thiserror::Error)]
+pub enum EngineError {
+    /// A configuration value is out of range.
+    #[error("invalid config: `{field}` = {value}: {reason}")]
+    InvalidConfig {
+        /// Dotted name of the field.
+        field: &'static str,
+        /// The offending value.
+        value: String,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// The configuration document could not be read (syntax, unknown field, wrong type).
+    #[error("invalid config: {0}")]
+    Parse(String),
+    /// A command-line override is malformed.
+    #[error("invalid override `{assignment}`: {reason}")]
+    Override {
+        /// The assignment as given.
+        assignment: String,
+        /// Why it is rejected.
+        reason: &'static str,
+    },
+    /// A contact parameter is rejected by the contact crate.
+    #[error("invalid config: `{field}`")]
+    Contact {
+        /// Dotted name of the field.
+        field: &'static str,
+        /// The underlying error.
+        #[source]
+        source: granlift_contact::ContactError,
+    },
+    /// The obstacle geometry is rejected.
+    #[error("invalid config: obstacle")]
+    Geom(#[from] granlift_geom::GeomError),
+    /// The theory could not be evaluated for this run.
+    #[error("theory for this run")]
+    Theory(#[from] granlift_theory::TheoryError),
+    /// Random placement could not fit all grains.
+    #[error("could not place grain {placed} of {n} without overlap after {tries} tries: lower system.n or enlarge the box")]
+    Placement {
+        /// Grains placed before giving up.
+        placed: usize,
+        /// Grains requested.
+        n: usize,
+        /// Tries spent on the last grain.
+        tries: usize,
+    },
+    /// The state became non-finite (a time step too large, or a bug).
+    #[error(
+        "non-finite state of grain {particle} at step {step}: the time step is probably too large"
+    )]
+    NonFinite {
+        /// Index of the first bad grain.
+        particle: usize,
+        /// Step at which it was found.
+        step: u64,
+    },
+}

@@ -1,3 +1,5 @@
 //! One module per subcommand.
 
+pub mod collide;
+pub mod run;
 pub mod theory;

@@ -1,0 +1,204 @@
+//! Cell lists: the O(N) neighbour search.
+//!
+//! The box `[0, L_X) × [0, L_Y)` is cut into `n_x × n_y` cells of side at least the interaction
+//! range (one grain diameter), so every interacting pair sits in the same or adjacent cells.
+//! The list is rebuilt every step by counting sort: `cell_of[i]`, then `start[c]..start[c+1]`
+//! indexes `sorted`, the grains of cell `c` in increasing index order. Pairs are visited once,
+//! over each cell and the half shell of neighbours {E, NW, N, NE}; across a periodic edge the
+//! neighbour's image is shifted by ±L, so the displacement is exact without a minimum-image
+//! rounding. The visiting order depends only on positions, which keeps the force sums
+//! deterministic. [`brute_force_pairs`] is the O(N²) reference the tests compare against.
+
+use serde::{Deserialize, Serialize};
+
+/// A cell list over the simulation box.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct CellList {
+    nx: usize,
+    ny: usize,
+    wx: f64,
+    wy: f64,
+    lx: f64,
+    ly: f64,
+    periodic_x: bool,
+    periodic_y: bool,
+    cell_of: Vec<u32>,
+    start: Vec<u32>,
+    sorted: Vec<u32>,
+}
+
+const HALF_SHELL: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
+
+impl CellList {
+    /// A cell list for `n` grains in an `lx × ly` box with cells of side `≥ range`.
+    /// Periodic directions need at least three cells, so `lx`, `ly ≥ 3 range` there.
+    pub fn new(n: usize, lx: f64, ly: f64, range: f64, periodic_x: bool, periodic_y: bool) -> Self {
+        let nx = ((lx / range).floor() as usize).max(1);
+        let ny = ((ly / range).floor() as usize).max(1);
+        Self {
+            nx,
+            ny,
+            wx: lx / nx as f64,
+            wy: ly / ny as f64,
+            lx,
+            ly,
+            periodic_x,
+            periodic_y,
+            cell_of: vec![0; n],
+            start: vec![0; nx * ny + 1],
+            sorted: vec![0; n],
+        }
+    }
+
+    /// Number of cells along x and y.
+    pub fn dims(&self) -> (usize, usize) {
+        (self.nx, self.ny)
+    }
+
+    /// Rebuilds the list for the current positions (no allocation).
+    pub fn build(&mut self, x: &[f64], y: &[f64]) {
+        let (nx, ny) = (self.nx, self.ny);
+        self.start.iter_mut().for_each(|s| *s = 0);
+        for i in 0..x.len() {
+            let cx = ((x[i] / self.wx) as isize).clamp(0, nx as isize - 1) as usize;
+            let cy = ((y[i] / self.wy) as isize).clamp(0, ny as isize - 1) as usize;
+            let c = cy * nx + cx;
+            self.cell_of[i] = c as u32;
+            self.start[c + 1] += 1;
+        }
+        for c in 0..nx * ny {
+            self.start[c + 1] += self.start[c];
+        }
+        // Fill by a moving cursor per cell; reuses `start` shifted by one as the cursor.
+        for i in 0..x.len() {
+            let c = self.cell_of[i] as usize;
+            let slot = self.start[c] as usize;
+            self.sorted[slot] = i as u32;
+            self.start[c] += 1;
+        }
+        for c in (1..=nx * ny).rev() {
+            self.start[c] = self.start[c - 1];
+        }
+        self.start[0] = 0;
+    }
+
+    /// Calls `f(i, j, dx, dy)` once for every pair closer than `range` in the cell sense
+    /// (candidates; the caller applies the exact cutoff), with `(dx, dy) = r_i − r_j` including
+    /// the periodic image shift.
+    #[inline]
+    pub fn for_each_candidate(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        mut f: impl FnMut(usize, usize, f64, f64),
+    ) {
+        let (nx, ny) = (self.nx as isize, self.ny as isize);
+        for cy in 0..ny {
+            for cx in 0..nx {
+                let c = (cy * nx + cx) as usize;
+                let own = &self.sorted[self.start[c] as usize..self.start[c + 1] as usize];
+                for (k, &i) in own.iter().enumerate() {
+                    let i = i as usize;
+                    for &j in &own[k + 1..] {
+                        let j = j as usize;
+                        f(i, j, x[i] - x[j], y[i] - y[j]);
+                    }
+                }
+                for &(ox, oy) in &HALF_SHELL {
+                    let (mut ncx, mut ncy) = (cx + ox, cy + oy);
+                    let (mut sx, mut sy) = (0.0, 0.0);
+                    if ncx < 0 || ncx >= nx {
+                        if !self.periodic_x {
+                            continue;
+                        }
+                        sx = if ncx < 0 { -self.lx } else { self.lx };
+                        ncx = ncx.rem_euclid(nx);
+                    }
+                    if ncy >= ny {
+                        if !self.periodic_y {
+                            continue;
+                        }
+                        sy = self.ly;
+                        ncy -= ny;
+                    }
+                    let nc = (ncy * nx + ncx) as usize;
+                    let other = &self.sorted[self.start[nc] as usize..self.start[nc + 1] as usize];
+                    for &i in own {
+                        let i = i as usize;
+                        for &j in other {
+                            let j = j as usize;
+                            f(i, j, x[i] - (x[j] + sx), y[i] - (y[j] + sy));
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// O(N²) reference: every pair `(i < j)` closer than `range` under the minimum image
+/// convention in the periodic directions, with `r_i − r_j`.
+pub fn brute_force_pairs(
+    x: &[f64],
+    y: &[f64],
+    lx: f64,
+    ly: f64,
+    range: f64,
+    periodic_x: bool,
+    periodic_y: bool,
+) -> Vec<(usize, usize, f64, f64)> {
+    let mut out = Vec::new();
+    for i in 0..x.len() {
+        for j in i + 1..x.len() {
+            let mut dx = x[i] - x[j];
+            let mut dy = y[i] - y[j];
+            if periodic_x {
+                dx -= lx * (dx / lx).round();
+            }
+            if periodic_y {
+                dy -= ly * (dy / ly).round();
+            }
+            if dx * dx + dy * dy < range * range {
+                out.push((i, j, dx, dy));
+            }
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn cell_list_finds_exactly_the_brute_force_pairs() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
+        for &(lx, ly, px, py, n) in &[
+            (10.0, 10.0, true, true, 300),
+            (10.5, 7.3, false, true, 200),
+            (9.7, 12.0, true, false, 250),
+            (8.0, 8.0, false, false, 150),
+            (3.0, 3.2, true, true, 40),
+        ] {
+            let x: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * lx).collect();
+            let y: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * ly).collect();
+            let mut cl = CellList::new(n, lx, ly, 1.0, px, py);
+            cl.build(&x, &y);
+            let mut got = Vec::new();
+            cl.for_each_candidate(&x, &y, |i, j, dx, dy| {
+                if dx * dx + dy * dy < 1.0 {
+                    let (a, b, s) = if i < j { (i, j, 1.0) } else { (j, i, -1.0) };
+                    got.push((a, b, s * dx, s * dy));
+                }
+            });
+            got.sort_by(|p, q| (p.0, p.1).cmp(&(q.0, q.1)));
+            let want = brute_force_pairs(&x, &y, lx, ly, 1.0, px, py);
+            assert_eq!(got.len(), want.len(), "{lx} {ly} {px} {py}");
+            for (g, w) in got.iter().zip(&want) {
+                assert_eq!((g.0, g.1), (w.0, w.1));
+                assert!((g.2 - w.2).abs() < 1e-12 && (g.3 - w.3).abs() < 1e-12);
+            }
+        }
+    }
+}

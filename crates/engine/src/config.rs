@@ -1,0 +1,477 @@
+//! The typed run configuration (SPEC §3, §6), its defaults and its validation.
+//!
+//! Sections and keys (TOML or JSON; every key optional, unknown keys rejected by name):
+//!
+//! | key | meaning | default |
+//! |---|---|---|
+//! | `system.n` | number of grains N | 2500 |
+//! | `system.lx`, `system.ly` | box size L_X, L_Y (d) | 100, 100 |
+//! | `system.seed` | seed of the portable generator (PCG64) | 1 |
+//! | `obstacle.enabled` | whether the ellipse is present | true |
+//! | `obstacle.a` | major semi-axis a (d) | 10 |
+//! | `obstacle.k` | aspect ratio k = b/a ∈ (0, 1] | 0.8 |
+//! | `obstacle.phi` | tilt φ (rad) of the major axis from +x | −π/4 |
+//! | `contact.kappa` | spring constant κ | 50000 |
+//! | `contact.gamma_n` | normal damping rate γ_n (damping γ_n m_eff v_n) | 10 |
+//! | `contact.e` | grain–grain restitution instead of γ_n (exact formula, m_eff = m/2) | — |
+//! | `contact.gamma_t` | tangential damping rate γ_t | 0.1 |
+//! | `contact.mu` | Coulomb coefficient μ | 1 |
+//! | `contact.clip` | clip the normal force at zero | false |
+//! | `contact.tangential_guard` | cap friction so it cannot reverse sliding within a step | true |
+//! | `flow.u` | stream speed U | 10 |
+//! | `flow.f` | reinsertion u_y uniform in [−fU, fU] | 0.1 |
+//! | `flow.boundary_x` | `"reinsert"` or `"periodic"` | `"reinsert"` |
+//! | `flow.boundary_y` | `"periodic"` or `"walls"` | `"periodic"` |
+//! | `flow.grain_grain` | grain–grain contacts on (false: ideal stream) | true |
+//! | `run.dt` | time step Δt | 0.001 |
+//! | `run.thermal_steps` | steps before measuring | 20000 |
+//! | `run.measure_steps` | measured steps | 50000 |
+//! | `run.block` | steps per force block average | 1000 |
+//! | `run.field_every` | sample fields and upstream density every this many steps | 10 |
+//! | `run.profile_bins` | number of α bins of the angular profiles | 72 |
+//! | `run.insert_tries` | random tries to find a free inlet position | 100 |
+//! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
+//! | `output.snapshot` | write the final configuration | false |
+//!
+//! The paper's full study uses `thermal_steps = 100000`, `measure_steps = 1000000`; the
+//! defaults are shorter so that a default run takes well under a minute.
+
+use crate::EngineError;
+use serde::{Deserialize, Serialize};
+
+/// The whole configuration of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields, default)]
+pub struct Config {
+    /// Box, grain count and seed.
+    pub system: SystemConfig,
+    /// The ellipse.
+    pub obstacle: ObstacleConfig,
+    /// The contact law.
+    pub contact: ContactConfig,
+    /// Stream and boundaries.
+    pub flow: FlowConfig,
+    /// Time stepping and sampling.
+    pub run: RunConfig,
+    /// Which files to write.
+    pub output: OutputConfig,
+}
+
+/// `[system]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SystemConfig {
+    /// Number of grains N.
+    pub n: i64,
+    /// Box length along the flow, L_X.
+    pub lx: f64,
+    /// Box length across the flow, L_Y.
+    pub ly: f64,
+    /// Seed of the random generator.
+    pub seed: u64,
+}
+
+impl Default for SystemConfig {
+    fn default() -> Self {
+        Self {
+            n: 2500,
+            lx: 100.0,
+            ly: 100.0,
+            seed: 1,
+        }
+    }
+}
+
+/// `[obstacle]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ObstacleConfig {
+    /// Whether the obstacle is present.
+    pub enabled: bool,
+    /// Major semi-axis a.
+    pub a: f64,
+    /// Aspect ratio k = b/a.
+    pub k: f64,
+    /// Tilt φ (radians).
+    pub phi: f64,
+}
+
+impl Default for ObstacleConfig {
+    fn default() -> Self {
+        Self {
+            enabled: true,
+            a: 10.0,
+            k: 0.8,
+            phi: -std::f64::consts::FRAC_PI_4,
+        }
+    }
+}
+
+/// `[contact]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ContactConfig {
+    /// Spring constant κ.
+    pub kappa: f64,
+    /// Normal damping rate γ_n; `None` when `e` is given instead.
+    pub gamma_n: Option<f64>,
+    /// Grain–grain normal restitution, converted to γ_n with the exact formula.
+    pub e: Option<f64>,
+    /// Tangential damping rate γ_t.
+    pub gamma_t: f64,
+    /// Coulomb coefficient μ.
+    pub mu: f64,
+    /// Clip the normal force at zero.
+    pub clip: bool,
+    /// Limit friction so it cannot reverse the sliding velocity within one step.
+    pub tangential_guard: bool,
+}
+
+impl Default for ContactConfig {
+    fn default() -> Self {
+        Self {
+            kappa: 50_000.0,
+            gamma_n: None,
+            e: None,
+            gamma_t: 0.1,
+            mu: 1.0,
+            clip: false,
+            tangential_guard: true,
+        }
+    }
+}
+
+/// Boundary along the flow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundaryX {
+    /// Grains leaving at either edge are reinserted at the inlet.
+    Reinsert,
+    /// Periodic in x.
+    Periodic,
+}
+
+/// Boundary across the flow.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundaryY {
+    /// Periodic in y.
+    Periodic,
+    /// Flat rigid walls at y = 0 and y = L_Y (same contact law).
+    Walls,
+}
+
+/// `[flow]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FlowConfig {
+    /// Stream speed U.
+    pub u: f64,
+    /// Relative spread f of the reinsertion vertical velocity.
+    pub f: f64,
+    /// Boundary along x.
+    pub boundary_x: BoundaryX,
+    /// Boundary along y.
+    pub boundary_y: BoundaryY,
+    /// Grain–grain contacts (false: ideal stream).
+    pub grain_grain: bool,
+}
+
+impl Default for FlowConfig {
+    fn default() -> Self {
+        Self {
+            u: 10.0,
+            f: 0.1,
+            boundary_x: BoundaryX::Reinsert,
+            boundary_y: BoundaryY::Periodic,
+            grain_grain: true,
+        }
+    }
+}
+
+/// `[run]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RunConfig {
+    /// Time step Δt.
+    pub dt: f64,
+    /// Steps before measurement starts.
+    pub thermal_steps: i64,
+    /// Measured steps.
+    pub measure_steps: i64,
+    /// Steps per force block.
+    pub block: i64,
+    /// Sampling interval of fields and upstream density.
+    pub field_every: i64,
+    /// Number of α bins of the angular profiles.
+    pub profile_bins: i64,
+    /// Random tries per reinsertion.
+    pub insert_tries: i64,
+}
+
+impl Default for RunConfig {
+    fn default() -> Self {
+        Self {
+            dt: 0.001,
+            thermal_steps: 20_000,
+            measure_steps: 50_000,
+            block: 1000,
+            field_every: 10,
+            profile_bins: 72,
+            insert_tries: 100,
+        }
+    }
+}
+
+/// `[output]`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct OutputConfig {
+    /// Write `forces.csv`.
+    pub forces: bool,
+    /// Write `fields.csv`.
+    pub fields: bool,
+    /// Write `profiles.csv`.
+    pub profiles: bool,
+    /// Write `snapshot.csv` at the end.
+    pub snapshot: bool,
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            forces: true,
+            fields: true,
+            profiles: true,
+            snapshot: false,
+        }
+    }
+}
+
+fn invalid(field: &'static str, value: impl ToString, reason: &'static str) -> EngineError {
+    EngineError::InvalidConfig {
+        field,
+        value: value.to_string(),
+        reason,
+    }
+}
+
+fn positive(field: &'static str, v: f64) -> Result<(), EngineError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, v, "must be a finite number > 0"))
+    }
+}
+
+fn non_negative(field: &'static str, v: f64) -> Result<(), EngineError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(invalid(field, v, "must be a finite number >= 0"))
+    }
+}
+
+impl Config {
+    /// Parses a TOML document.
+    pub fn from_toml_str(s: &str) -> Result<Self, EngineError> {
+        toml::from_str(s).map_err(|e| EngineError::Parse(e.to_string()))
+    }
+
+    /// Parses a JSON document.
+    pub fn from_json_str(s: &str) -> Result<Self, EngineError> {
+        serde_json::from_str(s).map_err(|e| EngineError::Parse(e.to_string()))
+    }
+
+    /// Parses a generic document tree (e.g. after applying command-line overrides).
+    pub fn from_value(v: serde_json::Value) -> Result<Self, EngineError> {
+        serde_json::from_value(v).map_err(|e| EngineError::Parse(e.to_string()))
+    }
+
+    /// The damping rate γ_n in force: given directly, or from the grain–grain restitution `e`
+    /// by the exact formula with `m_eff = m/2`; 10 when neither is given.
+    pub fn gamma_n(&self) -> Result<f64, EngineError> {
+        match (self.contact.gamma_n, self.contact.e) {
+            (Some(_), Some(_)) => Err(invalid(
+                "contact.e",
+                self.contact.e.unwrap_or_default(),
+                "give either contact.gamma_n or contact.e, not both",
+            )),
+            (Some(g), None) => Ok(g),
+            (None, Some(e)) => granlift_contact::restitution::gamma_n_for(
+                e,
+                self.contact.kappa,
+                0.5,
+                granlift_contact::restitution::RestitutionFormula::Exact,
+                self.contact.clip,
+            )
+            .map_err(|source| EngineError::Contact {
+                field: "contact.e",
+                source,
+            }),
+            (None, None) => Ok(10.0),
+        }
+    }
+
+    /// Checks every value; the error names the offending field.
+    pub fn validate(&self) -> Result<(), EngineError> {
+        let s = &self.system;
+        if s.n < 1 {
+            return Err(invalid("system.n", s.n, "must be >= 1"));
+        }
+        positive("system.lx", s.lx)?;
+        positive("system.ly", s.ly)?;
+        if s.lx < 3.0 {
+            return Err(invalid("system.lx", s.lx, "must be >= 3 grain diameters"));
+        }
+        if s.ly < 3.0 {
+            return Err(invalid("system.ly", s.ly, "must be >= 3 grain diameters"));
+        }
+        if s.lx * s.ly > 1e10 {
+            return Err(invalid(
+                "system.lx",
+                s.lx,
+                "box area above 1e10 d² is not supported",
+            ));
+        }
+        let o = &self.obstacle;
+        if o.enabled {
+            positive("obstacle.a", o.a)?;
+            if !(o.k.is_finite() && o.k > 0.0 && o.k <= 1.0) {
+                return Err(invalid("obstacle.k", o.k, "must be in (0, 1]"));
+            }
+            if !o.phi.is_finite() {
+                return Err(invalid("obstacle.phi", o.phi, "must be finite"));
+            }
+            // The circumscribed circle plus a grain must fit inside the box.
+            let r = o.a + 0.5;
+            if 2.0 * r >= s.lx {
+                return Err(invalid(
+                    "obstacle.a",
+                    o.a,
+                    "the obstacle does not fit in the box along x (2a + d >= lx)",
+                ));
+            }
+            if 2.0 * r >= s.ly {
+                return Err(invalid(
+                    "obstacle.a",
+                    o.a,
+                    "the obstacle does not fit in the box along y (2a + d >= ly)",
+                ));
+            }
+        }
+        let c = &self.contact;
+        positive("contact.kappa", c.kappa)?;
+        if let Some(g) = c.gamma_n {
+            non_negative("contact.gamma_n", g)?;
+        }
+        if let Some(e) = c.e {
+            if !(e.is_finite() && e > 0.0 && e <= 1.0) {
+                return Err(invalid("contact.e", e, "must be in (0, 1]"));
+            }
+        }
+        let g = self.gamma_n()?;
+        // Against a fixed body m_eff = m = 1: the dashpot must stay underdamped there too.
+        let crit = 2.0 * c.kappa.sqrt();
+        if g >= crit {
+            return Err(invalid(
+                "contact.gamma_n",
+                g,
+                "is at or above critical damping 2*sqrt(kappa*m) for grain-obstacle contacts",
+            ));
+        }
+        non_negative("contact.gamma_t", c.gamma_t)?;
+        non_negative("contact.mu", c.mu)?;
+        let f = &self.flow;
+        if !f.u.is_finite() {
+            return Err(invalid("flow.u", f.u, "must be finite"));
+        }
+        non_negative("flow.f", f.f)?;
+        let r = &self.run;
+        positive("run.dt", r.dt)?;
+        // At least four steps per undamped grain-grain contact (ω₀ = √(2κ/m)); the paper's
+        // Δt = 0.001 gives ten.
+        let t_c = std::f64::consts::PI / (2.0 * c.kappa).sqrt();
+        if r.dt > t_c / 4.0 {
+            return Err(invalid("run.dt", r.dt, "is above a quarter of the grain-grain contact time pi/sqrt(2 kappa/m); contacts would be unresolved"));
+        }
+        if r.thermal_steps < 0 {
+            return Err(invalid(
+                "run.thermal_steps",
+                r.thermal_steps,
+                "must be >= 0",
+            ));
+        }
+        if r.measure_steps < 1 {
+            return Err(invalid(
+                "run.measure_steps",
+                r.measure_steps,
+                "must be >= 1",
+            ));
+        }
+        if r.block < 1 {
+            return Err(invalid("run.block", r.block, "must be >= 1"));
+        }
+        if r.field_every < 1 {
+            return Err(invalid("run.field_every", r.field_every, "must be >= 1"));
+        }
+        if !(1..=100_000).contains(&r.profile_bins) {
+            return Err(invalid(
+                "run.profile_bins",
+                r.profile_bins,
+                "must be in 1..=100000",
+            ));
+        }
+        if r.insert_tries < 1 {
+            return Err(invalid("run.insert_tries", r.insert_tries, "must be >= 1"));
+        }
+        // Area fraction: refuse what random sequential placement cannot reach.
+        let free = s.lx * s.ly
+            - if o.enabled {
+                std::f64::consts::PI * (o.a + 0.5).powi(2)
+            } else {
+                0.0
+            };
+        let nu = s.n as f64 * std::f64::consts::PI * 0.25 / free;
+        if nu > 0.5 {
+            return Err(invalid(
+                "system.n",
+                s.n,
+                "too many grains to place without overlap (area fraction above 0.5)",
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Applies `section.key=value` overrides to a document tree. The value is read as JSON
+/// (numbers, `true`/`false`, quoted strings, arrays) and otherwise taken as a bare string.
+pub fn apply_override(doc: &mut serde_json::Value, assignment: &str) -> Result<(), EngineError> {
+    let bad = |reason: &'static str| EngineError::Override {
+        assignment: assignment.to_string(),
+        reason,
+    };
+    let (path, value) = assignment
+        .split_once('=')
+        .ok_or(bad("expected section.key=value"))?;
+    let (section, key) = path
+        .trim()
+        .split_once('.')
+        .ok_or(bad("expected section.key=value"))?;
+    if section.is_empty() || key.is_empty() || key.contains('.') {
+        return Err(bad("expected section.key=value"));
+    }
+    let value = value.trim();
+    let parsed = serde_json::from_str(value)
+        .unwrap_or_else(|_| serde_json::Value::String(value.to_string()));
+    let root = doc
+        .as_object_mut()
+        .ok_or(bad("the configuration is not a table"))?;
+    let sec = root
+        .entry(section.to_string())
+        .or_insert_with(|| serde_json::Value::Object(Default::default()));
+    sec.as_object_mut()
+        .ok_or(bad("that section is not a table"))?
+        .insert(key.to_string(), parsed);
+    Ok(())
+}

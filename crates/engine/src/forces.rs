@@ -1,0 +1,214 @@
+//! Force evaluation: grain–grain pairs from the cell list, grain–obstacle contacts (broad
+//! phase by the circumscribed circle, narrow phase by geom's closest point), grain–wall
+//! contacts; all through the one kernel of `granlift-contact`.
+//!
+//! Sums run in a fixed order (cells in order, grains in index order within a cell), so the
+//! result is a deterministic function of the state.
+
+use crate::config::BoundaryY;
+use crate::sim::{Simulation, RADIUS};
+use granlift_contact::{contact_force, BodyVelocity, ContactGeometry, Vector};
+use granlift_geom::{Ellipse, Point};
+
+impl Simulation {
+    pub(crate) fn compute_forces(&mut self) {
+        let p = &mut self.p;
+        p.fx.iter_mut().for_each(|v| *v = 0.0);
+        p.fy.iter_mut().for_each(|v| *v = 0.0);
+        p.torque.iter_mut().for_each(|v| *v = 0.0);
+        let law = self.law;
+        let diam2 = (2.0 * RADIUS) * (2.0 * RADIUS);
+        if self.config.flow.grain_grain {
+            self.cells.build(&p.x, &p.y);
+            let (m_eff, guard) = (0.5, self.guard.0);
+            let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
+            let (x, y) = (&p.x, &p.y);
+            let (vx, vy, om) = (&p.vx, &p.vy, &p.omega);
+            let (fx, fy, tq) = (&mut p.fx, &mut p.fy, &mut p.torque);
+            self.cells.for_each_candidate(x, y, |i, j, dx, dy| {
+                if dx * dx + dy * dy >= diam2 {
+                    return;
+                }
+                let Some(g) =
+                    ContactGeometry::disk_disk(Vector::new(dx, dy), RADIUS, RADIUS, m_eff, guard)
+                else {
+                    return;
+                };
+                max_overlap = max_overlap.max(g.overlap);
+                let vi = BodyVelocity {
+                    v: Vector::new(vx[i], vy[i]),
+                    omega: om[i],
+                };
+                let vj = BodyVelocity {
+                    v: Vector::new(vx[j], vy[j]),
+                    omega: om[j],
+                };
+                let f = contact_force(&law, &g, &vi, &vj);
+                fx[i] += f.force.x;
+                fy[i] += f.force.y;
+                fx[j] -= f.force.x;
+                fy[j] -= f.force.y;
+                tq[i] += f.torque_i;
+                tq[j] += f.torque_j;
+            });
+            self.meas.diagnostics.max_overlap_grain = max_overlap;
+        }
+        self.obstacle_force = [0.0; 6];
+        if let Some(e) = self.ellipse {
+            self.obstacle_contacts(&e);
+        }
+        if self.config.flow.boundary_y == BoundaryY::Walls {
+            self.wall_contacts();
+        }
+    }
+
+    fn obstacle_contacts(&mut self, e: &Ellipse) {
+        let law = self.law;
+        let guard = self.guard.1;
+        let c = e.centre();
+        let reach = e.circumradius() + RADIUS;
+        let reach2 = reach * reach;
+        let measuring = self.measuring;
+        let p = &mut self.p;
+        let meas = &mut self.meas;
+        let mut total = [0.0; 6];
+        for i in 0..p.x.len() {
+            let (dx, dy) = (p.x[i] - c.x, p.y[i] - c.y);
+            if dx * dx + dy * dy >= reach2 {
+                continue;
+            }
+            let cp = e.closest_point(Point::new(p.x[i], p.y[i]));
+            let Some(g) = ContactGeometry::disk_surface(
+                cp.distance,
+                cp.normal,
+                cp.point - c,
+                RADIUS,
+                1.0,
+                guard,
+            ) else {
+                continue;
+            };
+            let vi = BodyVelocity {
+                v: Vector::new(p.vx[i], p.vy[i]),
+                omega: p.omega[i],
+            };
+            let f = contact_force(&law, &g, &vi, &BodyVelocity::FIXED);
+            p.fx[i] += f.force.x;
+            p.fy[i] += f.force.y;
+            p.torque[i] += f.torque_i;
+            // Force on the obstacle: the reaction, split into normal and tangential parts.
+            let on = [
+                -f.force.x,
+                -f.force.y,
+                -f.normal * g.normal.x,
+                -f.normal * g.normal.y,
+                -f.tangential.x,
+                -f.tangential.y,
+            ];
+            for k in 0..6 {
+                total[k] += on[k];
+            }
+            let d = &mut meas.diagnostics;
+            d.max_overlap_obstacle = d.max_overlap_obstacle.max(g.overlap);
+            if cp.distance < 0.0 {
+                d.inside_contacts += 1;
+            }
+            if measuring {
+                d.obstacle_contacts += 1;
+                d.sliding_contacts += f.sliding as u64;
+                let alpha = e.alpha_of_point(cp.point);
+                let pr = &mut meas.profiles;
+                let b = pr.bin(alpha);
+                pr.count[b] += 1;
+                pr.sum_vx[b] += p.vx[i];
+                pr.sum_vy[b] += p.vy[i];
+                pr.sum_fx[b] += on[0];
+                pr.sum_fy[b] += on[1];
+                pr.sum_fn[b] += f.normal;
+                pr.sum_ft[b] += f.tangential.norm();
+                let arc = match Ellipse::arc_of_normal(cp.normal) {
+                    granlift_geom::ArcLabel::AD => Some(&mut meas.arcs.ad),
+                    granlift_geom::ArcLabel::AC => Some(&mut meas.arcs.ac),
+                    granlift_geom::ArcLabel::Back => None,
+                };
+                if let Some(a) = arc {
+                    a.contacts += 1;
+                    a.sum_vx += p.vx[i];
+                    a.sum_vy += p.vy[i];
+                    a.sum_fx += on[0];
+                    a.sum_fy += on[1];
+                }
+            }
+        }
+        self.obstacle_force = total;
+    }
+
+    fn wall_contacts(&mut self) {
+        let law = self.law;
+        let guard = self.guard.1;
+        let ly = self.config.system.ly;
+        let p = &mut self.p;
+        let mut max_overlap = self.meas.diagnostics.max_overlap_obstacle;
+        for i in 0..p.x.len() {
+            for (dist, n) in [(p.y[i], 1.0), (ly - p.y[i], -1.0)] {
+                let Some(g) = ContactGeometry::disk_surface(
+                    dist,
+                    Vector::new(0.0, n),
+                    Vector::zeros(),
+                    RADIUS,
+                    1.0,
+                    guard,
+                ) else {
+                    continue;
+                };
+                max_overlap = max_overlap.max(g.overlap);
+                let vi = BodyVelocity {
+                    v: Vector::new(p.vx[i], p.vy[i]),
+                    omega: p.omega[i],
+                };
+                let f = contact_force(&law, &g, &vi, &BodyVelocity::FIXED);
+                p.fx[i] += f.force.x;
+                p.fy[i] += f.force.y;
+                p.torque[i] += f.torque_i;
+            }
+        }
+        self.meas.diagnostics.max_overlap_obstacle = max_overlap;
+    }
+}
+
+impl Simulation {
+    /// Elastic energy `Σ ½ κ δ²` of all current grain–grain contacts (grain–obstacle and
+    /// grain–wall contacts included), for conservation checks. Rebuilds the cell list.
+    pub fn potential_energy(&mut self) -> f64 {
+        let kappa = self.law.normal.kappa();
+        let diam = 2.0 * RADIUS;
+        let mut e = 0.0;
+        if self.config.flow.grain_grain {
+            self.cells.build(&self.p.x, &self.p.y);
+            self.cells
+                .for_each_candidate(&self.p.x, &self.p.y, |_, _, dx, dy| {
+                    let r2 = dx * dx + dy * dy;
+                    if r2 < diam * diam {
+                        let d = diam - r2.sqrt();
+                        e += 0.5 * kappa * d * d;
+                    }
+                });
+        }
+        for i in 0..self.p.len() {
+            if let Some(el) = self.ellipse {
+                let cp = el.closest_point(Point::new(self.p.x[i], self.p.y[i]));
+                if cp.distance < RADIUS {
+                    e += 0.5 * kappa * (RADIUS - cp.distance).powi(2);
+                }
+            }
+            if self.config.flow.boundary_y == BoundaryY::Walls {
+                for dist in [self.p.y[i], self.config.system.ly - self.p.y[i]] {
+                    if dist < RADIUS {
+                        e += 0.5 * kappa * (RADIUS - dist).powi(2);
+                    }
+                }
+            }
+        }
+        e
+    }
+}

@@ -1,0 +1,214 @@
+//! Initial placement and the boundaries along the flow (SPEC §3).
+//!
+//! - Initial state: grains at uniformly random positions, each accepted only if it overlaps no
+//!   grain placed before it (across periodic edges too) and lies outside the circle of radius
+//!   `a + d/2` around the obstacle centre; all start with velocity `(U, 0)`.
+//! - Reinsertion: a grain with `x ≥ L_X` (downstream exit) or `x < 0` (upstream exit,
+//!   counted) is put at `x = d/2` at a random `y` where it overlaps no other grain, with
+//!   velocity `(U, u_y)`, `u_y` uniform in `[−fU, fU]`, and no spin. After `run.insert_tries`
+//!   failed tries it goes to the freest position tried and the failure is counted.
+//!
+//! Every draw comes from the simulation's seeded PCG64 stream, in a fixed order.
+
+use crate::config::{BoundaryX, BoundaryY};
+use crate::sim::{Simulation, RADIUS};
+use crate::EngineError;
+use rand::Rng;
+
+/// Tries per grain during initial placement.
+const PLACE_TRIES: usize = 100_000;
+
+impl Simulation {
+    fn y_range(&self) -> (f64, f64) {
+        let ly = self.config.system.ly;
+        match self.config.flow.boundary_y {
+            BoundaryY::Periodic => (0.0, ly),
+            BoundaryY::Walls => (RADIUS, ly - RADIUS),
+        }
+    }
+
+    #[inline]
+    fn min_image_dy(&self, dy: f64) -> f64 {
+        if self.config.flow.boundary_y == BoundaryY::Periodic {
+            let ly = self.config.system.ly;
+            dy - ly * (dy / ly).round()
+        } else {
+            dy
+        }
+    }
+
+    pub(crate) fn place_initial(&mut self) -> Result<(), EngineError> {
+        let s = self.config.system.clone();
+        let n = s.n as usize;
+        let (y0, y1) = self.y_range();
+        let (x0, x1) = match self.config.flow.boundary_x {
+            BoundaryX::Periodic => (0.0, s.lx),
+            BoundaryX::Reinsert => (RADIUS, s.lx - RADIUS),
+        };
+        let periodic_x = self.config.flow.boundary_x == BoundaryX::Periodic;
+        // A placement grid of unit cells holding the grains placed so far (setup only).
+        let gx = (s.lx.floor() as usize).max(1);
+        let gy = (s.ly.floor() as usize).max(1);
+        let (wx, wy) = (s.lx / gx as f64, s.ly / gy as f64);
+        let mut grid: Vec<Vec<u32>> = vec![Vec::new(); gx * gy];
+        let excl = self
+            .ellipse
+            .map(|e| (e.centre(), e.circumradius() + RADIUS));
+        let u = self.config.flow.u;
+        for i in 0..n {
+            let mut placed = false;
+            for _ in 0..PLACE_TRIES {
+                let x = x0 + (x1 - x0) * self.rng.random::<f64>();
+                let y = y0 + (y1 - y0) * self.rng.random::<f64>();
+                if let Some((c, r)) = excl {
+                    if (x - c.x).powi(2) + (y - c.y).powi(2) < r * r {
+                        continue;
+                    }
+                }
+                let cx = ((x / wx) as isize).clamp(0, gx as isize - 1);
+                let cy = ((y / wy) as isize).clamp(0, gy as isize - 1);
+                let mut free = true;
+                'search: for oy in -1..=1 {
+                    for ox in -1..=1 {
+                        let (nx, ny) = (cx + ox, cy + oy);
+                        let nx = if periodic_x {
+                            nx.rem_euclid(gx as isize)
+                        } else {
+                            nx
+                        };
+                        let ny = if self.config.flow.boundary_y == BoundaryY::Periodic {
+                            ny.rem_euclid(gy as isize)
+                        } else {
+                            ny
+                        };
+                        if nx < 0 || ny < 0 || nx >= gx as isize || ny >= gy as isize {
+                            continue;
+                        }
+                        for &j in &grid[ny as usize * gx + nx as usize] {
+                            let j = j as usize;
+                            let mut dx = x - self.p.x[j];
+                            if periodic_x {
+                                dx -= s.lx * (dx / s.lx).round();
+                            }
+                            let dy = self.min_image_dy(y - self.p.y[j]);
+                            if dx * dx + dy * dy < 4.0 * RADIUS * RADIUS {
+                                free = false;
+                                break 'search;
+                            }
+                        }
+                    }
+                }
+                if free {
+                    self.p.x[i] = x;
+                    self.p.y[i] = y;
+                    self.p.vx[i] = u;
+                    self.p.vy[i] = 0.0;
+                    self.p.omega[i] = 0.0;
+                    grid[cy as usize * gx + cx as usize].push(i as u32);
+                    placed = true;
+                    break;
+                }
+            }
+            if !placed {
+                return Err(EngineError::Placement {
+                    placed: i,
+                    n,
+                    tries: PLACE_TRIES,
+                });
+            }
+        }
+        Ok(())
+    }
+
+    pub(crate) fn apply_boundaries(&mut self) {
+        let (lx, ly) = (self.config.system.lx, self.config.system.ly);
+        if self.config.flow.boundary_y == BoundaryY::Periodic {
+            for y in self.p.y.iter_mut() {
+                if *y < 0.0 {
+                    *y += ly;
+                    if *y >= ly {
+                        *y = 0.0;
+                    }
+                } else if *y >= ly {
+                    *y -= ly;
+                }
+            }
+        }
+        match self.config.flow.boundary_x {
+            BoundaryX::Periodic => {
+                for x in self.p.x.iter_mut() {
+                    if *x < 0.0 {
+                        *x += lx;
+                        if *x >= lx {
+                            *x = 0.0;
+                        }
+                    } else if *x >= lx {
+                        *x -= lx;
+                    }
+                }
+            }
+            BoundaryX::Reinsert => {
+                for i in 0..self.p.len() {
+                    let x = self.p.x[i];
+                    if x >= lx {
+                        self.meas.diagnostics.downstream_exits += 1;
+                        self.reinsert(i);
+                    } else if x < 0.0 {
+                        self.meas.diagnostics.upstream_exits += 1;
+                        self.reinsert(i);
+                    }
+                }
+            }
+        }
+    }
+
+    fn reinsert(&mut self, i: usize) {
+        let x_new = RADIUS;
+        // Grains that could touch a grain at x = d/2 (O(N) scan, a fraction of steps only).
+        self.inlet.clear();
+        for j in 0..self.p.len() {
+            if j != i && self.p.x[j] < x_new + 2.0 * RADIUS && self.p.x[j] >= 0.0 {
+                self.inlet.push(j as u32);
+            }
+        }
+        let (y0, y1) = self.y_range();
+        let mut best = (f64::MIN, 0.0);
+        let tries = self.config.run.insert_tries as usize;
+        let mut found = false;
+        for _ in 0..tries {
+            let y = y0 + (y1 - y0) * self.rng.random::<f64>();
+            let mut min_d2 = f64::MAX;
+            for &j in &self.inlet {
+                let j = j as usize;
+                let dx = x_new - self.p.x[j];
+                let dy = self.min_image_dy(y - self.p.y[j]);
+                min_d2 = min_d2.min(dx * dx + dy * dy);
+            }
+            if min_d2 > best.0 {
+                best = (min_d2, y);
+            }
+            if min_d2 >= 4.0 * RADIUS * RADIUS {
+                found = true;
+                break;
+            }
+        }
+        if !found {
+            self.meas.diagnostics.failed_insertions += 1;
+            let overlap = 2.0 * RADIUS - best.0.sqrt();
+            let d = &mut self.meas.diagnostics;
+            d.max_insertion_overlap = d.max_insertion_overlap.max(overlap);
+        }
+        let f = self.config.flow.f;
+        let u = self.config.flow.u;
+        let uy = f * u * (2.0 * self.rng.random::<f64>() - 1.0);
+        let p = &mut self.p;
+        p.x[i] = x_new;
+        p.y[i] = best.1;
+        p.vx[i] = u;
+        p.vy[i] = uy;
+        p.omega[i] = 0.0;
+        p.fx[i] = 0.0;
+        p.fy[i] = 0.0;
+        p.torque[i] = 0.0;
+    }
+}

@@ -1,0 +1,244 @@
+//! Measurement accumulators (SPEC §4). Each is a plain sum that can be merged with the same
+//! accumulator of another run (ensembles), serialised, and reduced to means at the end.
+//!
+//! - [`ForceBlocks`]: the force on the obstacle (total, normal and tangential parts) averaged
+//!   over blocks of `run.block` steps.
+//! - [`Fields`]: grain counts and velocity sums on square bins of side ≈ d, sampled every
+//!   `run.field_every` steps.
+//! - [`Profiles`]: per α bin, grain–obstacle contacts, the contacting grains' velocity sums and
+//!   the contact force sums (on the obstacle). A contact counts once per step it lasts.
+//! - [`ArcStats`]: the same for arcs AD and AC, with their lift and drag contributions.
+//! - [`Diagnostics`]: faults and extremes.
+
+use serde::{Deserialize, Serialize};
+
+/// Components of one force sample on the obstacle: `[fx, fy, fx_normal, fy_normal,
+/// fx_tangential, fy_tangential]`.
+pub type ForceSample = [f64; 6];
+
+/// Block averages of the force on the obstacle.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ForceBlocks {
+    /// Steps per block.
+    pub block: u64,
+    acc: ForceSample,
+    in_block: u64,
+    /// Completed block averages.
+    pub blocks: Vec<ForceSample>,
+    /// Step count at the end of each completed block.
+    pub end_steps: Vec<u64>,
+}
+
+impl ForceBlocks {
+    /// Empty accumulator with blocks of `block` steps.
+    pub fn new(block: u64) -> Self {
+        Self {
+            block,
+            ..Default::default()
+        }
+    }
+
+    /// Adds one step's force; closes the block when full.
+    #[inline]
+    pub fn push(&mut self, f: &ForceSample, step: u64) {
+        for (a, v) in self.acc.iter_mut().zip(f) {
+            *a += v;
+        }
+        self.in_block += 1;
+        if self.in_block == self.block {
+            let inv = 1.0 / self.block as f64;
+            self.blocks.push(self.acc.map(|a| a * inv));
+            self.end_steps.push(step);
+            self.acc = [0.0; 6];
+            self.in_block = 0;
+        }
+    }
+
+    /// One component of every completed block.
+    pub fn component(&self, k: usize) -> Vec<f64> {
+        self.blocks.iter().map(|b| b[k]).collect()
+    }
+}
+
+/// Density and velocity fields on square bins.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Fields {
+    /// Bins along x.
+    pub nx: usize,
+    /// Bins along y.
+    pub ny: usize,
+    /// Bin width along x.
+    pub wx: f64,
+    /// Bin width along y.
+    pub wy: f64,
+    /// Grain count summed over samples, per bin (row-major, y outer).
+    pub count: Vec<f64>,
+    /// Sum of vx over grains and samples.
+    pub sum_vx: Vec<f64>,
+    /// Sum of vy over grains and samples.
+    pub sum_vy: Vec<f64>,
+    /// Number of samples taken.
+    pub samples: u64,
+}
+
+impl Fields {
+    /// Bins of side ≈ 1 over an `lx × ly` box.
+    pub fn new(lx: f64, ly: f64) -> Self {
+        let nx = (lx.floor() as usize).max(1);
+        let ny = (ly.floor() as usize).max(1);
+        Self {
+            nx,
+            ny,
+            wx: lx / nx as f64,
+            wy: ly / ny as f64,
+            count: vec![0.0; nx * ny],
+            sum_vx: vec![0.0; nx * ny],
+            sum_vy: vec![0.0; nx * ny],
+            samples: 0,
+        }
+    }
+
+    /// Adds one sample of all grains.
+    pub fn sample(&mut self, x: &[f64], y: &[f64], vx: &[f64], vy: &[f64]) {
+        for i in 0..x.len() {
+            let bx = ((x[i] / self.wx) as isize).clamp(0, self.nx as isize - 1) as usize;
+            let by = ((y[i] / self.wy) as isize).clamp(0, self.ny as isize - 1) as usize;
+            let b = by * self.nx + bx;
+            self.count[b] += 1.0;
+            self.sum_vx[b] += vx[i];
+            self.sum_vy[b] += vy[i];
+        }
+        self.samples += 1;
+    }
+
+    /// Adds another run's fields (same binning).
+    pub fn merge(&mut self, o: &Fields) {
+        for (a, b) in self.count.iter_mut().zip(&o.count) {
+            *a += b;
+        }
+        for (a, b) in self.sum_vx.iter_mut().zip(&o.sum_vx) {
+            *a += b;
+        }
+        for (a, b) in self.sum_vy.iter_mut().zip(&o.sum_vy) {
+            *a += b;
+        }
+        self.samples += o.samples;
+    }
+}
+
+/// Angular collision profiles versus α ∈ [−π, π).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Profiles {
+    /// Number of bins.
+    pub bins: usize,
+    /// Contact-steps per bin.
+    pub count: Vec<u64>,
+    /// Sums of the contacting grains' vx.
+    pub sum_vx: Vec<f64>,
+    /// Sums of the contacting grains' vy.
+    pub sum_vy: Vec<f64>,
+    /// Sums of the contact force on the obstacle, x.
+    pub sum_fx: Vec<f64>,
+    /// Sums of the contact force on the obstacle, y.
+    pub sum_fy: Vec<f64>,
+    /// Sums of the normal force magnitude `F_n`.
+    pub sum_fn: Vec<f64>,
+    /// Sums of the tangential force magnitude.
+    pub sum_ft: Vec<f64>,
+}
+
+impl Profiles {
+    /// Empty profiles with `bins` bins.
+    pub fn new(bins: usize) -> Self {
+        Self {
+            bins,
+            count: vec![0; bins],
+            sum_vx: vec![0.0; bins],
+            sum_vy: vec![0.0; bins],
+            sum_fx: vec![0.0; bins],
+            sum_fy: vec![0.0; bins],
+            sum_fn: vec![0.0; bins],
+            sum_ft: vec![0.0; bins],
+        }
+    }
+
+    /// The bin of angle `alpha ∈ [−π, π]`.
+    #[inline]
+    pub fn bin(&self, alpha: f64) -> usize {
+        let u = (alpha + std::f64::consts::PI) / std::f64::consts::TAU;
+        ((u * self.bins as f64) as isize).clamp(0, self.bins as isize - 1) as usize
+    }
+
+    /// Lower edge of bin `b`.
+    pub fn edge(&self, b: usize) -> f64 {
+        -std::f64::consts::PI + b as f64 * std::f64::consts::TAU / self.bins as f64
+    }
+}
+
+/// Contact statistics of one arc.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct ArcSums {
+    /// Contact-steps on the arc.
+    pub contacts: u64,
+    /// Sum of the contacting grains' vx.
+    pub sum_vx: f64,
+    /// Sum of the contacting grains' vy.
+    pub sum_vy: f64,
+    /// Sum over contact-steps of the force on the obstacle, x (drag).
+    pub sum_fx: f64,
+    /// Sum over contact-steps of the force on the obstacle, y (lift).
+    pub sum_fy: f64,
+}
+
+/// Arc statistics for AD and AC.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct ArcStats {
+    /// Arc AD.
+    pub ad: ArcSums,
+    /// Arc AC.
+    pub ac: ArcSums,
+}
+
+/// Fault counters and extremes.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+pub struct Diagnostics {
+    /// Contact-steps with the grain centre inside the ellipse (a fault).
+    pub inside_contacts: u64,
+    /// Grains that left through the left (upstream) edge and were reinserted.
+    pub upstream_exits: u64,
+    /// Grains that left through the right edge and were reinserted.
+    pub downstream_exits: u64,
+    /// Reinsertions that found no overlap-free position (placed at the freest try).
+    pub failed_insertions: u64,
+    /// Largest grain–grain overlap seen, over d.
+    pub max_overlap_grain: f64,
+    /// Largest grain–obstacle or grain–wall overlap seen, over d.
+    pub max_overlap_obstacle: f64,
+    /// Largest overlap created by a reinsertion, over d.
+    pub max_insertion_overlap: f64,
+    /// Grain–obstacle contact-steps.
+    pub obstacle_contacts: u64,
+    /// Of those, at the Coulomb limit.
+    pub sliding_contacts: u64,
+}
+
+/// Everything measured during the measurement phase.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Measurements {
+    /// Force block averages.
+    pub forces: ForceBlocks,
+    /// Fields.
+    pub fields: Fields,
+    /// Angular profiles.
+    pub profiles: Profiles,
+    /// Arc statistics.
+    pub arcs: ArcStats,
+    /// Diagnostics (over the whole run, thermalization included, except the contact counts).
+    pub diagnostics: Diagnostics,
+    /// Sum of sampled upstream area fractions.
+    pub upstream_fraction_sum: f64,
+    /// Number of upstream samples.
+    pub upstream_samples: u64,
+    /// Measured steps.
+    pub steps: u64,
+}

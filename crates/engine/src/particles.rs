@@ -1,0 +1,50 @@
+//! Particle storage: one flat `Vec<f64>` per property (structure of arrays).
+
+use serde::{Deserialize, Serialize};
+
+/// All grains' dynamic state. Index `i` is the same grain in every array.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct Particles {
+    /// x positions.
+    pub x: Vec<f64>,
+    /// y positions.
+    pub y: Vec<f64>,
+    /// x velocities.
+    pub vx: Vec<f64>,
+    /// y velocities.
+    pub vy: Vec<f64>,
+    /// Angular velocities (counter-clockwise positive).
+    pub omega: Vec<f64>,
+    /// x forces of the last force evaluation.
+    pub fx: Vec<f64>,
+    /// y forces of the last force evaluation.
+    pub fy: Vec<f64>,
+    /// Torques of the last force evaluation.
+    pub torque: Vec<f64>,
+}
+
+impl Particles {
+    /// `n` grains at the origin, at rest.
+    pub fn zeroed(n: usize) -> Self {
+        Self {
+            x: vec![0.0; n],
+            y: vec![0.0; n],
+            vx: vec![0.0; n],
+            vy: vec![0.0; n],
+            omega: vec![0.0; n],
+            fx: vec![0.0; n],
+            fy: vec![0.0; n],
+            torque: vec![0.0; n],
+        }
+    }
+
+    /// Number of grains.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are no grains.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}

@@ -1,0 +1,278 @@
+//! The simulation: state, one time step, and the thermalize-then-measure run.
+//!
+//! One step (kick–drift–kick velocity Verlet, SPEC §3):
+//!
+//! ```text
+//! v ← v + F Δt/(2m),  ω ← ω + τ Δt/(2I),  x ← x + v Δt       (kick, drift)
+//! boundaries: wrap periodic directions, reinsert grains that left along x
+//! F, τ ← forces(x, v)                                         (v is the half-step velocity)
+//! v ← v + F Δt/(2m),  ω ← ω + τ Δt/(2I)                        (kick)
+//! ```
+
+use crate::cells::CellList;
+use crate::config::{BoundaryX, BoundaryY, Config};
+use crate::measure::{Fields, ForceBlocks, Measurements, Profiles};
+use crate::particles::Particles;
+use crate::EngineError;
+use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
+use granlift_geom::{Ellipse, Point};
+use rand::SeedableRng;
+use rand_pcg::Pcg64;
+use serde::{Deserialize, Serialize};
+
+/// Grain radius (d = 1).
+pub const RADIUS: f64 = 0.5;
+/// Grain mass.
+pub const MASS: f64 = 1.0;
+/// Grain moment of inertia `m d²/8`.
+pub const INERTIA: f64 = 0.125;
+
+/// A running simulation. Serialisable whole (state, generator, accumulators).
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Simulation {
+    pub(crate) config: Config,
+    pub(crate) law: ContactLaw,
+    pub(crate) ellipse: Option<Ellipse>,
+    pub(crate) p: Particles,
+    pub(crate) cells: CellList,
+    pub(crate) rng: Pcg64,
+    pub(crate) step: u64,
+    pub(crate) measuring: bool,
+    pub(crate) meas: Measurements,
+    pub(crate) obstacle_force: [f64; 6],
+    pub(crate) inlet: Vec<u32>,
+    /// `m_t/Δt` for grain–grain and grain–fixed contacts (∞ when the guard is off).
+    pub(crate) guard: (f64, f64),
+}
+
+impl Simulation {
+    /// Validates the configuration, places the grains (SPEC §3 initial state) and computes
+    /// the initial forces.
+    pub fn new(config: Config) -> Result<Self, EngineError> {
+        let mut sim = Self::build(config)?;
+        sim.place_initial()?;
+        sim.compute_forces();
+        Ok(sim)
+    }
+
+    /// Builds a simulation from a configuration and an explicit initial state (velocities
+    /// included), skipping random placement; `system.n` is taken from the state.
+    pub fn with_state(mut config: Config, state: Particles) -> Result<Self, EngineError> {
+        config.system.n = state.len() as i64;
+        let mut sim = Self::build(config)?;
+        sim.p = state;
+        sim.compute_forces();
+        Ok(sim)
+    }
+
+    fn build(config: Config) -> Result<Self, EngineError> {
+        config.validate()?;
+        let c = &config.contact;
+        let normal = NormalLaw::new(c.kappa, config.gamma_n()?, c.clip).map_err(|source| {
+            EngineError::Contact {
+                field: "contact",
+                source,
+            }
+        })?;
+        let tangential =
+            TangentialLaw::new(c.gamma_t, c.mu).map_err(|source| EngineError::Contact {
+                field: "contact",
+                source,
+            })?;
+        let s = &config.system;
+        let ellipse = if config.obstacle.enabled {
+            Some(Ellipse::from_aspect(
+                config.obstacle.a,
+                config.obstacle.k,
+                Point::new(0.5 * s.lx, 0.5 * s.ly),
+                config.obstacle.phi,
+            )?)
+        } else {
+            None
+        };
+        let n = s.n as usize;
+        let cells = CellList::new(
+            n,
+            s.lx,
+            s.ly,
+            2.0 * RADIUS,
+            config.flow.boundary_x == BoundaryX::Periodic,
+            config.flow.boundary_y == BoundaryY::Periodic,
+        );
+        let dt = config.run.dt;
+        // Tangential effective mass: 1/m_t = Σ (1/m + R²/I) = 3/m per disk.
+        let guard = if c.tangential_guard {
+            (MASS / 6.0 / dt, MASS / 3.0 / dt)
+        } else {
+            (f64::INFINITY, f64::INFINITY)
+        };
+        let meas = Measurements {
+            forces: ForceBlocks::new(config.run.block as u64),
+            fields: Fields::new(s.lx, s.ly),
+            profiles: Profiles::new(config.run.profile_bins as usize),
+            ..Default::default()
+        };
+        Ok(Self {
+            rng: Pcg64::seed_from_u64(s.seed),
+            law: ContactLaw { normal, tangential },
+            ellipse,
+            p: Particles::zeroed(n),
+            cells,
+            step: 0,
+            measuring: false,
+            meas,
+            obstacle_force: [0.0; 6],
+            inlet: Vec::with_capacity(n),
+            guard,
+            config,
+        })
+    }
+
+    /// The configuration.
+    pub fn config(&self) -> &Config {
+        &self.config
+    }
+    /// The grains.
+    pub fn particles(&self) -> &Particles {
+        &self.p
+    }
+    /// The grains, mutably (e.g. to set velocities before a run). Call
+    /// [`Simulation::refresh_forces`] after moving grains.
+    pub fn particles_mut(&mut self) -> &mut Particles {
+        &mut self.p
+    }
+    /// Recomputes the forces for the current state.
+    pub fn refresh_forces(&mut self) {
+        self.compute_forces();
+    }
+    /// The obstacle, if present.
+    pub fn obstacle(&self) -> Option<&Ellipse> {
+        self.ellipse.as_ref()
+    }
+    /// The contact law in force.
+    pub fn law(&self) -> &ContactLaw {
+        &self.law
+    }
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+    /// The accumulators.
+    pub fn measurements(&self) -> &Measurements {
+        &self.meas
+    }
+    /// Force on the obstacle at the last force evaluation: `[fx, fy, fx_n, fy_n, fx_t, fy_t]`.
+    pub fn obstacle_force(&self) -> [f64; 6] {
+        self.obstacle_force
+    }
+
+    /// Switches measurement on or off (the thermalization phase runs with it off).
+    pub fn set_measuring(&mut self, on: bool) {
+        self.measuring = on;
+    }
+
+    /// Total kinetic energy (translational and rotational).
+    pub fn kinetic_energy(&self) -> f64 {
+        let p = &self.p;
+        (0..p.len())
+            .map(|i| {
+                0.5 * MASS * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i])
+                    + 0.5 * INERTIA * p.omega[i] * p.omega[i]
+            })
+            .sum()
+    }
+
+    /// Total momentum `(Σ m vx, Σ m vy)`.
+    pub fn momentum(&self) -> (f64, f64) {
+        (
+            self.p.vx.iter().sum::<f64>() * MASS,
+            self.p.vy.iter().sum::<f64>() * MASS,
+        )
+    }
+
+    /// Advances one time step.
+    pub fn step(&mut self) -> Result<(), EngineError> {
+        let dt = self.config.run.dt;
+        let h = 0.5 * dt;
+        let hi = h / INERTIA;
+        let p = &mut self.p;
+        for i in 0..p.len() {
+            p.vx[i] += h * p.fx[i];
+            p.vy[i] += h * p.fy[i];
+            p.omega[i] += hi * p.torque[i];
+            p.x[i] += dt * p.vx[i];
+            p.y[i] += dt * p.vy[i];
+        }
+        self.apply_boundaries();
+        self.compute_forces();
+        let p = &mut self.p;
+        let mut ok = true;
+        for i in 0..p.len() {
+            p.vx[i] += h * p.fx[i];
+            p.vy[i] += h * p.fy[i];
+            p.omega[i] += hi * p.torque[i];
+            ok &= (p.vx[i] + p.vy[i] + p.omega[i]).is_finite();
+        }
+        self.step += 1;
+        if !ok {
+            let particle = (0..p.len())
+                .find(|&i| !(p.vx[i] + p.vy[i] + p.omega[i] + p.x[i] + p.y[i]).is_finite())
+                .unwrap_or(0);
+            return Err(EngineError::NonFinite {
+                particle,
+                step: self.step,
+            });
+        }
+        if self.measuring {
+            self.meas.steps += 1;
+            let f = self.obstacle_force;
+            self.meas.forces.push(&f, self.step);
+            if self.meas.steps % self.config.run.field_every as u64 == 0 {
+                self.sample_fields();
+            }
+        }
+        Ok(())
+    }
+
+    fn sample_fields(&mut self) {
+        let p = &self.p;
+        self.meas.fields.sample(&p.x, &p.y, &p.vx, &p.vy);
+        let lx = self.config.system.lx;
+        let ly = self.config.system.ly;
+        let (x0, x1) = (0.1 * lx, 0.3 * lx);
+        let n = (0..p.len())
+            .filter(|&i| p.vx[i] > 0.0 && p.x[i] >= x0 && p.x[i] <= x1)
+            .count();
+        let area = (x1 - x0) * ly;
+        self.meas.upstream_fraction_sum += n as f64 * std::f64::consts::PI * RADIUS * RADIUS / area;
+        self.meas.upstream_samples += 1;
+    }
+
+    /// Runs `steps` steps, calling `progress(done)` every 1000 steps.
+    pub fn advance(
+        &mut self,
+        steps: u64,
+        progress: &mut dyn FnMut(u64),
+    ) -> Result<(), EngineError> {
+        for k in 0..steps {
+            self.step()?;
+            if (k + 1) % 1000 == 0 {
+                progress(1000);
+            }
+        }
+        progress(steps % 1000);
+        Ok(())
+    }
+
+    /// The full run of the configuration: `run.thermal_steps` unmeasured, then
+    /// `run.measure_steps` measured. Returns the wall time spent stepping, in seconds.
+    pub fn run(&mut self, progress: &mut dyn FnMut(u64)) -> Result<f64, EngineError> {
+        let start = std::time::Instant::now();
+        self.set_measuring(false);
+        self.advance(self.config.run.thermal_steps as u64, progress)?;
+        self.set_measuring(true);
+        self.advance(self.config.run.measure_steps as u64, progress)?;
+        self.set_measuring(false);
+        Ok(start.elapsed().as_secs_f64())
+    }
+}

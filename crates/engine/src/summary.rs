@@ -1,0 +1,266 @@
+//! The reduced results of a run, as written to `summary.json`.
+//!
+//! Forces are on the obstacle with SPEC §2 signs (lift +y, drag +x), as means of the block
+//! averages with their correlation-corrected standard errors ([`crate::stats`]). The theory
+//! block evaluates the dilute-stream theory (SPEC §5) for this obstacle at the *measured*
+//! upstream area fraction and the grain–obstacle restitution (`m_eff = m`) of the contact law,
+//! both for point grains (the paper's eq. `lift_AD`) and for the obstacle enlarged by d/2,
+//! the curve that grain centres actually hit.
+
+use crate::config::Config;
+use crate::measure::{ArcSums, Diagnostics};
+use crate::sim::{Simulation, MASS, RADIUS};
+use crate::stats::{estimate, Estimate};
+use crate::EngineError;
+use granlift_contact::restitution::{restitution, RestitutionFormula};
+use granlift_theory::{dilute_force, Obstacle, Stream};
+use serde::{Deserialize, Serialize};
+
+/// Restitution of one kind of contact.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct PairRestitution {
+    /// Reduced mass of the pair.
+    pub m_eff: f64,
+    /// Exact damped-oscillator value (follows `contact.clip`).
+    pub exact: f64,
+    /// Silbert et al.'s approximation `exp(−γ_n t_c/2)`, undamped `t_c`.
+    pub approx: f64,
+}
+
+/// Restitution coefficients of the contact law in force.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct RestitutionReport {
+    /// Whether the normal force is clipped at zero.
+    pub clip: bool,
+    /// The damping rate in force.
+    pub gamma_n: f64,
+    /// Grain–grain (`m_eff = m/2`).
+    pub grain_grain: PairRestitution,
+    /// Grain–obstacle and grain–wall (`m_eff = m`).
+    pub grain_obstacle: PairRestitution,
+}
+
+/// The dilute-stream theory beside the measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TheoryReport {
+    /// Area fraction used (the measured upstream one).
+    pub nu: f64,
+    /// Restitution used (grain–obstacle, exact).
+    pub e: f64,
+    /// Lift, point grains.
+    pub lift: f64,
+    /// Drag, point grains.
+    pub drag: f64,
+    /// Lift, obstacle enlarged by d/2 (equal to `lift` by the parallel-curve theorem).
+    pub lift_enlarged: f64,
+    /// Drag, obstacle enlarged by d/2.
+    pub drag_enlarged: f64,
+    /// Arc AD's lift contribution, point grains.
+    pub lift_ad: f64,
+    /// Arc AC's lift contribution, point grains.
+    pub lift_ac: f64,
+}
+
+/// Statistics of one arc.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ArcReport {
+    /// Contact-steps on the arc.
+    pub contacts: u64,
+    /// Mean vx of the contacting grains.
+    pub mean_vx: Option<f64>,
+    /// Mean vy of the contacting grains.
+    pub mean_vy: Option<f64>,
+    /// Time-averaged lift contributed by the arc.
+    pub lift: f64,
+    /// Time-averaged drag contributed by the arc.
+    pub drag: f64,
+}
+
+/// AD/AC ratios (`null` where AC's value is zero).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct ArcRatios {
+    /// Contact counts.
+    pub contacts: Option<f64>,
+    /// Mean vx.
+    pub mean_vx: Option<f64>,
+    /// Mean vy.
+    pub mean_vy: Option<f64>,
+}
+
+/// Arc statistics AD and AC.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[allow(non_snake_case)]
+pub struct Arcs {
+    /// Arc AD.
+    pub AD: ArcReport,
+    /// Arc AC.
+    pub AC: ArcReport,
+    /// AD/AC.
+    pub ratio_AD_AC: ArcRatios,
+}
+
+/// Speed of the run.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Perf {
+    /// Grains × steps.
+    pub particle_steps: u64,
+    /// Wall time spent stepping.
+    pub wall_seconds: f64,
+    /// `wall_seconds / particle_steps`, in ns.
+    pub ns_per_particle_step: f64,
+}
+
+/// Everything `summary.json` holds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    /// Lift (force on the obstacle along +y).
+    pub lift: Estimate,
+    /// Drag (along +x).
+    pub drag: Estimate,
+    /// Normal-force part of the lift.
+    pub lift_normal: Estimate,
+    /// Friction part of the lift.
+    pub lift_tangential: Estimate,
+    /// Normal-force part of the drag.
+    pub drag_normal: Estimate,
+    /// Friction part of the drag.
+    pub drag_tangential: Estimate,
+    /// Area fraction of the incoming stream (vx > 0, 0.1 L_X ≤ x ≤ 0.3 L_X).
+    pub upstream_area_fraction: f64,
+    /// Restitution of the contact law.
+    pub restitution: RestitutionReport,
+    /// Dilute-stream theory (absent without an obstacle).
+    pub theory: Option<TheoryReport>,
+    /// Arc statistics.
+    pub arcs: Arcs,
+    /// Fraction of grain–obstacle contact-steps at the Coulomb limit.
+    pub coulomb_fraction: Option<f64>,
+    /// Diagnostics.
+    pub diagnostics: Diagnostics,
+    /// Speed.
+    pub perf: Perf,
+    /// Total steps taken.
+    pub steps: u64,
+    /// Steps measured.
+    pub measured_steps: u64,
+    /// The full configuration of the run.
+    pub config: Config,
+}
+
+fn ratio(a: f64, b: f64) -> Option<f64> {
+    (b != 0.0 && a.is_finite() && b.is_finite()).then(|| a / b)
+}
+
+fn arc_report(s: &ArcSums, steps: u64) -> ArcReport {
+    let n = s.contacts as f64;
+    let per = if steps > 0 { 1.0 / steps as f64 } else { 0.0 };
+    ArcReport {
+        contacts: s.contacts,
+        mean_vx: ratio(s.sum_vx, n),
+        mean_vy: ratio(s.sum_vy, n),
+        lift: s.sum_fy * per,
+        drag: s.sum_fx * per,
+    }
+}
+
+impl Simulation {
+    /// Reduces the accumulators to the summary; `wall_seconds` is the stepping time.
+    pub fn summary(&self, wall_seconds: f64) -> Result<Summary, EngineError> {
+        let m = &self.meas;
+        let comp = |k| estimate(&m.forces.component(k));
+        let cfg = &self.config;
+        let c = &cfg.contact;
+        let g = self.law.normal.gamma_n();
+        let pair = |m_eff: f64| -> Result<PairRestitution, EngineError> {
+            let wrap = |source| EngineError::Contact {
+                field: "contact.gamma_n",
+                source,
+            };
+            Ok(PairRestitution {
+                m_eff,
+                exact: restitution(c.kappa, g, m_eff, RestitutionFormula::Exact, c.clip)
+                    .map_err(wrap)?,
+                approx: restitution(c.kappa, g, m_eff, RestitutionFormula::Approx, c.clip)
+                    .map_err(wrap)?,
+            })
+        };
+        let rest = RestitutionReport {
+            clip: c.clip,
+            gamma_n: g,
+            grain_grain: pair(0.5 * MASS)?,
+            grain_obstacle: pair(MASS)?,
+        };
+        let nu = if m.upstream_samples > 0 {
+            m.upstream_fraction_sum / m.upstream_samples as f64
+        } else {
+            0.0
+        };
+        let theory = if cfg.obstacle.enabled {
+            let o = Obstacle {
+                a: cfg.obstacle.a,
+                k: cfg.obstacle.k,
+                phi: cfg.obstacle.phi,
+            };
+            let s = Stream {
+                nu,
+                u: cfg.flow.u,
+                m: MASS,
+                d: 2.0 * RADIUS,
+                e: rest.grain_obstacle.exact,
+            };
+            let p = dilute_force(&o, &s, 0.0)?;
+            let q = dilute_force(&o, &s, RADIUS)?;
+            Some(TheoryReport {
+                nu,
+                e: s.e,
+                lift: p.lift,
+                drag: p.drag,
+                lift_enlarged: q.lift,
+                drag_enlarged: q.drag,
+                lift_ad: p.lift_ad,
+                lift_ac: p.lift_ac,
+            })
+        } else {
+            None
+        };
+        let ad = arc_report(&m.arcs.ad, m.steps);
+        let ac = arc_report(&m.arcs.ac, m.steps);
+        let opt_ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).and_then(|(a, b)| ratio(a, b));
+        let d = &m.diagnostics;
+        let particle_steps = self.step * self.p.len() as u64;
+        Ok(Summary {
+            lift: comp(1),
+            drag: comp(0),
+            lift_normal: comp(3),
+            lift_tangential: comp(5),
+            drag_normal: comp(2),
+            drag_tangential: comp(4),
+            upstream_area_fraction: nu,
+            restitution: rest,
+            theory,
+            arcs: Arcs {
+                AD: ad,
+                AC: ac,
+                ratio_AD_AC: ArcRatios {
+                    contacts: ratio(ad.contacts as f64, ac.contacts as f64),
+                    mean_vx: opt_ratio(ad.mean_vx, ac.mean_vx),
+                    mean_vy: opt_ratio(ad.mean_vy, ac.mean_vy),
+                },
+            },
+            coulomb_fraction: ratio(d.sliding_contacts as f64, d.obstacle_contacts as f64),
+            diagnostics: *d,
+            perf: Perf {
+                particle_steps,
+                wall_seconds,
+                ns_per_particle_step: if particle_steps > 0 {
+                    wall_seconds * 1e9 / particle_steps as f64
+                } else {
+                    0.0
+                },
+            },
+            steps: self.step,
+            measured_steps: m.steps,
+            config: cfg.clone(),
+        })
+    }
+}
