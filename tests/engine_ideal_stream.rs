@@ -3,8 +3,13 @@
 //! fraction and the grain–obstacle restitution within 3 %, and the lift within its
 //! statistical error (or 5 %). Grain centres hit the curve parallel to the ellipse at d/2, so
 //! the theory is that of the enlarged obstacle (which has the same lift).
+//!
+//! The y boundary is open (`boundary_y = "reinsert"`): in a periodic box the grains reflected
+//! off the obstacle (from a 45° face they leave almost vertically) wrap round in y and strike
+//! the obstacle's top again, which at k = 0.8, φ = −π/4 lowers the lift 16 % below the theory
+//! while the drag still agrees to 0.5 % — a property of that box, not of the dilute limit.
 
-use granlift::engine::{Config, Simulation};
+use granlift::engine::{BoundaryY, Config, Simulation};
 use std::f64::consts::FRAC_PI_4;
 
 fn ideal(k: f64, phi: f64, seed: u64) -> granlift::engine::Summary {
@@ -14,8 +19,10 @@ fn ideal(k: f64, phi: f64, seed: u64) -> granlift::engine::Summary {
     cfg.obstacle.phi = phi;
     cfg.flow.grain_grain = false;
     cfg.flow.f = 0.0;
-    cfg.run.thermal_steps = 2_000;
-    cfg.run.measure_steps = 40_000;
+    cfg.flow.boundary_y = BoundaryY::Reinsert;
+    cfg.run.thermal_steps = 10_000;
+    // Long enough that the drag's standard error is below 1 %, so 3 % is a real test.
+    cfg.run.measure_steps = 150_000;
     let mut sim = Simulation::new(cfg).unwrap();
     let wall = sim.run(&mut |_| {}).unwrap();
     sim.summary(wall).unwrap()
@@ -27,6 +34,10 @@ fn ideal_stream_matches_dilute_theory() {
         let s = ideal(k, phi, 7);
         let t = s.theory.unwrap();
         let drag_err = (s.drag.mean - t.drag_enlarged) / t.drag_enlarged;
+        assert!(
+            s.drag.sem.unwrap() < 0.01 * t.drag_enlarged,
+            "run too short for the test"
+        );
         assert!(
             drag_err.abs() < 0.03,
             "k={k} phi={phi}: drag {} vs theory {} ({:+.2} %)",

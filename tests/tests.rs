@@ -8,6 +8,7 @@ mod engine_conservation;
 mod engine_ideal_stream;
 mod engine_placement;
 mod engine_restitution;
+mod engine_single_impact;
 mod engine_symmetry;
 mod geom_props;
 mod theory_paper_form;

@@ -192,7 +192,7 @@ mod tests {
                     got.push((a, b, s * dx, s * dy));
                 }
             });
-            got.sort_by(|p, q| (p.0, p.1).cmp(&(q.0, q.1)));
+            got.sort_by_key(|p| (p.0, p.1));
             let want = brute_force_pairs(&x, &y, lx, ly, 1.0, px, py);
             assert_eq!(got.len(), want.len(), "{lx} {ly} {px} {py}");
             for (g, w) in got.iter().zip(&want) {

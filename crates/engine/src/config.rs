@@ -21,7 +21,7 @@
 //! | `flow.u` | stream speed U | 10 |
 //! | `flow.f` | reinsertion u_y uniform in [−fU, fU] | 0.1 |
 //! | `flow.boundary_x` | `"reinsert"` or `"periodic"` | `"reinsert"` |
-//! | `flow.boundary_y` | `"periodic"` or `"walls"` | `"periodic"` |
+//! | `flow.boundary_y` | `"periodic"`, `"walls"` or `"reinsert"` (open) | `"periodic"` |
 //! | `flow.grain_grain` | grain–grain contacts on (false: ideal stream) | true |
 //! | `run.dt` | time step Δt | 0.001 |
 //! | `run.thermal_steps` | steps before measuring | 20000 |
@@ -159,6 +159,11 @@ pub enum BoundaryY {
     Periodic,
     /// Flat rigid walls at y = 0 and y = L_Y (same contact law).
     Walls,
+    /// Open: a grain leaving through y = 0 or y = L_Y is reinserted at the inlet, like one
+    /// leaving downstream. With the ideal stream this is the dilute-stream limit proper: in a
+    /// periodic box the grains reflected off the obstacle recirculate across y and strike it
+    /// again (see docs/model.md).
+    Reinsert,
 }
 
 /// `[flow]`.

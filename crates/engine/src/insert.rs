@@ -8,6 +8,9 @@
 //!   velocity `(U, u_y)`, `u_y` uniform in `[−fU, fU]`, and no spin. After `run.insert_tries`
 //!   failed tries it goes to the freest position tried and the failure is counted.
 //!
+//! - Open y boundary (`boundary_y = "reinsert"`): a grain leaving through y = 0 or y = L_Y is
+//!   reinserted the same way (counted as a lateral exit).
+//!
 //! Every draw comes from the simulation's seeded PCG64 stream, in a fixed order.
 
 use crate::config::{BoundaryX, BoundaryY};
@@ -22,7 +25,7 @@ impl Simulation {
     fn y_range(&self) -> (f64, f64) {
         let ly = self.config.system.ly;
         match self.config.flow.boundary_y {
-            BoundaryY::Periodic => (0.0, ly),
+            BoundaryY::Periodic | BoundaryY::Reinsert => (0.0, ly),
             BoundaryY::Walls => (RADIUS, ly - RADIUS),
         }
     }
@@ -131,6 +134,15 @@ impl Simulation {
                     }
                 } else if *y >= ly {
                     *y -= ly;
+                }
+            }
+        }
+        if self.config.flow.boundary_y == BoundaryY::Reinsert {
+            for i in 0..self.p.len() {
+                let y = self.p.y[i];
+                if y < 0.0 || y >= ly {
+                    self.meas.diagnostics.lateral_exits += 1;
+                    self.reinsert(i);
                 }
             }
         }

@@ -208,6 +208,8 @@ pub struct Diagnostics {
     pub upstream_exits: u64,
     /// Grains that left through the right edge and were reinserted.
     pub downstream_exits: u64,
+    /// Grains that left through y = 0 or y = L_Y with the open y boundary and were reinserted.
+    pub lateral_exits: u64,
     /// Reinsertions that found no overlap-free position (placed at the freest try).
     pub failed_insertions: u64,
     /// Largest grain–grain overlap seen, over d.

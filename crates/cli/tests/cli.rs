@@ -1,0 +1,153 @@
+//! The `granlift` binary: bad configurations give a clear error naming the field, exit status
+//! 2, and leave no output directory behind; good ones write every file; `theory --json` and
+//! `collide --json` carry their contract fields.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granlift"))
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("granlift-cli-test-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+#[test]
+fn bad_configs_name_the_field_and_write_nothing() {
+    let cases: &[(&[&str], &str)] = &[
+        (&["--set", "system.n=-5"], "system.n"),
+        (&["--set", "obstacle.a=60"], "obstacle.a"),
+        (&["--set", "obstacle.k=1.5"], "obstacle.k"),
+        (&["--set", "run.dt=0"], "run.dt"),
+        (&["--set", "run.dt=-0.001"], "run.dt"),
+        (&["--set", "system.bogus=3"], "bogus"),
+        (&["--set", "system.n=100000"], "system.n"),
+        (&["--set", "flow.boundary_x=sideways"], "sideways"),
+    ];
+    for (i, (args, field)) in cases.iter().enumerate() {
+        let out = tmp(&format!("bad{i}"));
+        let o = bin()
+            .arg("run")
+            .args(*args)
+            .arg("--out")
+            .arg(&out)
+            .arg("--quiet")
+            .output()
+            .unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
+        assert!(
+            err.contains(field),
+            "{args:?}: error does not name `{field}`: {err}"
+        );
+        assert!(!out.exists(), "{args:?}: output directory was created");
+    }
+    // Unknown key in a TOML file.
+    let cfg = std::env::temp_dir().join(format!("granlift-cli-test-{}.toml", std::process::id()));
+    std::fs::write(&cfg, "[obstacle]\na = 10\nkk = 0.5\n").unwrap();
+    let out = tmp("badfile");
+    let o = bin()
+        .args(["run", "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(err.contains("kk"), "{err}");
+    assert!(!out.exists());
+}
+
+#[test]
+fn small_run_writes_all_files() {
+    let out = tmp("good");
+    let o = bin()
+        .args([
+            "run",
+            "--quiet",
+            "--set",
+            "run.thermal_steps=200",
+            "--set",
+            "run.measure_steps=2000",
+            "--set",
+            "output.snapshot=true",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    for f in [
+        "summary.json",
+        "forces.csv",
+        "fields.csv",
+        "profiles.csv",
+        "snapshot.csv",
+    ] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    for key in [
+        "lift",
+        "drag",
+        "lift_normal",
+        "lift_tangential",
+        "drag_normal",
+        "drag_tangential",
+        "upstream_area_fraction",
+        "restitution",
+        "theory",
+        "arcs",
+        "coulomb_fraction",
+        "diagnostics",
+        "perf",
+        "config",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert!(s["lift"]["mean"].is_f64() && s["lift"]["sem"].is_f64());
+    assert!(s["perf"]["ns_per_particle_step"].as_f64().unwrap() > 0.0);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn theory_and_collide_json_contracts() {
+    let o = bin()
+        .args([
+            "theory",
+            "--phi=-0.7853981633974483",
+            "--k",
+            "0.8",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert!((v["lift"].as_f64().unwrap() - 77.886923).abs() < 1e-5);
+    for p in ["A", "B", "C", "D"] {
+        assert_eq!(v[p].as_array().unwrap().len(), 2);
+    }
+    let o = bin()
+        .args([
+            "collide",
+            "--gamma-n",
+            "100",
+            "--against",
+            "obstacle",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    for k in ["measured", "exact", "approx"] {
+        assert!(v[k].is_f64(), "{k}");
+    }
+    assert!((v["exact"].as_f64().unwrap() - 0.4864).abs() < 1e-3);
+}
