@@ -58,7 +58,32 @@ impl Simulation {
     /// Builds a simulation from a configuration and an explicit initial state (velocities
     /// included), skipping random placement; `system.n` is taken from the state.
     pub fn with_state(mut config: Config, state: Particles) -> Result<Self, EngineError> {
-        config.system.n = state.len() as i64;
+        let n = state.len();
+        let lens = [
+            state.y.len(),
+            state.vx.len(),
+            state.vy.len(),
+            state.omega.len(),
+            state.fx.len(),
+            state.fy.len(),
+            state.torque.len(),
+        ];
+        if lens.iter().any(|&l| l != n) {
+            return Err(EngineError::InvalidConfig {
+                field: "state",
+                value: format!("{n} x positions, other arrays {lens:?}"),
+                reason: "all particle arrays must have the same length",
+            });
+        }
+        if let Some(i) = (0..n).find(|&i| {
+            !(state.x[i] + state.y[i] + state.vx[i] + state.vy[i] + state.omega[i]).is_finite()
+        }) {
+            return Err(EngineError::NonFinite {
+                particle: i,
+                step: 0,
+            });
+        }
+        config.system.n = n as i64;
         let mut sim = Self::build(config)?;
         sim.p = state;
         sim.compute_forces();
