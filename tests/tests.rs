@@ -6,6 +6,7 @@
 mod contact_collision;
 mod engine_conservation;
 mod engine_ideal_stream;
+mod engine_neighbors;
 mod engine_placement;
 mod engine_restitution;
 mod engine_single_impact;

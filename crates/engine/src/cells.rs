@@ -97,6 +97,9 @@ impl CellList {
             for cx in 0..nx {
                 let c = (cy * nx + cx) as usize;
                 let own = &self.sorted[self.start[c] as usize..self.start[c + 1] as usize];
+                if own.is_empty() {
+                    continue;
+                }
                 for (k, &i) in own.iter().enumerate() {
                     let i = i as usize;
                     for &j in &own[k + 1..] {

@@ -30,6 +30,7 @@
 //! | `run.field_every` | sample fields and upstream density every this many steps | 10 |
 //! | `run.profile_bins` | number of α bins of the angular profiles | 72 |
 //! | `run.insert_tries` | random tries to find a free inlet position | 100 |
+//! | `run.skin` | Verlet-list skin (d); speed only | 0.3 |
 //! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
 //! | `output.snapshot` | write the final configuration | false |
 //!
@@ -212,6 +213,9 @@ pub struct RunConfig {
     pub profile_bins: i64,
     /// Random tries per reinsertion.
     pub insert_tries: i64,
+    /// Verlet-list skin (d): pairs closer than d + skin are listed; the list is rebuilt when a
+    /// grain has moved skin/2. Changes speed only, not physics (up to summation order).
+    pub skin: f64,
 }
 
 impl Default for RunConfig {
@@ -224,6 +228,7 @@ impl Default for RunConfig {
             field_every: 10,
             profile_bins: 72,
             insert_tries: 100,
+            skin: 0.3,
         }
     }
 }
@@ -425,6 +430,16 @@ impl Config {
                 "run.profile_bins",
                 r.profile_bins,
                 "must be in 1..=100000",
+            ));
+        }
+        if !(r.skin.is_finite() && r.skin > 0.0 && r.skin <= 5.0) {
+            return Err(invalid("run.skin", r.skin, "must be in (0, 5]"));
+        }
+        if s.lx < 2.0 * (1.0 + r.skin) + 1.0 || s.ly < 2.0 * (1.0 + r.skin) + 1.0 {
+            return Err(invalid(
+                "run.skin",
+                r.skin,
+                "the box must be wider than 2 (d + skin) + d",
             ));
         }
         if r.insert_tries < 1 {

@@ -1,11 +1,12 @@
-//! Force evaluation: grain–grain pairs from the cell list, grain–obstacle contacts (broad
+//! Force evaluation: grain–grain pairs from the Verlet list ([`crate::neighbors`]), grain–obstacle contacts (broad
 //! phase by the circumscribed circle, narrow phase by geom's closest point), grain–wall
 //! contacts; all through the one kernel of `granlift-contact`.
 //!
-//! Sums run in a fixed order (cells in order, grains in index order within a cell), so the
+//! Sums run in a fixed order (the list's pair order, then the fresh grains' pairs), so the
 //! result is a deterministic function of the state.
 
 use crate::config::BoundaryY;
+use crate::neighbors::min_image;
 use crate::sim::{Simulation, RADIUS};
 use granlift_contact::{contact_force, BodyVelocity, ContactGeometry, Vector};
 use granlift_geom::{Ellipse, Point};
@@ -18,14 +19,19 @@ impl Simulation {
         p.torque.iter_mut().for_each(|v| *v = 0.0);
         let law = self.law;
         let diam2 = (2.0 * RADIUS) * (2.0 * RADIUS);
+        self.nlist.update(&p.x, &p.y, 2.0 * RADIUS);
         if self.config.flow.grain_grain {
-            self.cells.build(&p.x, &p.y);
+            let (lx, ly) = (self.config.system.lx, self.config.system.ly);
+            let px = self.config.flow.boundary_x == crate::config::BoundaryX::Periodic;
+            let py = self.config.flow.boundary_y == BoundaryY::Periodic;
             let (m_eff, guard) = (0.5, self.guard.0);
             let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
             let (x, y) = (&p.x, &p.y);
             let (vx, vy, om) = (&p.vx, &p.vy, &p.omega);
             let (fx, fy, tq) = (&mut p.fx, &mut p.fy, &mut p.torque);
-            self.cells.for_each_candidate(x, y, |i, j, dx, dy| {
+            let mut pair = |i: usize, j: usize| {
+                let dx = min_image(x[i] - x[j], lx, px);
+                let dy = min_image(y[i] - y[j], ly, py);
                 if dx * dx + dy * dy >= diam2 {
                     return;
                 }
@@ -50,7 +56,21 @@ impl Simulation {
                 fy[j] -= f.force.y;
                 tq[i] += f.torque_i;
                 tq[j] += f.torque_j;
-            });
+            };
+            let fresh = &self.nlist.fresh;
+            if self.nlist.fresh_list.is_empty() {
+                for &(i, j) in &self.nlist.pairs {
+                    pair(i as usize, j as usize);
+                }
+            } else {
+                for &(i, j) in &self.nlist.pairs {
+                    let (i, j) = (i as usize, j as usize);
+                    if !(fresh[i] || fresh[j]) {
+                        pair(i, j);
+                    }
+                }
+                self.nlist.fresh_pairs(&mut pair);
+            }
             self.meas.diagnostics.max_overlap_grain = max_overlap;
         }
         self.obstacle_force = [0.0; 6];
@@ -72,7 +92,10 @@ impl Simulation {
         let p = &mut self.p;
         let meas = &mut self.meas;
         let mut total = [0.0; 6];
-        for i in 0..p.x.len() {
+        let nl = &self.nlist;
+        let near = nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]);
+        for &i in near.chain(nl.fresh_list.iter()) {
+            let i = i as usize;
             let (dx, dy) = (p.x[i] - c.x, p.y[i] - c.y);
             if dx * dx + dy * dy >= reach2 {
                 continue;
@@ -210,5 +233,34 @@ impl Simulation {
             }
         }
         e
+    }
+}
+
+impl Simulation {
+    /// The grain–grain pairs `(min, max)` that the force loop treats as touching at the
+    /// current positions, as found through the neighbour list (listed pairs plus the fresh
+    /// grains' pairs), sorted. A diagnostic for tests against a brute-force search; allocates.
+    pub fn touching_pairs(&self) -> Vec<(usize, usize)> {
+        let (lx, ly) = (self.config.system.lx, self.config.system.ly);
+        let px = self.config.flow.boundary_x == crate::config::BoundaryX::Periodic;
+        let py = self.config.flow.boundary_y == BoundaryY::Periodic;
+        let (x, y) = (&self.p.x, &self.p.y);
+        let mut out = Vec::new();
+        let mut visit = |i: usize, j: usize| {
+            let dx = min_image(x[i] - x[j], lx, px);
+            let dy = min_image(y[i] - y[j], ly, py);
+            if dx * dx + dy * dy < 4.0 * RADIUS * RADIUS {
+                out.push((i.min(j), i.max(j)));
+            }
+        };
+        let nl = &self.nlist;
+        for &(i, j) in &nl.pairs {
+            if !(nl.fresh[i as usize] || nl.fresh[j as usize]) {
+                visit(i as usize, j as usize);
+            }
+        }
+        nl.fresh_pairs(&mut visit);
+        out.sort_unstable();
+        out
     }
 }

@@ -123,20 +123,10 @@ impl Simulation {
         Ok(())
     }
 
+    /// Reinserts the grains that left through a non-periodic edge (the periodic directions are
+    /// wrapped during the drift): lateral exits first, then those along x.
     pub(crate) fn apply_boundaries(&mut self) {
         let (lx, ly) = (self.config.system.lx, self.config.system.ly);
-        if self.config.flow.boundary_y == BoundaryY::Periodic {
-            for y in self.p.y.iter_mut() {
-                if *y < 0.0 {
-                    *y += ly;
-                    if *y >= ly {
-                        *y = 0.0;
-                    }
-                } else if *y >= ly {
-                    *y -= ly;
-                }
-            }
-        }
         if self.config.flow.boundary_y == BoundaryY::Reinsert {
             for i in 0..self.p.len() {
                 let y = self.p.y[i];
@@ -146,29 +136,15 @@ impl Simulation {
                 }
             }
         }
-        match self.config.flow.boundary_x {
-            BoundaryX::Periodic => {
-                for x in self.p.x.iter_mut() {
-                    if *x < 0.0 {
-                        *x += lx;
-                        if *x >= lx {
-                            *x = 0.0;
-                        }
-                    } else if *x >= lx {
-                        *x -= lx;
-                    }
-                }
-            }
-            BoundaryX::Reinsert => {
-                for i in 0..self.p.len() {
-                    let x = self.p.x[i];
-                    if x >= lx {
-                        self.meas.diagnostics.downstream_exits += 1;
-                        self.reinsert(i);
-                    } else if x < 0.0 {
-                        self.meas.diagnostics.upstream_exits += 1;
-                        self.reinsert(i);
-                    }
+        if self.config.flow.boundary_x == BoundaryX::Reinsert {
+            for i in 0..self.p.len() {
+                let x = self.p.x[i];
+                if x >= lx {
+                    self.meas.diagnostics.downstream_exits += 1;
+                    self.reinsert(i);
+                } else if x < 0.0 {
+                    self.meas.diagnostics.upstream_exits += 1;
+                    self.reinsert(i);
                 }
             }
         }
@@ -222,5 +198,7 @@ impl Simulation {
         p.fx[i] = 0.0;
         p.fy[i] = 0.0;
         p.torque[i] = 0.0;
+        self.nlist.mark_fresh(i);
+        self.nlist.reset_displacement(i);
     }
 }

@@ -11,8 +11,9 @@
 //! A pure function of its [`Config`] (seed included): [`Simulation::new`] places the grains,
 //! [`Simulation::step`] advances one time step, [`Simulation::run`] does the thermalization and
 //! measurement phases and [`Simulation::summary`] reduces the accumulators. State lives in flat
-//! arrays ([`Particles`]); the neighbour search is a cell list rebuilt every step by counting
-//! sort ([`cells`]), O(N) with no allocation per step. There is no global state and nothing
+//! arrays ([`Particles`]); the neighbour search is a Verlet list with a skin ([`neighbors`]),
+//! built in O(N) from a cell list ([`cells`]) and rebuilt only when a grain has moved half the
+//! skin; no allocation per step. There is no global state and nothing
 //! here prints.
 //!
 //! # Integration
@@ -26,6 +27,7 @@ pub mod config;
 mod forces;
 mod insert;
 pub mod measure;
+pub mod neighbors;
 pub mod particles;
 pub mod sim;
 pub mod stats;

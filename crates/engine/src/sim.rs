@@ -12,6 +12,7 @@
 use crate::cells::CellList;
 use crate::config::{BoundaryX, BoundaryY, Config};
 use crate::measure::{Fields, ForceBlocks, Measurements, Profiles};
+use crate::neighbors::VerletList;
 use crate::particles::Particles;
 use crate::EngineError;
 use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
@@ -35,6 +36,7 @@ pub struct Simulation {
     pub(crate) ellipse: Option<Ellipse>,
     pub(crate) p: Particles,
     pub(crate) cells: CellList,
+    pub(crate) nlist: VerletList,
     pub(crate) rng: Pcg64,
     pub(crate) step: u64,
     pub(crate) measuring: bool,
@@ -137,7 +139,19 @@ impl Simulation {
             profiles: Profiles::new(config.run.profile_bins as usize),
             ..Default::default()
         };
+        let nlist = VerletList::new(
+            n,
+            s.lx,
+            s.ly,
+            2.0 * RADIUS,
+            config.run.skin,
+            config.flow.boundary_x == BoundaryX::Periodic,
+            config.flow.boundary_y == BoundaryY::Periodic,
+            config.flow.grain_grain,
+            ellipse.map(|e| (e.centre().x, e.centre().y, e.circumradius() + RADIUS)),
+        );
         Ok(Self {
+            nlist,
             rng: Pcg64::seed_from_u64(s.seed),
             law: ContactLaw { normal, tangential },
             ellipse,
@@ -164,10 +178,12 @@ impl Simulation {
     /// The grains, mutably (e.g. to set velocities before a run). Call
     /// [`Simulation::refresh_forces`] after moving grains.
     pub fn particles_mut(&mut self) -> &mut Particles {
+        self.nlist.invalidate();
         &mut self.p
     }
     /// Recomputes the forces for the current state.
     pub fn refresh_forces(&mut self) {
+        self.nlist.invalidate();
         self.compute_forces();
     }
     /// The obstacle, if present.
@@ -220,26 +236,32 @@ impl Simulation {
         let dt = self.config.run.dt;
         let h = 0.5 * dt;
         let hi = h / INERTIA;
-        let p = &mut self.p;
-        for i in 0..p.len() {
-            p.vx[i] += h * p.fx[i];
-            p.vy[i] += h * p.fy[i];
-            p.omega[i] += hi * p.torque[i];
-            p.x[i] += dt * p.vx[i];
-            p.y[i] += dt * p.vy[i];
+        let lim2 = 0.25 * self.config.run.skin * self.config.run.skin;
+        let cfg = &self.config;
+        let (outside, stale) = kick_drift(
+            &mut self.p,
+            self.nlist.displacements(),
+            h,
+            hi,
+            dt,
+            (cfg.system.lx, cfg.system.ly),
+            (
+                cfg.flow.boundary_x == BoundaryX::Periodic,
+                cfg.flow.boundary_y == BoundaryY::Periodic,
+            ),
+            lim2,
+        );
+        if stale {
+            self.nlist.invalidate();
         }
-        self.apply_boundaries();
+        if outside {
+            self.apply_boundaries();
+        }
         self.compute_forces();
-        let p = &mut self.p;
-        let mut ok = true;
-        for i in 0..p.len() {
-            p.vx[i] += h * p.fx[i];
-            p.vy[i] += h * p.fy[i];
-            p.omega[i] += hi * p.torque[i];
-            ok &= (p.vx[i] + p.vy[i] + p.omega[i]).is_finite();
-        }
+        let ok = kick(&mut self.p, h, hi);
         self.step += 1;
         if !ok {
+            let p = &self.p;
             let particle = (0..p.len())
                 .find(|&i| !(p.vx[i] + p.vy[i] + p.omega[i] + p.x[i] + p.y[i]).is_finite())
                 .unwrap_or(0);
@@ -300,4 +322,97 @@ impl Simulation {
         self.set_measuring(false);
         Ok(start.elapsed().as_secs_f64())
     }
+}
+
+/// First half kick, drift, wrap of the periodic directions and the neighbour-list
+/// displacement bookkeeping, fused into one pass over the arrays (each re-sliced to one length
+/// so the loop carries no bounds checks). Returns whether some grain left a non-periodic edge
+/// (to be reinserted) and whether some grain moved more than `skin/2` since the last rebuild.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn kick_drift(
+    p: &mut Particles,
+    disp: (&mut [f64], &mut [f64]),
+    h: f64,
+    hi: f64,
+    dt: f64,
+    (lx, ly): (f64, f64),
+    (px, py): (bool, bool),
+    lim2: f64,
+) -> (bool, bool) {
+    let n = p.x.len();
+    let (x, y) = (&mut p.x[..n], &mut p.y[..n]);
+    let (vx, vy, om) = (&mut p.vx[..n], &mut p.vy[..n], &mut p.omega[..n]);
+    let (fx, fy, tq) = (&p.fx[..n], &p.fy[..n], &p.torque[..n]);
+    let (ddx, ddy) = (&mut disp.0[..n], &mut disp.1[..n]);
+    // Separate simple loops: each is a map or an integer count, which the compiler vectorises.
+    for i in 0..n {
+        vx[i] += h * fx[i];
+        vy[i] += h * fy[i];
+        om[i] += hi * tq[i];
+        let (sx, sy) = (dt * vx[i], dt * vy[i]);
+        x[i] += sx;
+        y[i] += sy;
+        ddx[i] += sx;
+        ddy[i] += sy;
+    }
+    let mut far = 0usize;
+    for i in 0..n {
+        far += (ddx[i] * ddx[i] + ddy[i] * ddy[i] > lim2) as usize;
+    }
+    let mut out = 0usize;
+    if py {
+        y.iter_mut().for_each(|v| *v = wrap(*v, ly));
+    } else {
+        out += y
+            .iter()
+            .map(|&v| ((v < 0.0) | (v >= ly)) as usize)
+            .sum::<usize>();
+    }
+    if px {
+        x.iter_mut().for_each(|v| *v = wrap(*v, lx));
+    } else {
+        out += x
+            .iter()
+            .map(|&v| ((v < 0.0) | (v >= lx)) as usize)
+            .sum::<usize>();
+    }
+    let (outside, stale) = (out > 0, far > 0);
+    (outside, stale)
+}
+
+/// Wraps a coordinate that left `[0, l)` by less than `l` back into it, as selects rather than
+/// branches.
+#[inline(always)]
+fn wrap(v: f64, l: f64) -> f64 {
+    let w = v + if v < 0.0 { l } else { 0.0 } - if v >= l { l } else { 0.0 };
+    // v + l can round up to l for tiny negative v.
+    if w >= l {
+        0.0
+    } else {
+        w
+    }
+}
+
+/// Second half kick; returns whether every velocity is finite.
+#[inline]
+fn kick(p: &mut Particles, h: f64, hi: f64) -> bool {
+    let n = p.x.len();
+    let (vx, vy, om) = (&mut p.vx[..n], &mut p.vy[..n], &mut p.omega[..n]);
+    let (fx, fy, tq) = (&p.fx[..n], &p.fy[..n], &p.torque[..n]);
+    // NaN and ±∞ have all exponent bits set; OR-ing integer tests keeps the loop free of a
+    // floating-point dependency chain.
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    for i in 0..n {
+        vx[i] += h * fx[i];
+        vy[i] += h * fy[i];
+        om[i] += hi * tq[i];
+    }
+    let mut bad = 0u64;
+    for i in 0..n {
+        bad += ((vx[i].to_bits() & EXP == EXP)
+            | (vy[i].to_bits() & EXP == EXP)
+            | (om[i].to_bits() & EXP == EXP)) as u64;
+    }
+    bad == 0
 }

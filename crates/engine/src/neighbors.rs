@@ -1,0 +1,202 @@
+//! Verlet neighbour list with a skin, rebuilt only when some grain has moved far enough to
+//! make it stale.
+//!
+//! At a rebuild every pair closer than `d + skin` is stored (found with the cell list of
+//! [`crate::cells`], cells of side ≥ `d + skin`), and each grain's displacement is accumulated
+//! by the drift from then on. As long as every grain has moved less than `skin/2` since, no pair can have come closer than
+//! `d` without being listed, so the force loop only visits the listed pairs (Allen & Tildesley,
+//! *Computer Simulation of Liquids*, §5.3). Displacements use the minimum image across periodic
+//! edges, and so does the force loop, so wrapping round a periodic edge does not invalidate the
+//! list.
+//!
+//! Reinsertion teleports a grain: its listed pairs become meaningless and its new neighbours
+//! are unlisted. Rather than rebuilding (a grain is reinserted every few steps), such a grain
+//! is marked *fresh* until the next rebuild: the listed pairs that involve a fresh grain are
+//! skipped, and each step the fresh grains are paired directly with every grain near them in x
+//! ([`VerletList::fresh_pairs`]). A fresh grain's displacement restarts from zero at insertion.
+//!
+//! The pair order is that of the cell traversal at the rebuild, so the force sums stay a
+//! deterministic function of the state.
+
+use crate::cells::CellList;
+use serde::{Deserialize, Serialize};
+
+/// The neighbour list.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct VerletList {
+    skin: f64,
+    cells: CellList,
+    /// Listed pairs `(i, j)`.
+    pub(crate) pairs: Vec<(u32, u32)>,
+    /// Displacement of each grain since the last rebuild (accumulated by the drift).
+    disp_x: Vec<f64>,
+    disp_y: Vec<f64>,
+    /// Whether each grain was reinserted since the last rebuild.
+    pub(crate) fresh: Vec<bool>,
+    /// The fresh grains, in order of reinsertion.
+    pub(crate) fresh_list: Vec<u32>,
+    lx: f64,
+    ly: f64,
+    periodic_x: bool,
+    periodic_y: bool,
+    valid: bool,
+    /// Whether grain–grain pairs are listed (false for the ideal stream).
+    grain_pairs: bool,
+    /// Obstacle centre and contact reach `a + d/2`, if there is an obstacle.
+    obstacle: Option<(f64, f64, f64)>,
+    /// Grains that may touch the obstacle before the next rebuild (index order).
+    pub(crate) near_obstacle: Vec<u32>,
+    /// Grains that may touch a grain reinserted at the inlet before the next rebuild.
+    band: Vec<u32>,
+    /// Rebuilds so far.
+    pub rebuilds: u64,
+}
+
+/// Minimum-image component along a periodic length `l` (inputs differ by less than `1.5 l`).
+#[inline(always)]
+pub(crate) fn min_image(d: f64, l: f64, periodic: bool) -> f64 {
+    if periodic {
+        if d > 0.5 * l {
+            d - l
+        } else if d < -0.5 * l {
+            d + l
+        } else {
+            d
+        }
+    } else {
+        d
+    }
+}
+
+impl VerletList {
+    /// A list for `n` grains with interaction range `range` and the given skin.
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        n: usize,
+        lx: f64,
+        ly: f64,
+        range: f64,
+        skin: f64,
+        periodic_x: bool,
+        periodic_y: bool,
+        grain_pairs: bool,
+        obstacle: Option<(f64, f64, f64)>,
+    ) -> Self {
+        Self {
+            grain_pairs,
+            obstacle,
+            near_obstacle: Vec::with_capacity(n),
+            band: Vec::with_capacity(n),
+            skin,
+            cells: CellList::new(n, lx, ly, range + skin, periodic_x, periodic_y),
+            pairs: Vec::with_capacity(4 * n),
+            disp_x: vec![0.0; n],
+            disp_y: vec![0.0; n],
+            fresh: vec![false; n],
+            fresh_list: Vec::new(),
+            lx,
+            ly,
+            periodic_x,
+            periodic_y,
+            valid: false,
+            rebuilds: 0,
+        }
+    }
+
+    /// Marks the list stale (e.g. after the state was edited from outside).
+    pub fn invalidate(&mut self) {
+        self.valid = false;
+    }
+
+    /// Marks grain `i` as reinserted since the last rebuild.
+    pub fn mark_fresh(&mut self, i: usize) {
+        if !self.fresh[i] {
+            self.fresh[i] = true;
+            self.fresh_list.push(i as u32);
+        }
+    }
+
+    /// The displacement accumulators `(dx, dy)` since the last rebuild, for the drift to add
+    /// to; when one exceeds `skin/2` the drift calls [`VerletList::invalidate`].
+    pub fn displacements(&mut self) -> (&mut [f64], &mut [f64]) {
+        (&mut self.disp_x, &mut self.disp_y)
+    }
+
+    /// Rebuilds the list if it is stale.
+    pub fn update(&mut self, x: &[f64], y: &[f64], range: f64) {
+        if !self.valid {
+            self.rebuild(x, y, range);
+        }
+    }
+
+    /// Zeroes grain `i`'s displacement (after reinsertion: its pairs come from
+    /// [`VerletList::fresh_pairs`] until the next rebuild).
+    pub fn reset_displacement(&mut self, i: usize) {
+        self.disp_x[i] = 0.0;
+        self.disp_y[i] = 0.0;
+    }
+
+    fn rebuild(&mut self, x: &[f64], y: &[f64], range: f64) {
+        let cut = range + self.skin;
+        let cut2 = cut * cut;
+        self.pairs.clear();
+        if self.grain_pairs {
+            self.cells.build(x, y);
+            let pairs = &mut self.pairs;
+            self.cells.for_each_candidate(x, y, |i, j, dx, dy| {
+                if dx * dx + dy * dy < cut2 {
+                    pairs.push((i as u32, j as u32));
+                }
+            });
+        }
+        // Every grain moves less than skin/2 before the next rebuild, so these lists stay
+        // complete: within reach + skin/2 of the obstacle centre now, or (inlet band) within
+        // d + skin of a grain reinserted at x = d/2 (which itself stays within skin/2 of it).
+        self.near_obstacle.clear();
+        if let Some((cx, cy, reach)) = self.obstacle {
+            let r = reach + 0.5 * self.skin;
+            let r2 = r * r;
+            for i in 0..x.len() {
+                let (dx, dy) = (x[i] - cx, y[i] - cy);
+                if dx * dx + dy * dy < r2 {
+                    self.near_obstacle.push(i as u32);
+                }
+            }
+        }
+        self.band.clear();
+        if self.grain_pairs {
+            let edge = 0.5 * range + range + self.skin;
+            for (i, &xi) in x.iter().enumerate() {
+                if xi < edge || (self.periodic_x && xi > self.lx - edge) {
+                    self.band.push(i as u32);
+                }
+            }
+        }
+        self.disp_x.iter_mut().for_each(|d| *d = 0.0);
+        self.disp_y.iter_mut().for_each(|d| *d = 0.0);
+        for &f in &self.fresh_list {
+            self.fresh[f as usize] = false;
+        }
+        self.fresh_list.clear();
+        self.valid = true;
+        self.rebuilds += 1;
+    }
+
+    /// Calls `f(i, j)` for every pair involving a fresh grain that may interact: each fresh
+    /// grain with every non-fresh grain of the inlet band, then the pairs of fresh grains
+    /// (each once).
+    pub fn fresh_pairs(&self, mut f: impl FnMut(usize, usize)) {
+        for (k, &i) in self.fresh_list.iter().enumerate() {
+            let i = i as usize;
+            for &j in &self.band {
+                let j = j as usize;
+                if !self.fresh[j] {
+                    f(i, j);
+                }
+            }
+            for &j in &self.fresh_list[k + 1..] {
+                f(i, j as usize);
+            }
+        }
+    }
+}
