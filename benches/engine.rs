@@ -1,16 +1,63 @@
-//! Criterion bench of one engine step on the default case (N = 2500, L = 100, a = 10, k = 0.8,
-//! φ = −π/4, γ_n = 10), taken after 5000 steps so the stream has reached the obstacle.
+//! Criterion benches of the engine: one step on the paper's two systems after the shock has
+//! formed (10⁴ steps of warm-up in the setup, outside the timing), and the neighbour-list
+//! rebuild. Names: `engine::thing/param`.
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{criterion_group, criterion_main, Criterion};
+use granlift::engine::neighbors::VerletList;
 use granlift::engine::{Config, Simulation};
 
-fn step(c: &mut Criterion) {
-    let mut sim = Simulation::new(Config::default()).unwrap();
-    sim.advance(5_000, &mut |_| {}).unwrap();
-    c.bench_function("engine::step/default", |b| b.iter(|| sim.step().unwrap()));
+fn case(large: bool, gamma_n: f64) -> Config {
+    let mut c = Config::default();
+    if large {
+        c.system.n = 10_000;
+        c.system.lx = 200.0;
+        c.system.ly = 200.0;
+        c.obstacle.a = 40.0;
+    }
+    c.contact.gamma_n = Some(gamma_n);
+    c
 }
 
-criterion_group!(benches, step);
+fn step(c: &mut Criterion) {
+    for (name, large) in [("small", false), ("large", true)] {
+        for gamma_n in [10.0, 100.0] {
+            let mut sim = Simulation::new(case(large, gamma_n)).unwrap();
+            sim.advance(10_000, &mut |_| {}).unwrap();
+            c.bench_function(&format!("engine::step/{name}_gamma{gamma_n}"), |b| {
+                b.iter(|| sim.step().unwrap())
+            });
+        }
+    }
+}
+
+fn rebuild(c: &mut Criterion) {
+    for (name, large) in [("small", false), ("large", true)] {
+        let cfg = case(large, 10.0);
+        let mut sim = Simulation::new(cfg.clone()).unwrap();
+        sim.advance(10_000, &mut |_| {}).unwrap();
+        let p = sim.particles().clone();
+        let s = &cfg.system;
+        let mut list = VerletList::new(
+            p.len(),
+            s.lx,
+            s.ly,
+            1.0,
+            cfg.run.skin,
+            false,
+            true,
+            true,
+            Some((0.5 * s.lx, 0.5 * s.ly, cfg.obstacle.a + 0.5)),
+        );
+        c.bench_function(&format!("engine::neighbor_rebuild/{name}"), |b| {
+            b.iter(|| {
+                list.invalidate();
+                list.update(&p.x, &p.y, 1.0);
+            })
+        });
+    }
+}
+
+criterion_group!(benches, step, rebuild);
 criterion_main!(benches);

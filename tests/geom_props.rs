@@ -50,6 +50,19 @@ proptest! {
     }
 }
 
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(4000))]
+
+    /// `may_touch` is conservative: whenever it says no, the distance is at least r.
+    #[test]
+    fn may_touch_never_misses_a_contact(e in ellipse_strategy(), u in -1.3f64..1.3, v in -1.3f64..1.3, r in 0.01f64..2.0) {
+        let p = e.centre() + Vector::new(u * (e.a() + r), v * (e.a() + r));
+        if !e.may_touch(p, r) {
+            prop_assert!(e.closest_point(p).distance >= r * (1.0 - 1e-12));
+        }
+    }
+}
+
 #[test]
 fn circle_matches_parry_ball() {
     let e = Ellipse::new(3.0, 3.0, Point::new(1.0, -2.0), 0.7).unwrap();

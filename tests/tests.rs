@@ -5,6 +5,7 @@
 
 mod contact_collision;
 mod engine_conservation;
+mod engine_golden;
 mod engine_ideal_stream;
 mod engine_neighbors;
 mod engine_placement;

@@ -32,6 +32,10 @@ enum Command {
     Run(cmd::run::RunArgs),
     /// Measure the restitution of a head-on collision with the engine's integrator.
     Collide(cmd::collide::CollideArgs),
+    /// Time the engine on the paper's two systems (ns per particle-step).
+    Bench(cmd::bench::BenchArgs),
+    /// Write a run's initial state as a LAMMPS data file (for side-by-side comparisons).
+    LammpsData(cmd::lammps_data::LammpsDataArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -40,6 +44,8 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Theory(args) => cmd::theory::run(&args),
         Command::Run(args) => cmd::run::run(&args),
         Command::Collide(args) => cmd::collide::run(&args),
+        Command::Bench(args) => cmd::bench::run(&args),
+        Command::LammpsData(args) => cmd::lammps_data::run(&args),
     }
 }
 

@@ -97,7 +97,7 @@ impl Simulation {
         for &i in near.chain(nl.fresh_list.iter()) {
             let i = i as usize;
             let (dx, dy) = (p.x[i] - c.x, p.y[i] - c.y);
-            if dx * dx + dy * dy >= reach2 {
+            if dx * dx + dy * dy >= reach2 || !e.may_touch(Point::new(p.x[i], p.y[i]), RADIUS) {
                 continue;
             }
             let cp = e.closest_point(Point::new(p.x[i], p.y[i]));

@@ -13,8 +13,9 @@
 //!
 //! which lies in `[z₁ − 1, |(r₀z₀, z₁)| − 1]` (outside points) or `[z₁ − 1, 0]` (inside points).
 //! Eberly brackets the root and bisects; here `g` is decreasing and convex on `s > −1`, so
-//! Newton's method started at the left end of the bracket (where `g ≥ 0`) climbs monotonically
-//! to the root in a handful of steps. Any step that would leave the bracket or stop making
+//! Newton's method started anywhere left of the root (where `g ≥ 0`: the bracket's left end,
+//! or `s = 0` for outside points, which is close to the root near the surface) climbs
+//! monotonically to the root in a handful of steps. Any step that would leave the bracket or stop making
 //! progress hands over to Eberly's bisection, which always terminates, so the query never
 //! returns NaN for finite input. Points on an axis (`y₀ = 0` or `y₁ = 0`) take Eberly's closed
 //! forms. The normal is taken from the gradient `(x'/a², y'/b²)` at the closest point, which is
@@ -68,24 +69,35 @@ fn bisect_root(r0: f64, z0: f64, z1: f64, mut s0: f64, mut s1: f64) -> f64 {
 fn root(r0: f64, z0: f64, z1: f64, g0: f64) -> f64 {
     let n0 = r0 * z0;
     let lo = z1 - 1.0;
-    let hi = if g0 < 0.0 { 0.0 } else { n0.hypot(z1) - 1.0 };
-    let mut s = lo;
+    // n0 and z1 stay below ~1e140 for the queries `local_closest_point` passes (far points are
+    // pulled in first), so the plain square root cannot overflow.
+    let hi = if g0 < 0.0 {
+        0.0
+    } else {
+        (n0 * n0 + z1 * z1).sqrt() - 1.0
+    };
+    // Any start with g ≥ 0 climbs monotonically; outside the ellipse g(0) = g0 > 0, and s = 0
+    // is much nearer the root than z₁ − 1 for the points that matter most (near the surface).
+    let mut s = if g0 > 0.0 { lo.max(0.0) } else { lo };
     for _ in 0..64 {
-        let u0 = n0 / (s + r0);
-        let u1 = z1 / (s + 1.0);
-        let g = u0 * u0 + u1 * u1 - 1.0;
+        // Two divisions per step: the reciprocals serve both g and its derivative.
+        let i0 = 1.0 / (s + r0);
+        let i1 = 1.0 / (s + 1.0);
+        let (u0, u1) = (n0 * i0, z1 * i1);
+        let (q0, q1) = (u0 * u0, u1 * u1);
+        let g = q0 + q1 - 1.0;
         if g <= 0.0 {
             return s;
         }
-        let dg = -2.0 * (u0 * u0 / (s + r0) + u1 * u1 / (s + 1.0));
-        let next = s - g / dg;
-        if !next.is_finite() || next > hi || next <= s {
-            // Converged to rounding (no progress) or numerically unsafe: bisect what is left.
-            return if next <= s && next.is_finite() {
-                s
-            } else {
-                bisect_root(r0, z0, z1, s, hi)
-            };
+        let step = g / (2.0 * (q0 * i0 + q1 * i1));
+        let next = s + step;
+        if !next.is_finite() || next > hi {
+            return bisect_root(r0, z0, z1, s, hi);
+        }
+        // Quadratic convergence: once the step is at rounding level of s + 1 (the scale that
+        // enters x₁ = y₁/(s + 1)), the remaining error is far below it.
+        if next <= s || step <= 4.0 * f64::EPSILON * (s + 1.0) {
+            return next.max(s);
         }
         s = next;
     }
@@ -139,12 +151,36 @@ impl Ellipse {
         let grad = Vector::new(q.x / (a * a), q.y / (b * b));
         let normal = grad / grad.norm();
         let inside = (pq.x / a).powi(2) + (pq.y / b).powi(2) < 1.0;
-        let dist = (p.x - q.x).hypot(p.y - q.y);
+        let dist = if r > far {
+            (p.x - q.x).hypot(p.y - q.y)
+        } else {
+            ((p.x - q.x).powi(2) + (p.y - q.y).powi(2)).sqrt()
+        };
         ClosestPoint {
             point: q,
             distance: if inside { -dist } else { dist },
             normal,
         }
+    }
+
+    /// A cheap test that can only err on the safe side: `false` guarantees that the distance
+    /// from `p` to the ellipse is at least `r`; `true` means "maybe closer", to be settled by
+    /// [`Ellipse::closest_point`].
+    ///
+    /// With `F = x'²/a² + y'²/b² − 1` and q the closest point, `F(p) = F(p) − F(q) ≤
+    /// max|∇F| · |p − q|` along the segment; within the circle of radius `a + r` around the
+    /// centre, `|∇F| = 2√(x'²/a⁴ + y'²/b⁴) ≤ 2(a + r)/b²`. So outside that circle, or where
+    /// `F(p) ≥ 2r(a + r)/b²`, the distance is at least `r`.
+    #[inline]
+    pub fn may_touch(&self, p: Point, r: f64) -> bool {
+        let q = self.point_to_local(p);
+        let reach = self.a() + r;
+        if q.x * q.x + q.y * q.y >= reach * reach {
+            return false;
+        }
+        let (a, b) = (self.a(), self.b());
+        let f = (q.x / a) * (q.x / a) + (q.y / b) * (q.y / b) - 1.0;
+        f < 2.0 * r * reach / (b * b)
     }
 
     /// Closest point on the ellipse to the global point `p`, in global coordinates.

@@ -1,5 +1,7 @@
 //! One module per subcommand.
 
+pub mod bench;
 pub mod collide;
+pub mod lammps_data;
 pub mod run;
 pub mod theory;
