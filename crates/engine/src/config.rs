@@ -30,7 +30,7 @@
 //! | `run.field_every` | sample fields and upstream density every this many steps | 10 |
 //! | `run.profile_bins` | number of α bins of the angular profiles | 72 |
 //! | `run.insert_tries` | random tries to find a free inlet position | 100 |
-//! | `run.skin` | Verlet-list skin (d); speed only | 0.3 |
+//! | `run.skin` | Verlet-list skin (d); speed only | 0.5 |
 //! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
 //! | `output.snapshot` | write the final configuration | false |
 //!
@@ -228,7 +228,7 @@ impl Default for RunConfig {
             field_every: 10,
             profile_bins: 72,
             insert_tries: 100,
-            skin: 0.3,
+            skin: 0.5,
         }
     }
 }

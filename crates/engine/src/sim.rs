@@ -198,6 +198,10 @@ impl Simulation {
     pub fn steps(&self) -> u64 {
         self.step
     }
+    /// Neighbour-list rebuilds so far.
+    pub fn neighbor_rebuilds(&self) -> u64 {
+        self.nlist.rebuilds
+    }
     /// The accumulators.
     pub fn measurements(&self) -> &Measurements {
         &self.meas

@@ -38,6 +38,9 @@ pub struct BenchArgs {
     /// Independent runs at once, one per thread (ensemble throughput).
     #[arg(long, default_value_t = 1)]
     threads: usize,
+    /// Override one config key of every case (repeatable), e.g. `--set run.skin=0.5`.
+    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    set: Vec<String>,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -52,6 +55,7 @@ struct Row {
     steps: u64,
     wall_seconds: f64,
     ns_per_particle_step: f64,
+    steps_per_rebuild: f64,
 }
 
 /// The configuration of a bench case.
@@ -72,10 +76,15 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
     let threads = args.threads.max(1);
     let mut sims = Vec::with_capacity(threads);
     for t in 0..threads {
-        let mut sim = Simulation::new(case_config(large, gamma_n, 1 + t as u64))?;
+        let mut doc = serde_json::to_value(case_config(large, gamma_n, 1 + t as u64))?;
+        for a in &args.set {
+            granlift_engine::config::apply_override(&mut doc, a)?;
+        }
+        let mut sim = Simulation::new(Config::from_value(doc)?)?;
         sim.advance(args.warmup, &mut |_| {})?;
         sims.push(sim);
     }
+    let rebuilds0 = sims[0].neighbor_rebuilds();
     let start = Instant::now();
     std::thread::scope(|s| -> anyhow::Result<()> {
         let handles: Vec<_> = sims
@@ -99,6 +108,8 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
         steps: args.steps,
         wall_seconds: wall,
         ns_per_particle_step: wall * 1e9 / ps,
+        steps_per_rebuild: args.steps as f64
+            / (sims[0].neighbor_rebuilds() - rebuilds0).max(1) as f64,
     })
 }
 
@@ -122,13 +133,20 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "{:<6} {:>8} {:>6} {:>8} {:>8} {:>10} {:>14}",
-            "case", "gamma_n", "N", "threads", "steps", "wall [s]", "ns/part-step"
+            "{:<6} {:>8} {:>6} {:>8} {:>8} {:>10} {:>14} {:>14}",
+            "case", "gamma_n", "N", "threads", "steps", "wall [s]", "ns/part-step", "steps/rebuild"
         );
         for r in &rows {
             println!(
-                "{:<6} {:>8} {:>6} {:>8} {:>8} {:>10.3} {:>14.2}",
-                r.case, r.gamma_n, r.n, r.threads, r.steps, r.wall_seconds, r.ns_per_particle_step
+                "{:<6} {:>8} {:>6} {:>8} {:>8} {:>10.3} {:>14.2} {:>14.1}",
+                r.case,
+                r.gamma_n,
+                r.n,
+                r.threads,
+                r.steps,
+                r.wall_seconds,
+                r.ns_per_particle_step,
+                r.steps_per_rebuild
             );
         }
         if args.threads > 1 {
