@@ -12,5 +12,6 @@ mod engine_placement;
 mod engine_restitution;
 mod engine_single_impact;
 mod engine_symmetry;
+mod engine_threads;
 mod geom_props;
 mod theory_paper_form;

@@ -31,6 +31,7 @@
 //! | `run.profile_bins` | number of α bins of the angular profiles | 72 |
 //! | `run.insert_tries` | random tries to find a free inlet position | 100 |
 //! | `run.skin` | Verlet-list skin (d); speed only | 0.5 |
+//! | `run.threads` | worker threads inside one run; bit-identical results for any value | 1 |
 //! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
 //! | `output.snapshot` | write the final configuration | false |
 //!
@@ -216,6 +217,8 @@ pub struct RunConfig {
     /// Verlet-list skin (d): pairs closer than d + skin are listed; the list is rebuilt when a
     /// grain has moved skin/2. Changes speed only, not physics (up to summation order).
     pub skin: f64,
+    /// Worker threads inside one run (1: serial). Results are bit-identical for any value.
+    pub threads: i64,
 }
 
 impl Default for RunConfig {
@@ -229,6 +232,7 @@ impl Default for RunConfig {
             profile_bins: 72,
             insert_tries: 100,
             skin: 0.5,
+            threads: 1,
         }
     }
 }
@@ -441,6 +445,9 @@ impl Config {
                 r.skin,
                 "the box must be wider than 2 (d + skin) + d",
             ));
+        }
+        if !(1..=256).contains(&r.threads) {
+            return Err(invalid("run.threads", r.threads, "must be in 1..=256"));
         }
         if r.insert_tries < 1 {
             return Err(invalid("run.insert_tries", r.insert_tries, "must be >= 1"));

@@ -10,67 +10,147 @@ use crate::neighbors::min_image;
 use crate::sim::{Simulation, RADIUS};
 use granlift_contact::{contact_force, BodyVelocity, ContactGeometry, Vector};
 use granlift_geom::{Ellipse, Point};
+use rayon::prelude::*;
+
+/// Pairs per parallel task in the grain–grain force loop (fixed, so the chunking does not
+/// depend on the thread count).
+const PAIR_CHUNK: usize = 4096;
+
+/// The result of one grain–grain contact: forces on `i` (and `−` on `j`), torques, overlap.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct PairForce {
+    i: u32,
+    j: u32,
+    fx: f64,
+    fy: f64,
+    ti: f64,
+    tj: f64,
+    overlap: f64,
+}
+
+impl PairForce {
+    #[inline]
+    fn add_to(&self, p: &mut crate::particles::Particles) {
+        let (i, j) = (self.i as usize, self.j as usize);
+        p.fx[i] += self.fx;
+        p.fy[i] += self.fy;
+        p.fx[j] -= self.fx;
+        p.fy[j] -= self.fy;
+        p.torque[i] += self.ti;
+        p.torque[j] += self.tj;
+    }
+}
+
+/// What the grain–grain kernel needs besides the state.
+#[derive(Clone, Copy)]
+struct PairKernel {
+    law: granlift_contact::ContactLaw,
+    lx: f64,
+    ly: f64,
+    px: bool,
+    py: bool,
+    guard: f64,
+}
+
+impl PairKernel {
+    /// The contact between grains `i` and `j`, if they touch.
+    #[inline]
+    fn contact(&self, p: &crate::particles::Particles, i: usize, j: usize) -> Option<PairForce> {
+        let dx = min_image(p.x[i] - p.x[j], self.lx, self.px);
+        let dy = min_image(p.y[i] - p.y[j], self.ly, self.py);
+        if dx * dx + dy * dy >= 4.0 * RADIUS * RADIUS {
+            return None;
+        }
+        let g = ContactGeometry::disk_disk(Vector::new(dx, dy), RADIUS, RADIUS, 0.5, self.guard)?;
+        let vi = BodyVelocity {
+            v: Vector::new(p.vx[i], p.vy[i]),
+            omega: p.omega[i],
+        };
+        let vj = BodyVelocity {
+            v: Vector::new(p.vx[j], p.vy[j]),
+            omega: p.omega[j],
+        };
+        let f = contact_force(&self.law, &g, &vi, &vj);
+        Some(PairForce {
+            i: i as u32,
+            j: j as u32,
+            fx: f.force.x,
+            fy: f.force.y,
+            ti: f.torque_i,
+            tj: f.torque_j,
+            overlap: g.overlap,
+        })
+    }
+}
 
 impl Simulation {
-    pub(crate) fn compute_forces(&mut self) {
+    pub(crate) fn compute_forces(&mut self, parallel: bool) {
         let p = &mut self.p;
         p.fx.iter_mut().for_each(|v| *v = 0.0);
         p.fy.iter_mut().for_each(|v| *v = 0.0);
         p.torque.iter_mut().for_each(|v| *v = 0.0);
-        let law = self.law;
-        let diam2 = (2.0 * RADIUS) * (2.0 * RADIUS);
         self.nlist.update(&p.x, &p.y, 2.0 * RADIUS);
         if self.config.flow.grain_grain {
-            let (lx, ly) = (self.config.system.lx, self.config.system.ly);
-            let px = self.config.flow.boundary_x == crate::config::BoundaryX::Periodic;
-            let py = self.config.flow.boundary_y == BoundaryY::Periodic;
-            let (m_eff, guard) = (0.5, self.guard.0);
-            let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
-            let (x, y) = (&p.x, &p.y);
-            let (vx, vy, om) = (&p.vx, &p.vy, &p.omega);
-            let (fx, fy, tq) = (&mut p.fx, &mut p.fy, &mut p.torque);
-            let mut pair = |i: usize, j: usize| {
-                let dx = min_image(x[i] - x[j], lx, px);
-                let dy = min_image(y[i] - y[j], ly, py);
-                if dx * dx + dy * dy >= diam2 {
-                    return;
-                }
-                let Some(g) =
-                    ContactGeometry::disk_disk(Vector::new(dx, dy), RADIUS, RADIUS, m_eff, guard)
-                else {
-                    return;
-                };
-                max_overlap = max_overlap.max(g.overlap);
-                let vi = BodyVelocity {
-                    v: Vector::new(vx[i], vy[i]),
-                    omega: om[i],
-                };
-                let vj = BodyVelocity {
-                    v: Vector::new(vx[j], vy[j]),
-                    omega: om[j],
-                };
-                let f = contact_force(&law, &g, &vi, &vj);
-                fx[i] += f.force.x;
-                fy[i] += f.force.y;
-                fx[j] -= f.force.x;
-                fy[j] -= f.force.y;
-                tq[i] += f.torque_i;
-                tq[j] += f.torque_j;
+            let k = PairKernel {
+                law: self.law,
+                lx: self.config.system.lx,
+                ly: self.config.system.ly,
+                px: self.config.flow.boundary_x == crate::config::BoundaryX::Periodic,
+                py: self.config.flow.boundary_y == BoundaryY::Periodic,
+                guard: self.guard.0,
             };
-            let fresh = &self.nlist.fresh;
-            if self.nlist.fresh_list.is_empty() {
-                for &(i, j) in &self.nlist.pairs {
-                    pair(i as usize, j as usize);
+            let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
+            let nl = &self.nlist;
+            let fresh = &nl.fresh;
+            let any_fresh = !nl.fresh_list.is_empty();
+            if parallel && nl.pairs.len() > PAIR_CHUNK {
+                // Contacts of each fixed-size chunk of the pair list computed in parallel, then
+                // accumulated serially in pair order: the same sums in the same order as the
+                // serial loop below, so the result does not depend on the thread count.
+                let chunks = nl.pairs.len().div_ceil(PAIR_CHUNK);
+                if self.pair_buf.len() < chunks {
+                    self.pair_buf.resize_with(chunks, Vec::new);
                 }
-            } else {
-                for &(i, j) in &self.nlist.pairs {
-                    let (i, j) = (i as usize, j as usize);
-                    if !(fresh[i] || fresh[j]) {
-                        pair(i, j);
+                let pp = &*p;
+                self.pair_buf[..chunks]
+                    .par_iter_mut()
+                    .zip(nl.pairs.par_chunks(PAIR_CHUNK))
+                    .for_each(|(buf, chunk)| {
+                        buf.clear();
+                        for &(i, j) in chunk {
+                            let (i, j) = (i as usize, j as usize);
+                            if any_fresh && (fresh[i] || fresh[j]) {
+                                continue;
+                            }
+                            if let Some(r) = k.contact(pp, i, j) {
+                                buf.push(r);
+                            }
+                        }
+                    });
+                for buf in &self.pair_buf[..chunks] {
+                    for r in buf {
+                        max_overlap = max_overlap.max(r.overlap);
+                        r.add_to(p);
                     }
                 }
-                self.nlist.fresh_pairs(&mut pair);
+            } else {
+                for &(i, j) in &nl.pairs {
+                    let (i, j) = (i as usize, j as usize);
+                    if any_fresh && (fresh[i] || fresh[j]) {
+                        continue;
+                    }
+                    if let Some(r) = k.contact(p, i, j) {
+                        max_overlap = max_overlap.max(r.overlap);
+                        r.add_to(p);
+                    }
+                }
             }
+            nl.fresh_pairs(|i, j| {
+                if let Some(r) = k.contact(p, i, j) {
+                    max_overlap = max_overlap.max(r.overlap);
+                    r.add_to(p);
+                }
+            });
             self.meas.diagnostics.max_overlap_grain = max_overlap;
         }
         self.obstacle_force = [0.0; 6];

@@ -37,6 +37,13 @@ pub struct Simulation {
     pub(crate) p: Particles,
     pub(crate) cells: CellList,
     pub(crate) nlist: VerletList,
+    /// Worker pool when `run.threads > 1` (not part of the state).
+    #[serde(skip)]
+    pub(crate) pool: Option<std::sync::Arc<rayon::ThreadPool>>,
+    /// Per-chunk buffers of grain–grain contact results for the parallel force loop.
+    #[serde(skip)]
+    pub(crate) pair_buf: Vec<Vec<crate::forces::PairForce>>,
+    pub(crate) nonfinite: usize,
     pub(crate) rng: Pcg64,
     pub(crate) step: u64,
     pub(crate) measuring: bool,
@@ -53,7 +60,7 @@ impl Simulation {
     pub fn new(config: Config) -> Result<Self, EngineError> {
         let mut sim = Self::build(config)?;
         sim.place_initial()?;
-        sim.compute_forces();
+        sim.compute_forces(false);
         Ok(sim)
     }
 
@@ -88,7 +95,7 @@ impl Simulation {
         config.system.n = n as i64;
         let mut sim = Self::build(config)?;
         sim.p = state;
-        sim.compute_forces();
+        sim.compute_forces(false);
         Ok(sim)
     }
 
@@ -150,7 +157,24 @@ impl Simulation {
             config.flow.grain_grain,
             ellipse.map(|e| (e.centre().x, e.centre().y, e.circumradius() + RADIUS)),
         );
+        let pool = if config.run.threads > 1 {
+            Some(std::sync::Arc::new(
+                rayon::ThreadPoolBuilder::new()
+                    .num_threads(config.run.threads as usize)
+                    .build()
+                    .map_err(|_| EngineError::InvalidConfig {
+                        field: "run.threads",
+                        value: config.run.threads.to_string(),
+                        reason: "could not start that many worker threads",
+                    })?,
+            ))
+        } else {
+            None
+        };
         Ok(Self {
+            pool,
+            pair_buf: Vec::new(),
+            nonfinite: 0,
             nlist,
             rng: Pcg64::seed_from_u64(s.seed),
             law: ContactLaw { normal, tangential },
@@ -184,7 +208,7 @@ impl Simulation {
     /// Recomputes the forces for the current state.
     pub fn refresh_forces(&mut self) {
         self.nlist.invalidate();
-        self.compute_forces();
+        self.compute_forces(false);
     }
     /// The obstacle, if present.
     pub fn obstacle(&self) -> Option<&Ellipse> {
@@ -237,32 +261,23 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), EngineError> {
+        match self.pool.clone() {
+            // Entering the pool costs a hand-over between threads; `advance` enters it once
+            // for many steps.
+            Some(pool) if rayon::current_thread_index().is_none() => {
+                pool.install(|| self.step_here())
+            }
+            _ => self.step_here(),
+        }
+    }
+
+    /// One step on the current thread (inside the pool when there is one).
+    fn step_here(&mut self) -> Result<(), EngineError> {
         let dt = self.config.run.dt;
         let h = 0.5 * dt;
         let hi = h / INERTIA;
-        let lim2 = 0.25 * self.config.run.skin * self.config.run.skin;
-        let cfg = &self.config;
-        let (outside, stale) = kick_drift(
-            &mut self.p,
-            self.nlist.displacements(),
-            h,
-            hi,
-            dt,
-            (cfg.system.lx, cfg.system.ly),
-            (
-                cfg.flow.boundary_x == BoundaryX::Periodic,
-                cfg.flow.boundary_y == BoundaryY::Periodic,
-            ),
-            lim2,
-        );
-        if stale {
-            self.nlist.invalidate();
-        }
-        if outside {
-            self.apply_boundaries();
-        }
-        self.compute_forces();
-        let ok = kick(&mut self.p, h, hi);
+        self.step_body(dt, h, hi, self.pool.is_some());
+        let ok = self.nonfinite == 0;
         self.step += 1;
         if !ok {
             let p = &self.p;
@@ -285,6 +300,32 @@ impl Simulation {
         Ok(())
     }
 
+    /// Kick, drift, boundaries, forces, kick; on the current rayon pool when `parallel`.
+    fn step_body(&mut self, dt: f64, h: f64, hi: f64, parallel: bool) {
+        let cfg = &self.config;
+        let c = DriftParams {
+            h,
+            hi,
+            dt,
+            lx: cfg.system.lx,
+            ly: cfg.system.ly,
+            px: cfg.flow.boundary_x == BoundaryX::Periodic,
+            py: cfg.flow.boundary_y == BoundaryY::Periodic,
+            lim2: 0.25 * cfg.run.skin * cfg.run.skin,
+        };
+        let lanes = Lanes::new(&mut self.p, self.nlist.displacements());
+        let (outside, stale) = for_lanes(lanes, parallel, &|l| kick_drift(l, c));
+        if stale > 0 {
+            self.nlist.invalidate();
+        }
+        if outside > 0 {
+            self.apply_boundaries();
+        }
+        self.compute_forces(parallel);
+        let lanes = Lanes::new(&mut self.p, self.nlist.displacements());
+        self.nonfinite = for_lanes(lanes, parallel, &|l| kick(l, h, hi)).0;
+    }
+
     fn sample_fields(&mut self) {
         let p = &self.p;
         self.meas.fields.sample(&p.x, &p.y, &p.vx, &p.vy);
@@ -305,6 +346,17 @@ impl Simulation {
         steps: u64,
         progress: &mut dyn FnMut(u64),
     ) -> Result<(), EngineError> {
+        if let Some(pool) = self.pool.clone() {
+            // Enter the pool once per 1000 steps, and report progress from outside it.
+            let mut left = steps;
+            while left > 0 {
+                let k = left.min(1000);
+                pool.install(|| (0..k).try_for_each(|_| self.step_here()))?;
+                progress(k);
+                left -= k;
+            }
+            return Ok(());
+        }
         for k in 0..steps {
             self.step()?;
             if (k + 1) % 1000 == 0 {
@@ -328,33 +380,138 @@ impl Simulation {
     }
 }
 
-/// First half kick, drift, wrap of the periodic directions and the neighbour-list
-/// displacement bookkeeping, fused into one pass over the arrays (each re-sliced to one length
-/// so the loop carries no bounds checks). Returns whether some grain left a non-periodic edge
-/// (to be reinserted) and whether some grain moved more than `skin/2` since the last rebuild.
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn kick_drift(
-    p: &mut Particles,
-    disp: (&mut [f64], &mut [f64]),
+/// The per-grain arrays the integrator touches, as slices of one length, so that a range of
+/// grains can be split off for another thread ([`Lanes::split`]).
+struct Lanes<'a> {
+    x: &'a mut [f64],
+    y: &'a mut [f64],
+    vx: &'a mut [f64],
+    vy: &'a mut [f64],
+    om: &'a mut [f64],
+    fx: &'a [f64],
+    fy: &'a [f64],
+    tq: &'a [f64],
+    ddx: &'a mut [f64],
+    ddy: &'a mut [f64],
+}
+
+impl<'a> Lanes<'a> {
+    fn new(p: &'a mut Particles, disp: (&'a mut [f64], &'a mut [f64])) -> Self {
+        let n = p.x.len();
+        Lanes {
+            x: &mut p.x[..n],
+            y: &mut p.y[..n],
+            vx: &mut p.vx[..n],
+            vy: &mut p.vy[..n],
+            om: &mut p.omega[..n],
+            fx: &p.fx[..n],
+            fy: &p.fy[..n],
+            tq: &p.torque[..n],
+            ddx: &mut disp.0[..n],
+            ddy: &mut disp.1[..n],
+        }
+    }
+
+    fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    fn split(self, mid: usize) -> (Self, Self) {
+        let (x0, x1) = self.x.split_at_mut(mid);
+        let (y0, y1) = self.y.split_at_mut(mid);
+        let (vx0, vx1) = self.vx.split_at_mut(mid);
+        let (vy0, vy1) = self.vy.split_at_mut(mid);
+        let (om0, om1) = self.om.split_at_mut(mid);
+        let (fx0, fx1) = self.fx.split_at(mid);
+        let (fy0, fy1) = self.fy.split_at(mid);
+        let (tq0, tq1) = self.tq.split_at(mid);
+        let (dx0, dx1) = self.ddx.split_at_mut(mid);
+        let (dy0, dy1) = self.ddy.split_at_mut(mid);
+        (
+            Lanes {
+                x: x0,
+                y: y0,
+                vx: vx0,
+                vy: vy0,
+                om: om0,
+                fx: fx0,
+                fy: fy0,
+                tq: tq0,
+                ddx: dx0,
+                ddy: dy0,
+            },
+            Lanes {
+                x: x1,
+                y: y1,
+                vx: vx1,
+                vy: vy1,
+                om: om1,
+                fx: fx1,
+                fy: fy1,
+                tq: tq1,
+                ddx: dx1,
+                ddy: dy1,
+            },
+        )
+    }
+}
+
+/// Constants of one kick–drift.
+#[derive(Clone, Copy)]
+struct DriftParams {
     h: f64,
     hi: f64,
     dt: f64,
-    (lx, ly): (f64, f64),
-    (px, py): (bool, bool),
+    lx: f64,
+    ly: f64,
+    px: bool,
+    py: bool,
     lim2: f64,
-) -> (bool, bool) {
-    let n = p.x.len();
-    let (x, y) = (&mut p.x[..n], &mut p.y[..n]);
-    let (vx, vy, om) = (&mut p.vx[..n], &mut p.vy[..n], &mut p.omega[..n]);
-    let (fx, fy, tq) = (&p.fx[..n], &p.fy[..n], &p.torque[..n]);
-    let (ddx, ddy) = (&mut disp.0[..n], &mut disp.1[..n]);
+}
+
+/// Grains per task when the integrator runs on several threads.
+const LANE_CHUNK: usize = 4096;
+
+/// Applies `f` to `lanes` split into pieces of at most [`LANE_CHUNK`] grains, on the current
+/// rayon pool when `parallel`, and adds up the integer counts it returns. Every grain gets the
+/// same arithmetic either way, and integer sums do not depend on the order, so the result is
+/// bit-identical whatever the thread count.
+fn for_lanes(
+    lanes: Lanes<'_>,
+    parallel: bool,
+    f: &(impl Fn(Lanes<'_>) -> (usize, usize) + Sync),
+) -> (usize, usize) {
+    let n = lanes.len();
+    if !parallel || n <= LANE_CHUNK {
+        return f(lanes);
+    }
+    let mid = (n / 2).div_ceil(LANE_CHUNK) * LANE_CHUNK;
+    let (a, b) = lanes.split(mid.min(n));
+    let (ra, rb) = rayon::join(|| for_lanes(a, parallel, f), || for_lanes(b, parallel, f));
+    (ra.0 + rb.0, ra.1 + rb.1)
+}
+
+/// First half kick, drift, wrap of the periodic directions and the neighbour-list
+/// displacement bookkeeping on one range of grains. Returns the number of grains that left a
+/// non-periodic edge (to be reinserted) and of those that moved more than `skin/2` since the
+/// last rebuild.
+fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, usize) {
+    let n = l.len();
+    let (x, y, vx, vy, om) = (
+        &mut l.x[..n],
+        &mut l.y[..n],
+        &mut l.vx[..n],
+        &mut l.vy[..n],
+        &mut l.om[..n],
+    );
+    let (fx, fy, tq) = (&l.fx[..n], &l.fy[..n], &l.tq[..n]);
+    let (ddx, ddy) = (&mut l.ddx[..n], &mut l.ddy[..n]);
     // Separate simple loops: each is a map or an integer count, which the compiler vectorises.
     for i in 0..n {
-        vx[i] += h * fx[i];
-        vy[i] += h * fy[i];
-        om[i] += hi * tq[i];
-        let (sx, sy) = (dt * vx[i], dt * vy[i]);
+        vx[i] += c.h * fx[i];
+        vy[i] += c.h * fy[i];
+        om[i] += c.hi * tq[i];
+        let (sx, sy) = (c.dt * vx[i], c.dt * vy[i]);
         x[i] += sx;
         y[i] += sy;
         ddx[i] += sx;
@@ -362,27 +519,26 @@ fn kick_drift(
     }
     let mut far = 0usize;
     for i in 0..n {
-        far += (ddx[i] * ddx[i] + ddy[i] * ddy[i] > lim2) as usize;
+        far += (ddx[i] * ddx[i] + ddy[i] * ddy[i] > c.lim2) as usize;
     }
     let mut out = 0usize;
-    if py {
-        y.iter_mut().for_each(|v| *v = wrap(*v, ly));
+    if c.py {
+        y.iter_mut().for_each(|v| *v = wrap(*v, c.ly));
     } else {
         out += y
             .iter()
-            .map(|&v| ((v < 0.0) | (v >= ly)) as usize)
+            .map(|&v| ((v < 0.0) | (v >= c.ly)) as usize)
             .sum::<usize>();
     }
-    if px {
-        x.iter_mut().for_each(|v| *v = wrap(*v, lx));
+    if c.px {
+        x.iter_mut().for_each(|v| *v = wrap(*v, c.lx));
     } else {
         out += x
             .iter()
-            .map(|&v| ((v < 0.0) | (v >= lx)) as usize)
+            .map(|&v| ((v < 0.0) | (v >= c.lx)) as usize)
             .sum::<usize>();
     }
-    let (outside, stale) = (out > 0, far > 0);
-    (outside, stale)
+    (out, far)
 }
 
 /// Wraps a coordinate that left `[0, l)` by less than `l` back into it, as selects rather than
@@ -398,25 +554,24 @@ fn wrap(v: f64, l: f64) -> f64 {
     }
 }
 
-/// Second half kick; returns whether every velocity is finite.
-#[inline]
-fn kick(p: &mut Particles, h: f64, hi: f64) -> bool {
-    let n = p.x.len();
-    let (vx, vy, om) = (&mut p.vx[..n], &mut p.vy[..n], &mut p.omega[..n]);
-    let (fx, fy, tq) = (&p.fx[..n], &p.fy[..n], &p.torque[..n]);
-    // NaN and ±∞ have all exponent bits set; OR-ing integer tests keeps the loop free of a
-    // floating-point dependency chain.
+/// Second half kick on one range of grains; returns the number of non-finite grains.
+fn kick(l: Lanes<'_>, h: f64, hi: f64) -> (usize, usize) {
+    let n = l.len();
+    let (vx, vy, om) = (&mut l.vx[..n], &mut l.vy[..n], &mut l.om[..n]);
+    let (fx, fy, tq) = (&l.fx[..n], &l.fy[..n], &l.tq[..n]);
+    // NaN and ±∞ have all exponent bits set; counting with integer tests keeps the loop free
+    // of a floating-point dependency chain.
     const EXP: u64 = 0x7ff0_0000_0000_0000;
     for i in 0..n {
         vx[i] += h * fx[i];
         vy[i] += h * fy[i];
         om[i] += hi * tq[i];
     }
-    let mut bad = 0u64;
+    let mut bad = 0usize;
     for i in 0..n {
         bad += ((vx[i].to_bits() & EXP == EXP)
             | (vy[i].to_bits() & EXP == EXP)
-            | (om[i].to_bits() & EXP == EXP)) as u64;
+            | (om[i].to_bits() & EXP == EXP)) as usize;
     }
-    bad == 0
+    (bad, 0)
 }
