@@ -54,7 +54,7 @@ struct PairKernel {
 
 impl PairKernel {
     /// The contact between grains `i` and `j`, if they touch.
-    #[inline]
+    #[inline(always)]
     fn contact(&self, p: &crate::particles::Particles, i: usize, j: usize) -> Option<PairForce> {
         let dx = min_image(p.x[i] - p.x[j], self.lx, self.px);
         let dy = min_image(p.y[i] - p.y[j], self.ly, self.py);
