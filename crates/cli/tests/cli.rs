@@ -151,3 +151,37 @@ fn theory_and_collide_json_contracts() {
     }
     assert!((v["exact"].as_f64().unwrap() - 0.4864).abs() < 1e-3);
 }
+
+/// Ctrl-C (SIGINT) during a run: exit status 130, and what was measured so far is written with
+/// `"interrupted": true`.
+#[test]
+fn sigint_writes_partial_results() {
+    let out = tmp("sigint");
+    let mut child = bin()
+        .args([
+            "run",
+            "--quiet",
+            "--set",
+            "run.thermal_steps=1000",
+            "--set",
+            "run.measure_steps=100000000",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(2500));
+    let killed = Command::new("kill")
+        .args(["-INT", &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(killed.success());
+    let status = child.wait().unwrap();
+    assert_eq!(status.code(), Some(130));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["interrupted"], serde_json::Value::Bool(true));
+    assert!(s["steps"].as_u64().unwrap() >= 1000);
+    let _ = std::fs::remove_dir_all(&out);
+}

@@ -346,37 +346,62 @@ impl Simulation {
         steps: u64,
         progress: &mut dyn FnMut(u64),
     ) -> Result<(), EngineError> {
-        if let Some(pool) = self.pool.clone() {
-            // Enter the pool once per 1000 steps, and report progress from outside it.
-            let mut left = steps;
-            while left > 0 {
-                let k = left.min(1000);
-                pool.install(|| (0..k).try_for_each(|_| self.step_here()))?;
-                progress(k);
-                left -= k;
+        self.advance_until(steps, progress, &|| false).map(|_| ())
+    }
+
+    /// Runs up to `steps` steps, calling `progress(done)` and asking `stop()` every 1000 steps;
+    /// returns the number of steps taken (fewer than `steps` when `stop` said so).
+    pub fn advance_until(
+        &mut self,
+        steps: u64,
+        progress: &mut dyn FnMut(u64),
+        stop: &dyn Fn() -> bool,
+    ) -> Result<u64, EngineError> {
+        let pool = self.pool.clone();
+        let mut done = 0;
+        while done < steps {
+            let k = (steps - done).min(1000);
+            match &pool {
+                // Enter the pool once per 1000 steps: the hand-over between threads is not free.
+                Some(pool) => pool.install(|| (0..k).try_for_each(|_| self.step_here()))?,
+                None => (0..k).try_for_each(|_| self.step_here())?,
             }
-            return Ok(());
-        }
-        for k in 0..steps {
-            self.step()?;
-            if (k + 1) % 1000 == 0 {
-                progress(1000);
+            done += k;
+            progress(k);
+            if done < steps && stop() {
+                break;
             }
         }
-        progress(steps % 1000);
-        Ok(())
+        Ok(done)
     }
 
     /// The full run of the configuration: `run.thermal_steps` unmeasured, then
     /// `run.measure_steps` measured. Returns the wall time spent stepping, in seconds.
     pub fn run(&mut self, progress: &mut dyn FnMut(u64)) -> Result<f64, EngineError> {
+        self.run_until(progress, &|| false).map(|(wall, _)| wall)
+    }
+
+    /// [`Simulation::run`], but `stop()` is asked every 1000 steps; returns the wall time and
+    /// whether the run was stopped early (its accumulators then hold what was measured so far,
+    /// and [`Simulation::summary`] reduces those).
+    pub fn run_until(
+        &mut self,
+        progress: &mut dyn FnMut(u64),
+        stop: &dyn Fn() -> bool,
+    ) -> Result<(f64, bool), EngineError> {
         let start = std::time::Instant::now();
+        let (thermal, measure) = (
+            self.config.run.thermal_steps as u64,
+            self.config.run.measure_steps as u64,
+        );
         self.set_measuring(false);
-        self.advance(self.config.run.thermal_steps as u64, progress)?;
-        self.set_measuring(true);
-        self.advance(self.config.run.measure_steps as u64, progress)?;
+        let mut stopped = self.advance_until(thermal, progress, stop)? < thermal;
+        if !stopped {
+            self.set_measuring(true);
+            stopped = self.advance_until(measure, progress, stop)? < measure;
+        }
         self.set_measuring(false);
-        Ok(start.elapsed().as_secs_f64())
+        Ok((start.elapsed().as_secs_f64(), stopped))
     }
 }
 

@@ -143,6 +143,10 @@ pub struct Summary {
     pub steps: u64,
     /// Steps measured.
     pub measured_steps: u64,
+    /// Whether the run was stopped before `run.measure_steps` measured steps (e.g. by Ctrl-C);
+    /// the figures then come from `measured_steps` steps only.
+    #[serde(default)]
+    pub interrupted: bool,
     /// The full configuration of the run.
     pub config: Config,
 }
@@ -260,6 +264,7 @@ impl Simulation {
             },
             steps: self.step,
             measured_steps: m.steps,
+            interrupted: m.steps < cfg.run.measure_steps as u64,
             config: cfg.clone(),
         })
     }

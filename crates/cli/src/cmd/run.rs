@@ -2,7 +2,9 @@
 //!
 //! Everything is validated and the grains are placed before any file is written. Outputs are
 //! written into a temporary sibling directory that is renamed to the final name at the end,
-//! so an interrupted or failed run leaves no half-written output directory.
+//! so a failed run leaves no half-written output directory. Ctrl-C (SIGINT) stops the run at
+//! the next 1000-step boundary and writes what was measured so far, flagged
+//! `"interrupted": true` in summary.json (exit status 130); a second Ctrl-C exits at once.
 
 use anyhow::{bail, Context};
 use clap::Args;
@@ -223,7 +225,20 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         );
         b
     };
-    let wall = sim.run(&mut |k| bar.inc(k))?;
+    // Ctrl-C stops the run at the next 1000-step boundary and the results so far are written
+    // (summary.json says `"interrupted": true`); a second Ctrl-C exits at once.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || {
+            if stop.swap(true, std::sync::atomic::Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    }
+    let (wall, interrupted) = sim.run_until(&mut |k| bar.inc(k), &|| {
+        stop.load(std::sync::atomic::Ordering::SeqCst)
+    })?;
     bar.finish_and_clear();
     let summary = sim.summary(wall)?;
     let mut files = vec![(
@@ -243,6 +258,15 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         files.push(("snapshot.csv", snapshot_csv(&sim)));
     }
     write_dir(&out, &files)?;
+    if interrupted {
+        eprintln!(
+            "granlift: interrupted after {} of {} steps; partial results written to {}",
+            summary.steps,
+            cfg.run.thermal_steps + cfg.run.measure_steps,
+            out.display()
+        );
+        return Ok(ExitCode::from(130));
+    }
     if !args.quiet {
         let sem = |s: Option<f64>| s.map_or("n/a".to_string(), |v| format!("{v:.3}"));
         println!("wrote {}", out.display());
