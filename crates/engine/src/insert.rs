@@ -199,6 +199,5 @@ impl Simulation {
         p.fy[i] = 0.0;
         p.torque[i] = 0.0;
         self.nlist.mark_fresh(i);
-        self.nlist.reset_displacement(i);
     }
 }

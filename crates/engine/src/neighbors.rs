@@ -2,8 +2,10 @@
 //! make it stale.
 //!
 //! At a rebuild every pair closer than `d + skin` is stored (found with the cell list of
-//! [`crate::cells`], cells of side ≥ `d + skin`), and each grain's displacement is accumulated
-//! by the drift from then on. As long as every grain has moved less than `skin/2` since, no pair can have come closer than
+//! [`crate::cells`], cells of side ≥ `d + skin`). From then on the drift adds up Δt times the
+//! largest speed of each step, a bound on every grain's displacement that needs no per-grain
+//! bookkeeping (the stream moves nearly uniformly, so it is hardly looser than the exact
+//! maximum). As long as that bound stays below `skin/2`, no pair can have come closer than
 //! `d` without being listed, so the force loop only visits the listed pairs (Allen & Tildesley,
 //! *Computer Simulation of Liquids*, §5.3). Displacements use the minimum image across periodic
 //! edges, and so does the force loop, so wrapping round a periodic edge does not invalidate the
@@ -13,7 +15,8 @@
 //! are unlisted. Rather than rebuilding (a grain is reinserted every few steps), such a grain
 //! is marked *fresh* until the next rebuild: the listed pairs that involve a fresh grain are
 //! skipped, and each step the fresh grains are paired directly with every grain near them in x
-//! ([`VerletList::fresh_pairs`]). A fresh grain's displacement restarts from zero at insertion.
+//! ([`VerletList::fresh_pairs`]). A fresh grain has moved no more than the bound since its
+//! insertion, so it stays within `skin/2` of the inlet until the next rebuild.
 //!
 //! The pair order is that of the cell traversal at the rebuild, so the force sums stay a
 //! deterministic function of the state.
@@ -28,9 +31,9 @@ pub struct VerletList {
     cells: CellList,
     /// Listed pairs `(i, j)`.
     pub(crate) pairs: Vec<(u32, u32)>,
-    /// Displacement of each grain since the last rebuild (accumulated by the drift).
-    disp_x: Vec<f64>,
-    disp_y: Vec<f64>,
+    /// Bound on every grain's displacement since the last rebuild: the sum over steps of
+    /// Δt times the largest speed in that step's drift.
+    moved: f64,
     /// Whether each grain was reinserted since the last rebuild.
     pub(crate) fresh: Vec<bool>,
     /// The fresh grains, in order of reinsertion.
@@ -90,8 +93,7 @@ impl VerletList {
             skin,
             cells: CellList::new(n, lx, ly, range + skin, periodic_x, periodic_y),
             pairs: Vec::with_capacity(4 * n),
-            disp_x: vec![0.0; n],
-            disp_y: vec![0.0; n],
+            moved: 0.0,
             fresh: vec![false; n],
             fresh_list: Vec::new(),
             lx,
@@ -116,10 +118,13 @@ impl VerletList {
         }
     }
 
-    /// The displacement accumulators `(dx, dy)` since the last rebuild, for the drift to add
-    /// to; when one exceeds `skin/2` the drift calls [`VerletList::invalidate`].
-    pub fn displacements(&mut self) -> (&mut [f64], &mut [f64]) {
-        (&mut self.disp_x, &mut self.disp_y)
+    /// Adds one drift's displacement bound (Δt × the largest speed); marks the list stale
+    /// once the total exceeds `skin/2`.
+    pub fn add_displacement_bound(&mut self, d: f64) {
+        self.moved += d;
+        if self.moved > 0.5 * self.skin || self.moved.is_nan() {
+            self.valid = false;
+        }
     }
 
     /// Rebuilds the list if it is stale.
@@ -127,13 +132,6 @@ impl VerletList {
         if !self.valid {
             self.rebuild(x, y, range);
         }
-    }
-
-    /// Zeroes grain `i`'s displacement (after reinsertion: its pairs come from
-    /// [`VerletList::fresh_pairs`] until the next rebuild).
-    pub fn reset_displacement(&mut self, i: usize) {
-        self.disp_x[i] = 0.0;
-        self.disp_y[i] = 0.0;
     }
 
     fn rebuild(&mut self, x: &[f64], y: &[f64], range: f64) {
@@ -172,8 +170,7 @@ impl VerletList {
                 }
             }
         }
-        self.disp_x.iter_mut().for_each(|d| *d = 0.0);
-        self.disp_y.iter_mut().for_each(|d| *d = 0.0);
+        self.moved = 0.0;
         for &f in &self.fresh_list {
             self.fresh[f as usize] = false;
         }

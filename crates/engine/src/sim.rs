@@ -311,18 +311,15 @@ impl Simulation {
             ly: cfg.system.ly,
             px: cfg.flow.boundary_x == BoundaryX::Periodic,
             py: cfg.flow.boundary_y == BoundaryY::Periodic,
-            lim2: 0.25 * cfg.run.skin * cfg.run.skin,
         };
-        let lanes = Lanes::new(&mut self.p, self.nlist.displacements());
-        let (outside, stale) = for_lanes(lanes, parallel, &|l| kick_drift(l, c));
-        if stale > 0 {
-            self.nlist.invalidate();
-        }
+        let lanes = Lanes::new(&mut self.p);
+        let (outside, vmax2) = for_lanes(lanes, parallel, &|l| kick_drift(l, c));
+        self.nlist.add_displacement_bound(dt * vmax2.sqrt());
         if outside > 0 {
             self.apply_boundaries();
         }
         self.compute_forces(parallel);
-        let lanes = Lanes::new(&mut self.p, self.nlist.displacements());
+        let lanes = Lanes::new(&mut self.p);
         self.nonfinite = for_lanes(lanes, parallel, &|l| kick(l, h, hi)).0;
     }
 
@@ -416,12 +413,10 @@ struct Lanes<'a> {
     fx: &'a [f64],
     fy: &'a [f64],
     tq: &'a [f64],
-    ddx: &'a mut [f64],
-    ddy: &'a mut [f64],
 }
 
 impl<'a> Lanes<'a> {
-    fn new(p: &'a mut Particles, disp: (&'a mut [f64], &'a mut [f64])) -> Self {
+    fn new(p: &'a mut Particles) -> Self {
         let n = p.x.len();
         Lanes {
             x: &mut p.x[..n],
@@ -432,8 +427,6 @@ impl<'a> Lanes<'a> {
             fx: &p.fx[..n],
             fy: &p.fy[..n],
             tq: &p.torque[..n],
-            ddx: &mut disp.0[..n],
-            ddy: &mut disp.1[..n],
         }
     }
 
@@ -450,8 +443,6 @@ impl<'a> Lanes<'a> {
         let (fx0, fx1) = self.fx.split_at(mid);
         let (fy0, fy1) = self.fy.split_at(mid);
         let (tq0, tq1) = self.tq.split_at(mid);
-        let (dx0, dx1) = self.ddx.split_at_mut(mid);
-        let (dy0, dy1) = self.ddy.split_at_mut(mid);
         (
             Lanes {
                 x: x0,
@@ -462,8 +453,6 @@ impl<'a> Lanes<'a> {
                 fx: fx0,
                 fy: fy0,
                 tq: tq0,
-                ddx: dx0,
-                ddy: dy0,
             },
             Lanes {
                 x: x1,
@@ -474,8 +463,6 @@ impl<'a> Lanes<'a> {
                 fx: fx1,
                 fy: fy1,
                 tq: tq1,
-                ddx: dx1,
-                ddy: dy1,
             },
         )
     }
@@ -491,21 +478,20 @@ struct DriftParams {
     ly: f64,
     px: bool,
     py: bool,
-    lim2: f64,
 }
 
 /// Grains per task when the integrator runs on several threads.
 const LANE_CHUNK: usize = 4096;
 
 /// Applies `f` to `lanes` split into pieces of at most [`LANE_CHUNK`] grains, on the current
-/// rayon pool when `parallel`, and adds up the integer counts it returns. Every grain gets the
-/// same arithmetic either way, and integer sums do not depend on the order, so the result is
-/// bit-identical whatever the thread count.
+/// rayon pool when `parallel`, and combines what it returns: counts are added, the second
+/// value maximised. Every grain gets the same arithmetic either way, and neither an integer sum
+/// nor a maximum depends on the order, so the result is bit-identical whatever the thread count.
 fn for_lanes(
     lanes: Lanes<'_>,
     parallel: bool,
-    f: &(impl Fn(Lanes<'_>) -> (usize, usize) + Sync),
-) -> (usize, usize) {
+    f: &(impl Fn(Lanes<'_>) -> (usize, f64) + Sync),
+) -> (usize, f64) {
     let n = lanes.len();
     if !parallel || n <= LANE_CHUNK {
         return f(lanes);
@@ -513,14 +499,13 @@ fn for_lanes(
     let mid = (n / 2).div_ceil(LANE_CHUNK) * LANE_CHUNK;
     let (a, b) = lanes.split(mid.min(n));
     let (ra, rb) = rayon::join(|| for_lanes(a, parallel, f), || for_lanes(b, parallel, f));
-    (ra.0 + rb.0, ra.1 + rb.1)
+    (ra.0 + rb.0, ra.1.max(rb.1))
 }
 
-/// First half kick, drift, wrap of the periodic directions and the neighbour-list
-/// displacement bookkeeping on one range of grains. Returns the number of grains that left a
-/// non-periodic edge (to be reinserted) and of those that moved more than `skin/2` since the
-/// last rebuild.
-fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, usize) {
+/// First half kick, drift and wrap of the periodic directions on one range of grains.
+/// Returns the number of grains that left a non-periodic edge (to be reinserted) and the
+/// largest squared drift speed (for the neighbour list's displacement bound).
+fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64) {
     let n = l.len();
     let (x, y, vx, vy, om) = (
         &mut l.x[..n],
@@ -530,22 +515,30 @@ fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, usize) {
         &mut l.om[..n],
     );
     let (fx, fy, tq) = (&l.fx[..n], &l.fy[..n], &l.tq[..n]);
-    let (ddx, ddy) = (&mut l.ddx[..n], &mut l.ddy[..n]);
-    // Separate simple loops: each is a map or an integer count, which the compiler vectorises.
+    // Separate simple loops: each is a map, a count or a maximum, which the compiler vectorises.
     for i in 0..n {
         vx[i] += c.h * fx[i];
         vy[i] += c.h * fy[i];
         om[i] += c.hi * tq[i];
-        let (sx, sy) = (c.dt * vx[i], c.dt * vy[i]);
-        x[i] += sx;
-        y[i] += sy;
-        ddx[i] += sx;
-        ddy[i] += sy;
+        x[i] += c.dt * vx[i];
+        y[i] += c.dt * vy[i];
     }
-    let mut far = 0usize;
-    for i in 0..n {
-        far += (ddx[i] * ddx[i] + ddy[i] * ddy[i] > c.lim2) as usize;
+    // Four running maxima break the dependency chain of one.
+    let mut m = [0.0f64; 4];
+    let (vx4, vy4) = (vx.chunks_exact(4), vy.chunks_exact(4));
+    let (rx, ry) = (vx4.remainder(), vy4.remainder());
+    for (a, b) in vx4.zip(vy4) {
+        for k in 0..4 {
+            let v2 = a[k] * a[k] + b[k] * b[k];
+            m[k] = if v2 > m[k] { v2 } else { m[k] };
+        }
     }
+    for (a, b) in rx.iter().zip(ry) {
+        let v2 = a * a + b * b;
+        m[0] = if v2 > m[0] { v2 } else { m[0] };
+    }
+    // A NaN speed is skipped here; the non-finite check at the end of the step reports it.
+    let vmax2 = m[0].max(m[1]).max(m[2]).max(m[3]);
     let mut out = 0usize;
     if c.py {
         y.iter_mut().for_each(|v| *v = wrap(*v, c.ly));
@@ -563,7 +556,7 @@ fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, usize) {
             .map(|&v| ((v < 0.0) | (v >= c.lx)) as usize)
             .sum::<usize>();
     }
-    (out, far)
+    (out, vmax2)
 }
 
 /// Wraps a coordinate that left `[0, l)` by less than `l` back into it, as selects rather than
@@ -580,7 +573,7 @@ fn wrap(v: f64, l: f64) -> f64 {
 }
 
 /// Second half kick on one range of grains; returns the number of non-finite grains.
-fn kick(l: Lanes<'_>, h: f64, hi: f64) -> (usize, usize) {
+fn kick(l: Lanes<'_>, h: f64, hi: f64) -> (usize, f64) {
     let n = l.len();
     let (vx, vy, om) = (&mut l.vx[..n], &mut l.vy[..n], &mut l.om[..n]);
     let (fx, fy, tq) = (&l.fx[..n], &l.fy[..n], &l.tq[..n]);
@@ -598,5 +591,5 @@ fn kick(l: Lanes<'_>, h: f64, hi: f64) -> (usize, usize) {
             | (vy[i].to_bits() & EXP == EXP)
             | (om[i].to_bits() & EXP == EXP)) as usize;
     }
-    (bad, 0)
+    (bad, 0.0)
 }
