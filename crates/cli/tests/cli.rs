@@ -25,7 +25,11 @@ fn bad_configs_name_the_field_and_write_nothing() {
         (&["--set", "run.dt=-0.001"], "run.dt"),
         (&["--set", "system.bogus=3"], "bogus"),
         (&["--set", "system.n=100000"], "system.n"),
-        (&["--set", "flow.boundary_x=sideways"], "sideways"),
+        (&["--set", "flow.boundary_x=sideways"], "flow.boundary_x"),
+        (&["--set", "system.n=abc"], "system.n"),
+        (&["--set", "obstacle.phi=nan"], "obstacle.phi"),
+        (&["--set", "run.threads=0"], "run.threads"),
+        (&["--set", "contact.gamma_n=1000"], "contact.gamma_n"),
     ];
     for (i, (args, field)) in cases.iter().enumerate() {
         let out = tmp(&format!("bad{i}"));

@@ -262,6 +262,16 @@ impl Default for OutputConfig {
     }
 }
 
+/// A type error with the dotted path of the field it is in, e.g. `system.n: invalid type …`.
+fn path_error<E: std::fmt::Display>(e: serde_path_to_error::Error<E>) -> EngineError {
+    let path = e.path().to_string();
+    if path.is_empty() || path == "." {
+        EngineError::Parse(e.inner().to_string())
+    } else {
+        EngineError::Parse(format!("`{path}`: {}", e.inner()))
+    }
+}
+
 fn invalid(field: &'static str, value: impl ToString, reason: &'static str) -> EngineError {
     EngineError::InvalidConfig {
         field,
@@ -294,12 +304,13 @@ impl Config {
 
     /// Parses a JSON document.
     pub fn from_json_str(s: &str) -> Result<Self, EngineError> {
-        serde_json::from_str(s).map_err(|e| EngineError::Parse(e.to_string()))
+        let de = &mut serde_json::Deserializer::from_str(s);
+        serde_path_to_error::deserialize(de).map_err(path_error)
     }
 
     /// Parses a generic document tree (e.g. after applying command-line overrides).
     pub fn from_value(v: serde_json::Value) -> Result<Self, EngineError> {
-        serde_json::from_value(v).map_err(|e| EngineError::Parse(e.to_string()))
+        serde_path_to_error::deserialize(v).map_err(path_error)
     }
 
     /// The damping rate γ_n in force: given directly, or from the grain–grain restitution `e`
