@@ -4,6 +4,7 @@
 //! run them with `cargo test --release --test integration -- --ignored`.
 
 mod contact_collision;
+mod docs;
 mod engine_conservation;
 mod engine_golden;
 mod engine_ideal_stream;
