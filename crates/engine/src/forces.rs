@@ -55,9 +55,14 @@ struct PairKernel {
 impl PairKernel {
     /// The contact between grains `i` and `j`, if they touch.
     #[inline(always)]
-    fn contact(&self, p: &crate::particles::Particles, i: usize, j: usize) -> Option<PairForce> {
-        let dx = min_image(p.x[i] - p.x[j], self.lx, self.px);
-        let dy = min_image(p.y[i] - p.y[j], self.ly, self.py);
+    fn contact<const PX: bool, const PY: bool>(
+        &self,
+        p: &crate::particles::Particles,
+        i: usize,
+        j: usize,
+    ) -> Option<PairForce> {
+        let dx = min_image(p.x[i] - p.x[j], self.lx, PX);
+        let dy = min_image(p.y[i] - p.y[j], self.ly, PY);
         if dx * dx + dy * dy >= 4.0 * RADIUS * RADIUS {
             return None;
         }
@@ -83,6 +88,74 @@ impl PairKernel {
     }
 }
 
+/// Arguments of [`grain_forces`]: kernel, list, state, parallel buffers, whether to run in
+/// parallel, running maximum overlap.
+type GrainForceArgs<'a> = (
+    &'a PairKernel,
+    &'a crate::neighbors::VerletList,
+    &'a mut crate::particles::Particles,
+    &'a mut Vec<Vec<PairForce>>,
+    bool,
+    &'a mut f64,
+);
+
+/// All grain–grain contact forces: the listed pairs (in parallel chunks accumulated in pair
+/// order, or serially in the same order), then the fresh grains' pairs.
+fn grain_forces<const PX: bool, const PY: bool>(
+    (k, nl, p, pair_buf, parallel, max_overlap): GrainForceArgs<'_>,
+) {
+    let fresh = &nl.fresh;
+    let any_fresh = !nl.fresh_list.is_empty();
+    if parallel && nl.pairs.len() > PAIR_CHUNK {
+        // Contacts of each fixed-size chunk of the pair list computed in parallel, then
+        // accumulated serially in pair order: the same sums in the same order as the serial
+        // loop below, so the result does not depend on the thread count.
+        let chunks = nl.pairs.len().div_ceil(PAIR_CHUNK);
+        if pair_buf.len() < chunks {
+            pair_buf.resize_with(chunks, Vec::new);
+        }
+        let pp = &*p;
+        pair_buf[..chunks]
+            .par_iter_mut()
+            .zip(nl.pairs.par_chunks(PAIR_CHUNK))
+            .for_each(|(buf, chunk)| {
+                buf.clear();
+                for &(i, j) in chunk {
+                    let (i, j) = (i as usize, j as usize);
+                    if any_fresh && (fresh[i] || fresh[j]) {
+                        continue;
+                    }
+                    if let Some(r) = k.contact::<PX, PY>(pp, i, j) {
+                        buf.push(r);
+                    }
+                }
+            });
+        for buf in &pair_buf[..chunks] {
+            for r in buf {
+                *max_overlap = max_overlap.max(r.overlap);
+                r.add_to(p);
+            }
+        }
+    } else {
+        for &(i, j) in &nl.pairs {
+            let (i, j) = (i as usize, j as usize);
+            if any_fresh && (fresh[i] || fresh[j]) {
+                continue;
+            }
+            if let Some(r) = k.contact::<PX, PY>(p, i, j) {
+                *max_overlap = max_overlap.max(r.overlap);
+                r.add_to(p);
+            }
+        }
+    }
+    nl.fresh_pairs(|i, j| {
+        if let Some(r) = k.contact::<PX, PY>(p, i, j) {
+            *max_overlap = max_overlap.max(r.overlap);
+            r.add_to(p);
+        }
+    });
+}
+
 impl Simulation {
     pub(crate) fn compute_forces(&mut self, parallel: bool) {
         let p = &mut self.p;
@@ -100,57 +173,22 @@ impl Simulation {
                 guard: self.guard.0,
             };
             let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
-            let nl = &self.nlist;
-            let fresh = &nl.fresh;
-            let any_fresh = !nl.fresh_list.is_empty();
-            if parallel && nl.pairs.len() > PAIR_CHUNK {
-                // Contacts of each fixed-size chunk of the pair list computed in parallel, then
-                // accumulated serially in pair order: the same sums in the same order as the
-                // serial loop below, so the result does not depend on the thread count.
-                let chunks = nl.pairs.len().div_ceil(PAIR_CHUNK);
-                if self.pair_buf.len() < chunks {
-                    self.pair_buf.resize_with(chunks, Vec::new);
-                }
-                let pp = &*p;
-                self.pair_buf[..chunks]
-                    .par_iter_mut()
-                    .zip(nl.pairs.par_chunks(PAIR_CHUNK))
-                    .for_each(|(buf, chunk)| {
-                        buf.clear();
-                        for &(i, j) in chunk {
-                            let (i, j) = (i as usize, j as usize);
-                            if any_fresh && (fresh[i] || fresh[j]) {
-                                continue;
-                            }
-                            if let Some(r) = k.contact(pp, i, j) {
-                                buf.push(r);
-                            }
-                        }
-                    });
-                for buf in &self.pair_buf[..chunks] {
-                    for r in buf {
-                        max_overlap = max_overlap.max(r.overlap);
-                        r.add_to(p);
-                    }
-                }
-            } else {
-                for &(i, j) in &nl.pairs {
-                    let (i, j) = (i as usize, j as usize);
-                    if any_fresh && (fresh[i] || fresh[j]) {
-                        continue;
-                    }
-                    if let Some(r) = k.contact(p, i, j) {
-                        max_overlap = max_overlap.max(r.overlap);
-                        r.add_to(p);
-                    }
-                }
+            // Periodicity as compile-time constants: no minimum-image branch where a direction
+            // is not periodic.
+            let args = (
+                &k,
+                &self.nlist,
+                &mut *p,
+                &mut self.pair_buf,
+                parallel,
+                &mut max_overlap,
+            );
+            match (k.px, k.py) {
+                (false, false) => grain_forces::<false, false>(args),
+                (false, true) => grain_forces::<false, true>(args),
+                (true, false) => grain_forces::<true, false>(args),
+                (true, true) => grain_forces::<true, true>(args),
             }
-            nl.fresh_pairs(|i, j| {
-                if let Some(r) = k.contact(p, i, j) {
-                    max_overlap = max_overlap.max(r.overlap);
-                    r.add_to(p);
-                }
-            });
             self.meas.diagnostics.max_overlap_grain = max_overlap;
         }
         self.obstacle_force = [0.0; 6];
