@@ -157,11 +157,19 @@ fn grain_forces<const PX: bool, const PY: bool>(
 }
 
 impl Simulation {
+    /// Zeroes the force and torque arrays, then computes all forces.
     pub(crate) fn compute_forces(&mut self, parallel: bool) {
         let p = &mut self.p;
         p.fx.iter_mut().for_each(|v| *v = 0.0);
         p.fy.iter_mut().for_each(|v| *v = 0.0);
         p.torque.iter_mut().for_each(|v| *v = 0.0);
+        self.add_forces(parallel);
+    }
+
+    /// Adds all forces to the force and torque arrays, which the caller has zeroed (the step
+    /// zeroes them in the drift pass, where they are read for the last time).
+    pub(crate) fn add_forces(&mut self, parallel: bool) {
+        let p = &mut self.p;
         self.nlist.update(&p.x, &p.y, 2.0 * RADIUS);
         if self.config.flow.grain_grain {
             let k = PairKernel {

@@ -318,7 +318,7 @@ impl Simulation {
         if outside > 0 {
             self.apply_boundaries();
         }
-        self.compute_forces(parallel);
+        self.add_forces(parallel);
         let lanes = Lanes::new(&mut self.p);
         self.nonfinite = for_lanes(lanes, parallel, &|l| kick(l, h, hi)).0;
     }
@@ -410,9 +410,9 @@ struct Lanes<'a> {
     vx: &'a mut [f64],
     vy: &'a mut [f64],
     om: &'a mut [f64],
-    fx: &'a [f64],
-    fy: &'a [f64],
-    tq: &'a [f64],
+    fx: &'a mut [f64],
+    fy: &'a mut [f64],
+    tq: &'a mut [f64],
 }
 
 impl<'a> Lanes<'a> {
@@ -424,9 +424,9 @@ impl<'a> Lanes<'a> {
             vx: &mut p.vx[..n],
             vy: &mut p.vy[..n],
             om: &mut p.omega[..n],
-            fx: &p.fx[..n],
-            fy: &p.fy[..n],
-            tq: &p.torque[..n],
+            fx: &mut p.fx[..n],
+            fy: &mut p.fy[..n],
+            tq: &mut p.torque[..n],
         }
     }
 
@@ -440,9 +440,9 @@ impl<'a> Lanes<'a> {
         let (vx0, vx1) = self.vx.split_at_mut(mid);
         let (vy0, vy1) = self.vy.split_at_mut(mid);
         let (om0, om1) = self.om.split_at_mut(mid);
-        let (fx0, fx1) = self.fx.split_at(mid);
-        let (fy0, fy1) = self.fy.split_at(mid);
-        let (tq0, tq1) = self.tq.split_at(mid);
+        let (fx0, fx1) = self.fx.split_at_mut(mid);
+        let (fy0, fy1) = self.fy.split_at_mut(mid);
+        let (tq0, tq1) = self.tq.split_at_mut(mid);
         (
             Lanes {
                 x: x0,
@@ -514,14 +514,19 @@ fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64) {
         &mut l.vy[..n],
         &mut l.om[..n],
     );
-    let (fx, fy, tq) = (&l.fx[..n], &l.fy[..n], &l.tq[..n]);
+    let (fx, fy, tq) = (&mut l.fx[..n], &mut l.fy[..n], &mut l.tq[..n]);
     // Separate simple loops: each is a map, a count or a maximum, which the compiler vectorises.
+    // The forces are read here for the last time, so they are zeroed for the next evaluation
+    // in the same pass.
     for i in 0..n {
         vx[i] += c.h * fx[i];
         vy[i] += c.h * fy[i];
         om[i] += c.hi * tq[i];
         x[i] += c.dt * vx[i];
         y[i] += c.dt * vy[i];
+        fx[i] = 0.0;
+        fy[i] = 0.0;
+        tq[i] = 0.0;
     }
     // Four running maxima break the dependency chain of one.
     let mut m = [0.0f64; 4];
@@ -576,7 +581,8 @@ fn wrap(v: f64, l: f64) -> f64 {
 fn kick(l: Lanes<'_>, h: f64, hi: f64) -> (usize, f64) {
     let n = l.len();
     let (vx, vy, om) = (&mut l.vx[..n], &mut l.vy[..n], &mut l.om[..n]);
-    let (fx, fy, tq) = (&l.fx[..n], &l.fy[..n], &l.tq[..n]);
+    let (fx, fy, tq) = (&*l.fx, &*l.fy, &*l.tq);
+    let (fx, fy, tq) = (&fx[..n], &fy[..n], &tq[..n]);
     // NaN and ±∞ have all exponent bits set; counting with integer tests keeps the loop free
     // of a floating-point dependency chain.
     const EXP: u64 = 0x7ff0_0000_0000_0000;
