@@ -17,9 +17,11 @@
 //! here prints.
 //!
 //! # Integration
-//! Kick–drift–kick velocity Verlet with rotation. Forces at step n+1 are computed from the
-//! positions at n+1 and the *half-step* velocities `v(n+½)` (the velocities available at that
-//! moment, as in LAMMPS' `fix nve`); the damping and friction terms therefore lag by half a step.
+//! Kick–drift–kick velocity Verlet with rotation, stored as the equivalent leapfrog (the
+//! half-step velocities are kept between steps, so the two half kicks are one pass). Forces at
+//! step n+1 are computed from the positions at n+1 and the *half-step* velocities `v(n+½)`
+//! (the velocities available at that moment, as in LAMMPS' `fix nve`); the damping and
+//! friction terms therefore lag by half a step.
 
 pub mod cells;
 pub mod collide;

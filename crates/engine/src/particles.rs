@@ -3,6 +3,9 @@
 use serde::{Deserialize, Serialize};
 
 /// All grains' dynamic state. Index `i` is the same grain in every array.
+///
+/// Inside a running [`crate::Simulation`] the velocity arrays hold the leapfrog's half-step
+/// velocities `v(n − ½)` between steps; `Simulation::full_step_state` gives `v(n)`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Particles {
     /// x positions.

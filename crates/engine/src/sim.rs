@@ -8,6 +8,10 @@
 //! F, τ ← forces(x, v)                                         (v is the half-step velocity)
 //! v ← v + F Δt/(2m),  ω ← ω + τ Δt/(2I)                        (kick)
 //! ```
+//!
+//! The closing half kick of one step and the opening one of the next are applied together
+//! (`v(n+½) = v(n−½) + Δt F(n)`, the leapfrog form of the same scheme), so between steps the
+//! stored velocities are the half-step ones; [`Simulation::full_step_state`] forms `v(n)`.
 
 use crate::cells::CellList;
 use crate::config::{BoundaryX, BoundaryY, Config};
@@ -44,6 +48,12 @@ pub struct Simulation {
     #[serde(skip)]
     pub(crate) pair_buf: Vec<Vec<crate::forces::PairForce>>,
     pub(crate) nonfinite: usize,
+    /// Whether the stored velocities are the half-step ones `v(n − ½)` of the leapfrog (after
+    /// a step) rather than full-step `v(n)` (after construction or `particles_mut`).
+    pub(crate) half_step: bool,
+    /// Scratch for full-step velocities when sampling fields.
+    #[serde(skip)]
+    pub(crate) vfull: (Vec<f64>, Vec<f64>),
     pub(crate) rng: Pcg64,
     pub(crate) step: u64,
     pub(crate) measuring: bool,
@@ -175,6 +185,8 @@ impl Simulation {
             pool,
             pair_buf: Vec::new(),
             nonfinite: 0,
+            half_step: false,
+            vfull: (vec![0.0; n], vec![0.0; n]),
             nlist,
             rng: Pcg64::seed_from_u64(s.seed),
             law: ContactLaw { normal, tangential },
@@ -202,6 +214,7 @@ impl Simulation {
     /// The grains, mutably (e.g. to set velocities before a run). Call
     /// [`Simulation::refresh_forces`] after moving grains.
     pub fn particles_mut(&mut self) -> &mut Particles {
+        self.make_full_step();
         self.nlist.invalidate();
         &mut self.p
     }
@@ -242,21 +255,52 @@ impl Simulation {
 
     /// Total kinetic energy (translational and rotational).
     pub fn kinetic_energy(&self) -> f64 {
-        let p = &self.p;
-        (0..p.len())
+        let s = self.full_step_state();
+        (0..s.len())
             .map(|i| {
-                0.5 * MASS * (p.vx[i] * p.vx[i] + p.vy[i] * p.vy[i])
-                    + 0.5 * INERTIA * p.omega[i] * p.omega[i]
+                0.5 * MASS * (s.vx[i] * s.vx[i] + s.vy[i] * s.vy[i])
+                    + 0.5 * INERTIA * s.omega[i] * s.omega[i]
             })
             .sum()
     }
 
-    /// Total momentum `(Σ m vx, Σ m vy)`.
+    /// Total momentum `(Σ m vx, Σ m vy)` (full-step velocities).
     pub fn momentum(&self) -> (f64, f64) {
+        let s = self.full_step_state();
         (
-            self.p.vx.iter().sum::<f64>() * MASS,
-            self.p.vy.iter().sum::<f64>() * MASS,
+            s.vx.iter().sum::<f64>() * MASS,
+            s.vy.iter().sum::<f64>() * MASS,
         )
+    }
+
+    /// The state with full-step velocities `v(n) = v(n − ½) + Δt/2 · F(n)/m` (and likewise ω):
+    /// what a snapshot or an energy should use. [`Simulation::particles`] holds the leapfrog's
+    /// half-step velocities between steps. Allocates a copy.
+    pub fn full_step_state(&self) -> Particles {
+        let mut s = self.p.clone();
+        if self.half_step {
+            let h = 0.5 * self.config.run.dt;
+            for i in 0..s.len() {
+                s.vx[i] += h * s.fx[i] / MASS;
+                s.vy[i] += h * s.fy[i] / MASS;
+                s.omega[i] += h * s.torque[i] / INERTIA;
+            }
+        }
+        s
+    }
+
+    /// Turns the stored half-step velocities into full-step ones.
+    fn make_full_step(&mut self) {
+        if self.half_step {
+            let h = 0.5 * self.config.run.dt;
+            let p = &mut self.p;
+            for i in 0..p.len() {
+                p.vx[i] += h * p.fx[i] / MASS;
+                p.vy[i] += h * p.fy[i] / MASS;
+                p.omega[i] += h * p.torque[i] / INERTIA;
+            }
+            self.half_step = false;
+        }
     }
 
     /// Advances one time step.
@@ -300,12 +344,28 @@ impl Simulation {
         Ok(())
     }
 
-    /// Kick, drift, boundaries, forces, kick; on the current rayon pool when `parallel`.
+    /// Kick, drift, boundaries, forces; on the current rayon pool when `parallel`.
+    ///
+    /// Stored as a leapfrog: the velocities kept between steps are `v(n − ½)`, so the two half
+    /// kicks of kick–drift–kick (`v(n) + Δt/2 F(n)` at the end of one step and again at the
+    /// start of the next) are one full kick `v(n + ½) = v(n − ½) + Δt F(n)` and one pass over
+    /// the arrays. The trajectory is the same algorithm; full-step velocities are formed when
+    /// needed ([`Simulation::full_step_state`], field sampling).
     fn step_body(&mut self, dt: f64, h: f64, hi: f64, parallel: bool) {
+        if !self.half_step {
+            // v(n − ½) = v(n) − Δt/2 F(n).
+            let p = &mut self.p;
+            for i in 0..p.len() {
+                p.vx[i] -= h * p.fx[i];
+                p.vy[i] -= h * p.fy[i];
+                p.omega[i] -= hi * p.torque[i];
+            }
+            self.half_step = true;
+        }
         let cfg = &self.config;
         let c = DriftParams {
-            h,
-            hi,
+            h: dt,
+            hi: 2.0 * hi,
             dt,
             lx: cfg.system.lx,
             ly: cfg.system.ly,
@@ -313,24 +373,35 @@ impl Simulation {
             py: cfg.flow.boundary_y == BoundaryY::Periodic,
         };
         let lanes = Lanes::new(&mut self.p);
-        let (outside, vmax2) = for_lanes(lanes, parallel, &|l| kick_drift(l, c));
+        let (outside, vmax2, bad) = for_lanes(lanes, parallel, &|l| kick_drift(l, c));
+        self.nonfinite = bad;
         self.nlist.add_displacement_bound(dt * vmax2.sqrt());
         if outside > 0 {
             self.apply_boundaries();
         }
         self.add_forces(parallel);
-        let lanes = Lanes::new(&mut self.p);
-        self.nonfinite = for_lanes(lanes, parallel, &|l| kick(l, h, hi)).0;
     }
 
     fn sample_fields(&mut self) {
         let p = &self.p;
-        self.meas.fields.sample(&p.x, &p.y, &p.vx, &p.vy);
+        let h = if self.half_step {
+            0.5 * self.config.run.dt / MASS
+        } else {
+            0.0
+        };
+        let (wx, wy) = (&mut self.vfull.0, &mut self.vfull.1);
+        wx.resize(p.len(), 0.0);
+        wy.resize(p.len(), 0.0);
+        for i in 0..p.len() {
+            wx[i] = p.vx[i] + h * p.fx[i];
+            wy[i] = p.vy[i] + h * p.fy[i];
+        }
+        self.meas.fields.sample(&p.x, &p.y, wx, wy);
         let lx = self.config.system.lx;
         let ly = self.config.system.ly;
         let (x0, x1) = (0.1 * lx, 0.3 * lx);
         let n = (0..p.len())
-            .filter(|&i| p.vx[i] > 0.0 && p.x[i] >= x0 && p.x[i] <= x1)
+            .filter(|&i| wx[i] > 0.0 && p.x[i] >= x0 && p.x[i] <= x1)
             .count();
         let area = (x1 - x0) * ly;
         self.meas.upstream_fraction_sum += n as f64 * std::f64::consts::PI * RADIUS * RADIUS / area;
@@ -490,8 +561,8 @@ const LANE_CHUNK: usize = 4096;
 fn for_lanes(
     lanes: Lanes<'_>,
     parallel: bool,
-    f: &(impl Fn(Lanes<'_>) -> (usize, f64) + Sync),
-) -> (usize, f64) {
+    f: &(impl Fn(Lanes<'_>) -> (usize, f64, usize) + Sync),
+) -> (usize, f64, usize) {
     let n = lanes.len();
     if !parallel || n <= LANE_CHUNK {
         return f(lanes);
@@ -499,13 +570,13 @@ fn for_lanes(
     let mid = (n / 2).div_ceil(LANE_CHUNK) * LANE_CHUNK;
     let (a, b) = lanes.split(mid.min(n));
     let (ra, rb) = rayon::join(|| for_lanes(a, parallel, f), || for_lanes(b, parallel, f));
-    (ra.0 + rb.0, ra.1.max(rb.1))
+    (ra.0 + rb.0, ra.1.max(rb.1), ra.2 + rb.2)
 }
 
 /// First half kick, drift and wrap of the periodic directions on one range of grains.
 /// Returns the number of grains that left a non-periodic edge (to be reinserted) and the
 /// largest squared drift speed (for the neighbour list's displacement bound).
-fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64) {
+fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64, usize) {
     let n = l.len();
     let (x, y, vx, vy, om) = (
         &mut l.x[..n],
@@ -542,8 +613,16 @@ fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64) {
         let v2 = a * a + b * b;
         m[0] = if v2 > m[0] { v2 } else { m[0] };
     }
-    // A NaN speed is skipped here; the non-finite check at the end of the step reports it.
     let vmax2 = m[0].max(m[1]).max(m[2]).max(m[3]);
+    // NaN and ±∞ have all exponent bits set; counting with integer tests keeps the loop free
+    // of a floating-point dependency chain (a NaN speed is invisible to the maximum above).
+    const EXP: u64 = 0x7ff0_0000_0000_0000;
+    let mut bad = 0usize;
+    for i in 0..n {
+        bad += ((vx[i].to_bits() & EXP == EXP)
+            | (vy[i].to_bits() & EXP == EXP)
+            | (om[i].to_bits() & EXP == EXP)) as usize;
+    }
     let mut out = 0usize;
     if c.py {
         y.iter_mut().for_each(|v| *v = wrap(*v, c.ly));
@@ -561,7 +640,7 @@ fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64) {
             .map(|&v| ((v < 0.0) | (v >= c.lx)) as usize)
             .sum::<usize>();
     }
-    (out, vmax2)
+    (out, vmax2, bad)
 }
 
 /// Wraps a coordinate that left `[0, l)` by less than `l` back into it, as selects rather than
@@ -575,27 +654,4 @@ fn wrap(v: f64, l: f64) -> f64 {
     } else {
         w
     }
-}
-
-/// Second half kick on one range of grains; returns the number of non-finite grains.
-fn kick(l: Lanes<'_>, h: f64, hi: f64) -> (usize, f64) {
-    let n = l.len();
-    let (vx, vy, om) = (&mut l.vx[..n], &mut l.vy[..n], &mut l.om[..n]);
-    let (fx, fy, tq) = (&*l.fx, &*l.fy, &*l.tq);
-    let (fx, fy, tq) = (&fx[..n], &fy[..n], &tq[..n]);
-    // NaN and ±∞ have all exponent bits set; counting with integer tests keeps the loop free
-    // of a floating-point dependency chain.
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
-    for i in 0..n {
-        vx[i] += h * fx[i];
-        vy[i] += h * fy[i];
-        om[i] += hi * tq[i];
-    }
-    let mut bad = 0usize;
-    for i in 0..n {
-        bad += ((vx[i].to_bits() & EXP == EXP)
-            | (vy[i].to_bits() & EXP == EXP)
-            | (om[i].to_bits() & EXP == EXP)) as usize;
-    }
-    (bad, 0.0)
 }

@@ -185,7 +185,8 @@ fn profiles_csv(sim: &Simulation) -> String {
 }
 
 fn snapshot_csv(sim: &Simulation) -> String {
-    let p = sim.particles();
+    // Full-step velocities: the engine stores the leapfrog's half-step ones between steps.
+    let p = &sim.full_step_state();
     let mut s = String::from("x,y,vx,vy,omega\n");
     for i in 0..p.len() {
         let _ = writeln!(
