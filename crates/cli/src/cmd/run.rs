@@ -212,6 +212,17 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     {
         bail!("output directory {} exists and is not empty", out.display());
     }
+    // Ctrl-C stops the run at the next 1000-step boundary and the results so far are written
+    // (summary.json says `"interrupted": true`); a second Ctrl-C exits at once.
+    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
+    {
+        let stop = stop.clone();
+        let _ = ctrlc::set_handler(move || {
+            if stop.swap(true, std::sync::atomic::Ordering::SeqCst) {
+                std::process::exit(130);
+            }
+        });
+    }
     let mut sim = Simulation::new(cfg.clone())?;
     let total = (cfg.run.thermal_steps + cfg.run.measure_steps) as u64;
     let bar = if args.quiet || !std::io::stderr().is_terminal() {
@@ -226,17 +237,6 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         );
         b
     };
-    // Ctrl-C stops the run at the next 1000-step boundary and the results so far are written
-    // (summary.json says `"interrupted": true`); a second Ctrl-C exits at once.
-    let stop = std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false));
-    {
-        let stop = stop.clone();
-        let _ = ctrlc::set_handler(move || {
-            if stop.swap(true, std::sync::atomic::Ordering::SeqCst) {
-                std::process::exit(130);
-            }
-        });
-    }
     let (wall, interrupted) = sim.run_until(&mut |k| bar.inc(k), &|| {
         stop.load(std::sync::atomic::Ordering::SeqCst)
     })?;
