@@ -9,13 +9,7 @@ use granlift::engine::neighbors::VerletList;
 use granlift::engine::{Config, Simulation};
 
 fn case(large: bool, gamma_n: f64) -> Config {
-    let mut c = Config::default();
-    if large {
-        c.system.n = 10_000;
-        c.system.lx = 200.0;
-        c.system.ly = 200.0;
-        c.obstacle.a = 40.0;
-    }
+    let mut c = Config::paper_system(large);
     c.contact.gamma_n = Some(gamma_n);
     c
 }

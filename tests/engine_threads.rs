@@ -6,11 +6,7 @@
 use granlift::engine::{Config, Simulation};
 
 fn run(threads: i64) -> (Vec<u64>, Vec<u64>) {
-    let mut cfg = Config::default();
-    cfg.system.n = 10_000;
-    cfg.system.lx = 200.0;
-    cfg.system.ly = 200.0;
-    cfg.obstacle.a = 40.0;
+    let mut cfg = Config::paper_system(true);
     cfg.run.threads = threads;
     let mut sim = Simulation::new(cfg).unwrap();
     sim.set_measuring(true);

@@ -297,6 +297,20 @@ fn non_negative(field: &'static str, v: f64) -> Result<(), EngineError> {
 }
 
 impl Config {
+    /// The paper's two systems (SPEC §6) with all other keys at their defaults: small
+    /// (`large = false`: N = 2500, L_X = L_Y = 100, a = 10) or large (N = 10000, L = 200,
+    /// a = 40); the benchmark cases of `granlift bench` and `cargo bench`.
+    pub fn paper_system(large: bool) -> Self {
+        let mut c = Self::default();
+        if large {
+            c.system.n = 10_000;
+            c.system.lx = 200.0;
+            c.system.ly = 200.0;
+            c.obstacle.a = 40.0;
+        }
+        c
+    }
+
     /// Parses a TOML document.
     pub fn from_toml_str(s: &str) -> Result<Self, EngineError> {
         toml::from_str(s).map_err(|e| EngineError::Parse(e.to_string()))

@@ -88,6 +88,26 @@ impl PairKernel {
     }
 }
 
+/// The contact of grain `i` with a fixed body (obstacle or wall): evaluated, applied to the
+/// grain, and returned (the body receives the reaction).
+#[inline]
+fn fixed_body_contact(
+    law: &granlift_contact::ContactLaw,
+    g: &ContactGeometry,
+    p: &mut crate::particles::Particles,
+    i: usize,
+) -> granlift_contact::ContactForce {
+    let vi = BodyVelocity {
+        v: Vector::new(p.vx[i], p.vy[i]),
+        omega: p.omega[i],
+    };
+    let f = contact_force(law, g, &vi, &BodyVelocity::FIXED);
+    p.fx[i] += f.force.x;
+    p.fy[i] += f.force.y;
+    p.torque[i] += f.torque_i;
+    f
+}
+
 /// Arguments of [`grain_forces`]: kernel, list, state, parallel buffers, whether to run in
 /// parallel, running maximum overlap.
 type GrainForceArgs<'a> = (
@@ -237,14 +257,7 @@ impl Simulation {
             ) else {
                 continue;
             };
-            let vi = BodyVelocity {
-                v: Vector::new(p.vx[i], p.vy[i]),
-                omega: p.omega[i],
-            };
-            let f = contact_force(&law, &g, &vi, &BodyVelocity::FIXED);
-            p.fx[i] += f.force.x;
-            p.fy[i] += f.force.y;
-            p.torque[i] += f.torque_i;
+            let f = fixed_body_contact(&law, &g, p, i);
             // Force on the obstacle: the reaction, split into normal and tangential parts.
             let on = [
                 -f.force.x,
@@ -311,14 +324,7 @@ impl Simulation {
                     continue;
                 };
                 max_overlap = max_overlap.max(g.overlap);
-                let vi = BodyVelocity {
-                    v: Vector::new(p.vx[i], p.vy[i]),
-                    omega: p.omega[i],
-                };
-                let f = contact_force(&law, &g, &vi, &BodyVelocity::FIXED);
-                p.fx[i] += f.force.x;
-                p.fy[i] += f.force.y;
-                p.torque[i] += f.torque_i;
+                fixed_body_contact(&law, &g, p, i);
             }
         }
         self.meas.diagnostics.max_overlap_obstacle = max_overlap;

@@ -60,13 +60,7 @@ struct Row {
 
 /// The configuration of a bench case.
 pub fn case_config(large: bool, gamma_n: f64, seed: u64) -> Config {
-    let mut c = Config::default();
-    if large {
-        c.system.n = 10_000;
-        c.system.lx = 200.0;
-        c.system.ly = 200.0;
-        c.obstacle.a = 40.0;
-    }
+    let mut c = Config::paper_system(large);
     c.contact.gamma_n = Some(gamma_n);
     c.system.seed = seed;
     c
