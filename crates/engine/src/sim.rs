@@ -280,11 +280,7 @@ impl Simulation {
         let mut s = self.p.clone();
         if self.half_step {
             let h = 0.5 * self.config.run.dt;
-            for i in 0..s.len() {
-                s.vx[i] += h * s.fx[i] / MASS;
-                s.vy[i] += h * s.fy[i] / MASS;
-                s.omega[i] += h * s.torque[i] / INERTIA;
-            }
+            half_kick(&mut s, h / MASS, h / INERTIA);
         }
         s
     }
@@ -293,12 +289,7 @@ impl Simulation {
     fn make_full_step(&mut self) {
         if self.half_step {
             let h = 0.5 * self.config.run.dt;
-            let p = &mut self.p;
-            for i in 0..p.len() {
-                p.vx[i] += h * p.fx[i] / MASS;
-                p.vy[i] += h * p.fy[i] / MASS;
-                p.omega[i] += h * p.torque[i] / INERTIA;
-            }
+            half_kick(&mut self.p, h / MASS, h / INERTIA);
             self.half_step = false;
         }
     }
@@ -354,12 +345,7 @@ impl Simulation {
     fn step_body(&mut self, dt: f64, h: f64, hi: f64, parallel: bool) {
         if !self.half_step {
             // v(n − ½) = v(n) − Δt/2 F(n).
-            let p = &mut self.p;
-            for i in 0..p.len() {
-                p.vx[i] -= h * p.fx[i];
-                p.vy[i] -= h * p.fy[i];
-                p.omega[i] -= hi * p.torque[i];
-            }
+            half_kick(&mut self.p, -h, -hi);
             self.half_step = true;
         }
         let cfg = &self.config;
@@ -470,6 +456,16 @@ impl Simulation {
         }
         self.set_measuring(false);
         Ok((start.elapsed().as_secs_f64(), stopped))
+    }
+}
+
+/// `v += hv F`, `ω += hw τ` for every grain: the half kick that converts between the stored
+/// half-step velocities and full-step ones (negative factors go back).
+fn half_kick(p: &mut Particles, hv: f64, hw: f64) {
+    for i in 0..p.len() {
+        p.vx[i] += hv * p.fx[i];
+        p.vy[i] += hv * p.fy[i];
+        p.omega[i] += hw * p.torque[i];
     }
 }
 
