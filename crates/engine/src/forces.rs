@@ -63,22 +63,37 @@ impl PairKernel {
     ) -> Option<PairForce> {
         let dx = min_image(p.x[i] - p.x[j], self.lx, PX);
         let dy = min_image(p.y[i] - p.y[j], self.ly, PY);
+        let velocity = |k: usize| BodyVelocity {
+            v: Vector::new(p.vx[k], p.vy[k]),
+            omega: p.omega[k],
+        };
+        self.force(dx, dy, || (velocity(i), velocity(j)))
+            .map(|f| PairForce {
+                i: i as u32,
+                j: j as u32,
+                ..f
+            })
+    }
+
+    /// The contact of two grains at separation `(dx, dy) = r_i − r_j`, if they touch
+    /// (`i`, `j` left 0). The velocities are read only for a contact: most listed pairs do not
+    /// touch, and their velocities would be three more cache lines each.
+    #[inline(always)]
+    fn force(
+        &self,
+        dx: f64,
+        dy: f64,
+        velocities: impl FnOnce() -> (BodyVelocity, BodyVelocity),
+    ) -> Option<PairForce> {
         if dx * dx + dy * dy >= 4.0 * RADIUS * RADIUS {
             return None;
         }
         let g = ContactGeometry::disk_disk(Vector::new(dx, dy), RADIUS, RADIUS, 0.5, self.guard)?;
-        let vi = BodyVelocity {
-            v: Vector::new(p.vx[i], p.vy[i]),
-            omega: p.omega[i],
-        };
-        let vj = BodyVelocity {
-            v: Vector::new(p.vx[j], p.vy[j]),
-            omega: p.omega[j],
-        };
+        let (vi, vj) = velocities();
         let f = contact_force(&self.law, &g, &vi, &vj);
         Some(PairForce {
-            i: i as u32,
-            j: j as u32,
+            i: 0,
+            j: 0,
             fx: f.force.x,
             fy: f.force.y,
             ti: f.torque_i,
@@ -86,6 +101,56 @@ impl PairKernel {
             overlap: g.overlap,
         })
     }
+}
+
+/// The listed pairs, serially in list order. The same arithmetic in the same order as
+/// [`PairKernel::contact`] followed by [`PairForce::add_to`] (what the parallel path does),
+/// but with every array sliced to one length and each pair's indices checked once against it,
+/// which lets the compiler drop the other bounds checks of the loop.
+fn listed_pairs<const PX: bool, const PY: bool>(
+    k: &PairKernel,
+    nl: &crate::neighbors::VerletList,
+    p: &mut crate::particles::Particles,
+    max_overlap: &mut f64,
+) {
+    let n = p.len();
+    let crate::particles::Particles {
+        x,
+        y,
+        vx,
+        vy,
+        omega,
+        fx,
+        fy,
+        torque,
+    } = p;
+    let (x, y, vx, vy, om) = (&x[..n], &y[..n], &vx[..n], &vy[..n], &omega[..n]);
+    let (fx, fy, tq) = (&mut fx[..n], &mut fy[..n], &mut torque[..n]);
+    let fresh = &nl.fresh[..n];
+    let any_fresh = !nl.fresh_list.is_empty();
+    let velocity = |k: usize| BodyVelocity {
+        v: Vector::new(vx[k], vy[k]),
+        omega: om[k],
+    };
+    let mut overlap = *max_overlap;
+    for &(i, j) in &nl.pairs {
+        let (i, j) = (i as usize, j as usize);
+        if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
+            continue;
+        }
+        let dx = min_image(x[i] - x[j], k.lx, PX);
+        let dy = min_image(y[i] - y[j], k.ly, PY);
+        if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
+            overlap = overlap.max(r.overlap);
+            fx[i] += r.fx;
+            fy[i] += r.fy;
+            fx[j] -= r.fx;
+            fy[j] -= r.fy;
+            tq[i] += r.ti;
+            tq[j] += r.tj;
+        }
+    }
+    *max_overlap = overlap;
 }
 
 /// The contact of grain `i` with a fixed body (obstacle or wall): evaluated, applied to the
@@ -157,16 +222,7 @@ fn grain_forces<const PX: bool, const PY: bool>(
             }
         }
     } else {
-        for &(i, j) in &nl.pairs {
-            let (i, j) = (i as usize, j as usize);
-            if any_fresh && (fresh[i] || fresh[j]) {
-                continue;
-            }
-            if let Some(r) = k.contact::<PX, PY>(p, i, j) {
-                *max_overlap = max_overlap.max(r.overlap);
-                r.add_to(p);
-            }
-        }
+        listed_pairs::<PX, PY>(k, nl, p, max_overlap);
     }
     nl.fresh_pairs(|i, j| {
         if let Some(r) = k.contact::<PX, PY>(p, i, j) {

@@ -24,6 +24,7 @@ use granlift_geom::{Ellipse, Point};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
+use wide::{f64x4, CmpGe, CmpLt};
 
 /// Grain radius (d = 1).
 pub const RADIUS: f64 = 0.5;
@@ -570,84 +571,162 @@ fn for_lanes(
 }
 
 /// First half kick, drift and wrap of the periodic directions on one range of grains.
-/// Returns the number of grains that left a non-periodic edge (to be reinserted) and the
-/// largest squared drift speed (for the neighbour list's displacement bound).
+/// Returns the number of grains that left a non-periodic edge (to be reinserted), the
+/// largest squared drift speed (for the neighbour list's displacement bound) and whether a
+/// velocity became non-finite (1) or not (0).
 fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64, usize) {
-    let n = l.len();
-    let (x, y, vx, vy, om) = (
-        &mut l.x[..n],
-        &mut l.y[..n],
-        &mut l.vx[..n],
-        &mut l.vy[..n],
-        &mut l.om[..n],
-    );
-    let (fx, fy, tq) = (&mut l.fx[..n], &mut l.fy[..n], &mut l.tq[..n]);
-    // Separate simple loops: each is a map, a count or a maximum, which the compiler vectorises.
-    // The forces are read here for the last time, so they are zeroed for the next evaluation
-    // in the same pass.
-    for i in 0..n {
-        vx[i] += c.h * fx[i];
-        vy[i] += c.h * fy[i];
-        om[i] += c.hi * tq[i];
-        x[i] += c.dt * vx[i];
-        y[i] += c.dt * vy[i];
-        fx[i] = 0.0;
-        fy[i] = 0.0;
-        tq[i] = 0.0;
+    match (c.px, c.py) {
+        (false, false) => kick_drift_in::<false, false>(l, c),
+        (false, true) => kick_drift_in::<false, true>(l, c),
+        (true, false) => kick_drift_in::<true, false>(l, c),
+        (true, true) => kick_drift_in::<true, true>(l, c),
     }
-    // Four running maxima break the dependency chain of one.
-    let mut m = [0.0f64; 4];
-    let (vx4, vy4) = (vx.chunks_exact(4), vy.chunks_exact(4));
-    let (rx, ry) = (vx4.remainder(), vy4.remainder());
-    for (a, b) in vx4.zip(vy4) {
-        for k in 0..4 {
-            let v2 = a[k] * a[k] + b[k] * b[k];
-            m[k] = if v2 > m[k] { v2 } else { m[k] };
-        }
-    }
-    for (a, b) in rx.iter().zip(ry) {
-        let v2 = a * a + b * b;
-        m[0] = if v2 > m[0] { v2 } else { m[0] };
-    }
-    let vmax2 = m[0].max(m[1]).max(m[2]).max(m[3]);
-    // NaN and ±∞ have all exponent bits set; counting with integer tests keeps the loop free
-    // of a floating-point dependency chain (a NaN speed is invisible to the maximum above).
-    const EXP: u64 = 0x7ff0_0000_0000_0000;
-    let mut bad = 0usize;
-    for i in 0..n {
-        bad += ((vx[i].to_bits() & EXP == EXP)
-            | (vy[i].to_bits() & EXP == EXP)
-            | (om[i].to_bits() & EXP == EXP)) as usize;
-    }
-    let mut out = 0usize;
-    if c.py {
-        y.iter_mut().for_each(|v| *v = wrap(*v, c.ly));
-    } else {
-        out += y
-            .iter()
-            .map(|&v| ((v < 0.0) | (v >= c.ly)) as usize)
-            .sum::<usize>();
-    }
-    if c.px {
-        x.iter_mut().for_each(|v| *v = wrap(*v, c.lx));
-    } else {
-        out += x
-            .iter()
-            .map(|&v| ((v < 0.0) | (v >= c.lx)) as usize)
-            .sum::<usize>();
-    }
-    (out, vmax2, bad)
 }
 
-/// Wraps a coordinate that left `[0, l)` by less than `l` back into it, as selects rather than
-/// branches.
+/// [`kick_drift`] for fixed periodicity: one pass over the arrays, so that each grain's eight
+/// values are loaded and stored once per step, four grains at a time in explicit SIMD
+/// (`wide`, portable SSE2 here). The compiler does not vectorise the fused loop by itself, and
+/// five separate loops that it does vectorise took a third more instructions (callgrind).
+/// Each lane gets exactly the scalar arithmetic (no fused multiply–add), so the results are
+/// those of a plain loop, whatever the SIMD width. The forces are read here for the last time,
+/// so they are zeroed for the next evaluation in the same pass.
 #[inline(always)]
-fn wrap(v: f64, l: f64) -> f64 {
-    let w = v + if v < 0.0 { l } else { 0.0 } - if v >= l { l } else { 0.0 };
-    // v + l can round up to l for tiny negative v.
-    if w >= l {
-        0.0
-    } else {
-        w
+fn kick_drift_in<const PX: bool, const PY: bool>(
+    l: Lanes<'_>,
+    c: DriftParams,
+) -> (usize, f64, usize) {
+    let mut acc = DriftAcc::default();
+    let n = l.len();
+    let full = n - n % 4;
+    let (x, y, vx, vy) = (&mut l.x[..n], &mut l.y[..n], &mut l.vx[..n], &mut l.vy[..n]);
+    let (om, fx, fy, tq) = (
+        &mut l.om[..n],
+        &mut l.fx[..n],
+        &mut l.fy[..n],
+        &mut l.tq[..n],
+    );
+    let groups = x[..full]
+        .chunks_exact_mut(4)
+        .zip(y[..full].chunks_exact_mut(4))
+        .zip(vx[..full].chunks_exact_mut(4))
+        .zip(vy[..full].chunks_exact_mut(4))
+        .zip(om[..full].chunks_exact_mut(4))
+        .zip(fx[..full].chunks_exact_mut(4))
+        .zip(fy[..full].chunks_exact_mut(4))
+        .zip(tq[..full].chunks_exact_mut(4));
+    for (((((((x, y), vx), vy), om), fx), fy), tq) in groups {
+        let mut g = [ld(x), ld(y), ld(vx), ld(vy), ld(om), ld(fx), ld(fy), ld(tq)];
+        kick_drift4::<PX, PY>(&mut g, c, &mut acc);
+        let [gx, gy, gvx, gvy, gom, gfx, gfy, gtq] = g;
+        st(x, gx);
+        st(y, gy);
+        st(vx, gvx);
+        st(vy, gvy);
+        st(om, gom);
+        st(fx, gfx);
+        st(fy, gfy);
+        st(tq, gtq);
     }
+    // The last n mod 4 grains, padded with grains at rest at the origin (which neither leave
+    // nor move).
+    if full < n {
+        let arrays: [&mut [f64]; 8] = [
+            &mut x[full..],
+            &mut y[full..],
+            &mut vx[full..],
+            &mut vy[full..],
+            &mut om[full..],
+            &mut fx[full..],
+            &mut fy[full..],
+            &mut tq[full..],
+        ];
+        let mut g = [f64x4::ZERO; 8];
+        for (v, a) in g.iter_mut().zip(arrays.iter()) {
+            let mut t = [0.0f64; 4];
+            t[..a.len()].copy_from_slice(a);
+            *v = f64x4::new(t);
+        }
+        kick_drift4::<PX, PY>(&mut g, c, &mut acc);
+        for (v, a) in g.iter().zip(arrays) {
+            let m = a.len();
+            a.copy_from_slice(&v.to_array()[..m]);
+        }
+    }
+    let vmax2 = acc.vmax2.to_array().iter().fold(0.0f64, |a, &b| a.max(b));
+    let bad = acc.check.reduce_add().is_nan() as usize;
+    (acc.out.reduce_add() as usize, vmax2, bad)
+}
+
+/// Four consecutive values as one SIMD vector.
+#[inline(always)]
+fn ld(s: &[f64]) -> f64x4 {
+    f64x4::new([s[0], s[1], s[2], s[3]])
+}
+
+/// Stores a SIMD vector into four consecutive values.
+#[inline(always)]
+fn st(s: &mut [f64], v: f64x4) {
+    s[..4].copy_from_slice(&v.to_array());
+}
+
+/// Per-lane accumulators of [`kick_drift4`].
+#[derive(Default)]
+struct DriftAcc {
+    vmax2: f64x4,
+    /// `(vx + vy + ω) · 0` is ±0 when the three are finite and NaN otherwise (or when their
+    /// sum overflows, which is as fatal), so this sum is NaN exactly when some grain's
+    /// velocity is not finite.
+    check: f64x4,
+    /// Grains outside the box along a non-periodic direction (exact small integers).
+    out: f64x4,
+}
+
+/// Kick, drift, wrap and the checks of four grains (`x, y, vx, vy, ω, fx, fy, τ`, one SIMD
+/// vector each).
+#[inline(always)]
+fn kick_drift4<const PX: bool, const PY: bool>(
+    g: &mut [f64x4; 8],
+    c: DriftParams,
+    acc: &mut DriftAcc,
+) {
+    let [x, y, vx, vy, om, fx, fy, tq] = g;
+    let (h, hi, dt) = (f64x4::splat(c.h), f64x4::splat(c.hi), f64x4::splat(c.dt));
+    let zero = f64x4::ZERO;
+    let (lx, ly) = (f64x4::splat(c.lx), f64x4::splat(c.ly));
+    let u = *vx + h * *fx;
+    let v = *vy + h * *fy;
+    let w = *om + hi * *tq;
+    *vx = u;
+    *vy = v;
+    *om = w;
+    *fx = zero;
+    *fy = zero;
+    *tq = zero;
+    let xi = *x + dt * u;
+    let yi = *y + dt * v;
+    acc.vmax2 = acc.vmax2.fast_max(u * u + v * v);
+    acc.check += (u + v + w) * zero;
+    let one = f64x4::ONE;
+    if PX {
+        *x = wrap4(xi, lx);
+    } else {
+        *x = xi;
+        acc.out += (xi.cmp_lt(zero) | xi.cmp_ge(lx)).blend(one, zero);
+    }
+    if PY {
+        *y = wrap4(yi, ly);
+    } else {
+        *y = yi;
+        acc.out += (yi.cmp_lt(zero) | yi.cmp_ge(ly)).blend(one, zero);
+    }
+}
+
+/// Wraps coordinates that left `[0, l)` by less than `l` back into it, lane by lane, as
+/// selects rather than branches.
+#[inline(always)]
+fn wrap4(v: f64x4, l: f64x4) -> f64x4 {
+    let zero = f64x4::ZERO;
+    let w = v + v.cmp_lt(zero).blend(l, zero) - v.cmp_ge(l).blend(l, zero);
+    // v + l can round up to l for tiny negative v.
+    w.cmp_ge(l).blend(zero, w)
 }
