@@ -139,6 +139,85 @@ impl CellList {
     }
 }
 
+impl CellList {
+    /// The same candidate pairs as [`CellList::for_each_candidate`], grouped by their first
+    /// grain: for every grain `i` (cells in row-major order, grains of a cell in index order)
+    /// `f(i, j, dx, dy)` for each candidate `j`.
+    ///
+    /// Away from the box edges the candidates of `i` are two contiguous runs of `sorted`: the
+    /// grains after `i` in its own cell followed by the east cell, and the three cells of the
+    /// row above (NW, N, NE). Two loops of a few grains each instead of five loops over cells
+    /// that hold about one grain each (cells of side `d + skin` in a stream of area fraction
+    /// ≈ 0.2) leave far fewer mispredicted loop exits; edge cells take the general path with
+    /// image shifts.
+    #[inline]
+    pub fn for_each_candidate_by_grain(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        mut f: impl FnMut(usize, usize, f64, f64),
+    ) {
+        let (nx, ny) = (self.nx, self.ny);
+        let n = x.len();
+        let (x, y) = (&x[..n], &y[..n]);
+        let start = &self.start[..nx * ny + 1];
+        let sorted = &self.sorted[..];
+        let mut run = |i: usize, range: std::ops::Range<usize>, sx: f64, sy: f64| {
+            for &j in &sorted[range] {
+                let j = j as usize;
+                if j < n {
+                    f(i, j, x[i] - (x[j] + sx), y[i] - (y[j] + sy));
+                }
+            }
+        };
+        for cy in 0..ny {
+            // The row above, and its image shift across a periodic top edge.
+            let up = if cy + 1 < ny {
+                Some(((cy + 1) * nx, 0.0))
+            } else if self.periodic_y {
+                Some((0, self.ly))
+            } else {
+                None
+            };
+            for cx in 0..nx {
+                let c = cy * nx + cx;
+                let (s0, s1) = (start[c] as usize, start[c + 1] as usize);
+                for slot in s0..s1 {
+                    let i = sorted[slot] as usize;
+                    if cx + 1 < nx {
+                        run(i, slot + 1..start[c + 2] as usize, 0.0, 0.0);
+                    } else {
+                        run(i, slot + 1..s1, 0.0, 0.0);
+                        if self.periodic_x {
+                            let e = cy * nx;
+                            run(i, start[e] as usize..start[e + 1] as usize, self.lx, 0.0);
+                        }
+                    }
+                    let Some((r0, sy)) = up else { continue };
+                    if cx >= 1 && cx + 1 < nx {
+                        let range = start[r0 + cx - 1] as usize..start[r0 + cx + 2] as usize;
+                        run(i, range, 0.0, sy);
+                        continue;
+                    }
+                    for ox in [-1isize, 0, 1] {
+                        let mut ncx = cx as isize + ox;
+                        let mut sx = 0.0;
+                        if ncx < 0 || ncx >= nx as isize {
+                            if !self.periodic_x {
+                                continue;
+                            }
+                            sx = if ncx < 0 { -self.lx } else { self.lx };
+                            ncx = ncx.rem_euclid(nx as isize);
+                        }
+                        let nc = r0 + ncx as usize;
+                        run(i, start[nc] as usize..start[nc + 1] as usize, sx, sy);
+                    }
+                }
+            }
+        }
+    }
+}
+
 /// O(N²) reference: every pair `(i < j)` closer than `range` under the minimum image
 /// convention in the periodic directions, with `r_i − r_j`.
 pub fn brute_force_pairs(
@@ -196,6 +275,15 @@ mod tests {
                 }
             });
             got.sort_by_key(|p| (p.0, p.1));
+            let mut by_grain = Vec::new();
+            cl.for_each_candidate_by_grain(&x, &y, |i, j, dx, dy| {
+                if dx * dx + dy * dy < 1.0 {
+                    let (a, b, s) = if i < j { (i, j, 1.0) } else { (j, i, -1.0) };
+                    by_grain.push((a, b, s * dx, s * dy));
+                }
+            });
+            by_grain.sort_by_key(|p| (p.0, p.1));
+            assert_eq!(by_grain, got, "by grain, {lx} {ly} {px} {py}");
             let want = brute_force_pairs(&x, &y, lx, ly, 1.0, px, py);
             assert_eq!(got.len(), want.len(), "{lx} {ly} {px} {py}");
             for (g, w) in got.iter().zip(&want) {

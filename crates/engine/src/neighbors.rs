@@ -18,8 +18,8 @@
 //! ([`VerletList::fresh_pairs`]). A fresh grain has moved no more than the bound since its
 //! insertion, so it stays within `skin/2` of the inlet until the next rebuild.
 //!
-//! The pair order is that of the cell traversal at the rebuild, so the force sums stay a
-//! deterministic function of the state.
+//! The pair order is that of the cell traversal at the rebuild (grain by grain, cells in
+//! row-major order), so the force sums stay a deterministic function of the state.
 
 use crate::cells::CellList;
 use serde::{Deserialize, Serialize};
@@ -141,11 +141,12 @@ impl VerletList {
         if self.grain_pairs {
             self.cells.build(x, y);
             let pairs = &mut self.pairs;
-            self.cells.for_each_candidate(x, y, |i, j, dx, dy| {
-                if dx * dx + dy * dy < cut2 {
-                    pairs.push((i as u32, j as u32));
-                }
-            });
+            self.cells
+                .for_each_candidate_by_grain(x, y, |i, j, dx, dy| {
+                    if dx * dx + dy * dy < cut2 {
+                        pairs.push((i as u32, j as u32));
+                    }
+                });
         }
         // Every grain moves less than skin/2 before the next rebuild, so these lists stay
         // complete: within reach + skin/2 of the obstacle centre now, or (inlet band) within
