@@ -151,6 +151,9 @@ impl CellList {
     /// ≈ 0.2) leave far fewer mispredicted loop exits; edge cells take the general path with
     /// image shifts.
     #[inline]
+    // `slot` is needed as a position (the runs start after it), and the enumerate form costs
+    // 1 % more instructions per step here.
+    #[allow(clippy::needless_range_loop)]
     pub fn for_each_candidate_by_grain(
         &self,
         x: &[f64],
