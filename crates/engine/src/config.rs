@@ -31,7 +31,7 @@
 //! | `run.profile_bins` | number of α bins of the angular profiles | 72 |
 //! | `run.insert_tries` | random tries to find a free inlet position | 100 |
 //! | `run.skin` | Verlet-list skin (d); speed only | 0.5 |
-//! | `run.threads` | worker threads inside one run; bit-identical results for any value | 1 |
+//! | `run.threads` | worker threads inside one run; bit-identical results for any value, but slower than 1 on the 2-core machine measured (docs/performance.md): for throughput run independent runs side by side | 1 |
 //! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
 //! | `output.snapshot` | write the final configuration | false |
 //!

@@ -124,40 +124,70 @@ impl Simulation {
     }
 
     /// Reinserts the grains that left through a non-periodic edge (the periodic directions are
-    /// wrapped during the drift): lateral exits first, then those along x.
+    /// wrapped during the drift): lateral exits first, then those along x, each in index order.
+    /// The grains looked at come from the neighbour list's edge band when it is current (every
+    /// grain outside the box is in it), else from all grains; sorted, they are visited in the
+    /// same order either way, so the random draws and the result do not depend on the choice.
     pub(crate) fn apply_boundaries(&mut self) {
         let (lx, ly) = (self.config.system.lx, self.config.system.ly);
-        if self.config.flow.boundary_y == BoundaryY::Reinsert {
-            for i in 0..self.p.len() {
-                let y = self.p.y[i];
+        let lateral = self.config.flow.boundary_y == BoundaryY::Reinsert;
+        let along = self.config.flow.boundary_x == BoundaryX::Reinsert;
+        let mut exits = std::mem::take(&mut self.exits);
+        exits.clear();
+        {
+            let (x, y) = (&self.p.x, &self.p.y);
+            let out = |i: usize| {
+                (lateral && (y[i] < 0.0 || y[i] >= ly)) || (along && (x[i] < 0.0 || x[i] >= lx))
+            };
+            match self.nlist.exit_candidates() {
+                Some(c) => {
+                    exits.extend(c.filter(|&i| out(i)).map(|i| i as u32));
+                    exits.sort_unstable();
+                    exits.dedup();
+                }
+                None => exits.extend((0..x.len()).filter(|&i| out(i)).map(|i| i as u32)),
+            }
+        }
+        if lateral {
+            for &i in &exits {
+                let y = self.p.y[i as usize];
                 if y < 0.0 || y >= ly {
                     self.meas.diagnostics.lateral_exits += 1;
-                    self.reinsert(i);
+                    self.reinsert(i as usize);
                 }
             }
         }
-        if self.config.flow.boundary_x == BoundaryX::Reinsert {
-            for i in 0..self.p.len() {
-                let x = self.p.x[i];
+        if along {
+            for &i in &exits {
+                let x = self.p.x[i as usize];
                 if x >= lx {
                     self.meas.diagnostics.downstream_exits += 1;
-                    self.reinsert(i);
+                    self.reinsert(i as usize);
                 } else if x < 0.0 {
                     self.meas.diagnostics.upstream_exits += 1;
-                    self.reinsert(i);
+                    self.reinsert(i as usize);
                 }
             }
         }
+        self.exits = exits;
     }
 
     fn reinsert(&mut self, i: usize) {
         let x_new = RADIUS;
-        // Grains that could touch a grain at x = d/2 (O(N) scan, a fraction of steps only).
+        // Grains that could touch a grain at x = d/2: from the neighbour list's inlet band
+        // when it is current (every such grain is in it), else by scanning all grains. Either
+        // way the same set passes the test below, and only its minimum distance is used, so
+        // the choice does not change the result.
         self.inlet.clear();
-        for j in 0..self.p.len() {
-            if j != i && self.p.x[j] < x_new + 2.0 * RADIUS && self.p.x[j] >= 0.0 {
-                self.inlet.push(j as u32);
-            }
+        let x = &self.p.x;
+        let near = |j: usize| j != i && x[j] < x_new + 2.0 * RADIUS && x[j] >= 0.0;
+        match self.nlist.inlet_candidates() {
+            Some(band) => self
+                .inlet
+                .extend(band.filter(|&j| near(j)).map(|j| j as u32)),
+            None => self
+                .inlet
+                .extend((0..x.len()).filter(|&j| near(j)).map(|j| j as u32)),
         }
         let (y0, y1) = self.y_range();
         let mut best = (f64::MIN, 0.0);
@@ -199,5 +229,47 @@ impl Simulation {
         p.fy[i] = 0.0;
         p.torque[i] = 0.0;
         self.nlist.mark_fresh(i);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::config::{BoundaryY, Config};
+    use crate::Simulation;
+
+    /// The edge and inlet bands of the neighbour list only narrow down which grains the
+    /// boundaries look at: with them and with a scan of all grains, the run is the same to the
+    /// last bit, for every y boundary and for the ideal stream.
+    #[test]
+    fn bands_give_the_same_run_as_scanning_all_grains() {
+        for (by, grain_grain) in [
+            (BoundaryY::Periodic, true),
+            (BoundaryY::Reinsert, true),
+            (BoundaryY::Walls, true),
+            (BoundaryY::Reinsert, false),
+        ] {
+            let run = |no_bands: bool| {
+                let mut cfg = Config::default();
+                cfg.system.n = 400;
+                cfg.system.lx = 40.0;
+                cfg.system.ly = 40.0;
+                cfg.obstacle.a = 4.0;
+                cfg.flow.boundary_y = by;
+                cfg.flow.grain_grain = grain_grain;
+                cfg.flow.f = 0.3;
+                let mut sim = Simulation::new(cfg).unwrap();
+                sim.nlist.no_bands = no_bands;
+                sim.advance(3000, &mut |_| {}).unwrap();
+                let d = &sim.meas.diagnostics;
+                let exits = d.downstream_exits + d.lateral_exits + d.upstream_exits;
+                (sim.p.clone(), exits)
+            };
+            let (banded, exits) = run(false);
+            assert!(
+                exits > 100,
+                "{by:?}: only {exits} exits, the test needs many"
+            );
+            assert_eq!(banded, run(true).0, "{by:?}, grain_grain = {grain_grain}");
+        }
     }
 }

@@ -51,8 +51,16 @@ pub struct VerletList {
     pub(crate) near_obstacle: Vec<u32>,
     /// Grains that may touch a grain reinserted at the inlet before the next rebuild.
     band: Vec<u32>,
+    /// Grains within `skin` of a non-periodic edge: the only ones (with the fresh grains) that
+    /// can leave the box before the next rebuild.
+    edge: Vec<u32>,
     /// Rebuilds so far.
     pub rebuilds: u64,
+    /// Tests only: make [`VerletList::exit_candidates`] and [`VerletList::inlet_candidates`]
+    /// answer `None`, so that the callers scan all grains.
+    #[cfg(test)]
+    #[serde(skip)]
+    pub(crate) no_bands: bool,
 }
 
 /// Minimum-image component along a periodic length `l` (inputs differ by less than `1.5 l`).
@@ -90,6 +98,7 @@ impl VerletList {
             obstacle,
             near_obstacle: Vec::with_capacity(n),
             band: Vec::with_capacity(n),
+            edge: Vec::with_capacity(n),
             skin,
             cells: CellList::new(n, lx, ly, range + skin, periodic_x, periodic_y),
             pairs: Vec::with_capacity(4 * n),
@@ -102,6 +111,8 @@ impl VerletList {
             periodic_y,
             valid: false,
             rebuilds: 0,
+            #[cfg(test)]
+            no_bands: false,
         }
     }
 
@@ -171,6 +182,16 @@ impl VerletList {
                 }
             }
         }
+        self.edge.clear();
+        let (sx, sy) = (!self.periodic_x, !self.periodic_y);
+        if sx || sy {
+            let (lx, ly, m) = (self.lx, self.ly, self.skin);
+            for i in 0..x.len() {
+                if (sx && (x[i] < m || x[i] >= lx - m)) || (sy && (y[i] < m || y[i] >= ly - m)) {
+                    self.edge.push(i as u32);
+                }
+            }
+        }
         self.moved = 0.0;
         for &f in &self.fresh_list {
             self.fresh[f as usize] = false;
@@ -178,6 +199,39 @@ impl VerletList {
         self.fresh_list.clear();
         self.valid = true;
         self.rebuilds += 1;
+    }
+
+    fn bands_usable(&self) -> bool {
+        #[cfg(test)]
+        if self.no_bands {
+            return false;
+        }
+        self.valid
+    }
+
+    /// Every grain that can have left the box through a non-periodic edge since the last
+    /// rebuild — those within `skin` of such an edge at the rebuild (every grain has moved less
+    /// than `skin/2` since) and the grains reinserted since — or `None` when the list is stale
+    /// (then the caller scans all grains). Grains may repeat.
+    pub fn exit_candidates(&self) -> Option<impl Iterator<Item = usize> + '_> {
+        self.bands_usable().then(|| {
+            self.edge
+                .iter()
+                .chain(&self.fresh_list)
+                .map(|&j| j as usize)
+        })
+    }
+
+    /// Every grain that can lie within `d + skin/2` of the inlet line x = d/2 now — the inlet
+    /// band listed at the last rebuild plus the grains reinserted since — or `None` when the
+    /// list is stale or keeps no band (then the caller scans all grains). Grains may repeat.
+    pub fn inlet_candidates(&self) -> Option<impl Iterator<Item = usize> + '_> {
+        (self.bands_usable() && self.grain_pairs).then(|| {
+            self.band
+                .iter()
+                .chain(&self.fresh_list)
+                .map(|&j| j as usize)
+        })
     }
 
     /// Calls `f(i, j)` for every pair involving a fresh grain that may interact: each fresh

@@ -61,6 +61,9 @@ pub struct Simulation {
     pub(crate) meas: Measurements,
     pub(crate) obstacle_force: [f64; 6],
     pub(crate) inlet: Vec<u32>,
+    /// Scratch: the grains outside the box this step.
+    #[serde(skip)]
+    pub(crate) exits: Vec<u32>,
     /// `m_t/Δt` for grain–grain and grain–fixed contacts (∞ when the guard is off).
     pub(crate) guard: (f64, f64),
 }
@@ -199,6 +202,7 @@ impl Simulation {
             meas,
             obstacle_force: [0.0; 6],
             inlet: Vec::with_capacity(n),
+            exits: Vec::new(),
             guard,
             config,
         })

@@ -1,0 +1,116 @@
+//! What sharing work between two cores costs on this machine, measured directly (issue 4:
+//! why parallelising one run inside the step does not pay here). Run with
+//! `cargo bench --bench threads`; prints, for the machine it runs on:
+//!
+//! - `threads::join_overhead/gap=G`: the cost of one `rayon::join` of two 10 µs tasks on a
+//!   2-thread pool, beyond the 10 µs, when the joins are separated by G µs of serial work (as
+//!   the serial parts of a step separate its parallel regions). Once the gap is long enough
+//!   for the idle worker to go to sleep, each join pays a futex wake-up.
+//! - `threads::cross_core_read`: reading 1 MiB of f64 that the other core has just written,
+//!   against reading it after this core wrote it. The difference is what a step pays when
+//!   the integrator on one core and the force loop on the other touch the same arrays.
+//!
+//! Timings, not assertions: a benchmark, never a test.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Arc;
+use std::time::Instant;
+
+fn spin(us: f64) {
+    let t = Instant::now();
+    while t.elapsed().as_secs_f64() * 1e6 < us {
+        std::hint::spin_loop();
+    }
+}
+
+fn join_overhead() {
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("a 2-thread pool");
+    for gap in [0.0, 5.0, 20.0, 50.0] {
+        let n = 10_000;
+        let t = pool.install(|| {
+            let t = Instant::now();
+            for _ in 0..n {
+                rayon::join(|| spin(10.0), || spin(10.0));
+                spin(gap);
+            }
+            t.elapsed().as_secs_f64()
+        });
+        let over = t / n as f64 * 1e6 - 10.0 - gap;
+        println!("threads::join_overhead/gap={gap}us  {over:6.1} us per join");
+    }
+}
+
+/// Sums `buf` with four accumulators (so the add chain does not hide the memory traffic).
+fn read(buf: &[f64]) -> f64 {
+    let mut s = [0.0; 4];
+    for c in buf.chunks_exact(4) {
+        for k in 0..4 {
+            s[k] += c[k];
+        }
+    }
+    s.iter().sum()
+}
+
+fn cross_core_read() {
+    const LEN: usize = 1 << 17; // 1 MiB of f64
+    const ROUNDS: usize = 200;
+    // The buffer is handed back and forth by a turn counter; the data itself moves as
+    // plain memory, which is what the engine's arrays do.
+    let turn = Arc::new(AtomicUsize::new(0));
+    let buf = Arc::new(std::sync::Mutex::new(vec![0.0f64; LEN]));
+    let writer = {
+        let (turn, buf) = (turn.clone(), buf.clone());
+        std::thread::spawn(move || {
+            for r in 0..ROUNDS {
+                while turn.load(Ordering::Acquire) != 2 * r {
+                    std::hint::spin_loop();
+                }
+                buf.lock()
+                    .expect("buffer")
+                    .iter_mut()
+                    .for_each(|v| *v += 1.0);
+                turn.store(2 * r + 1, Ordering::Release);
+            }
+        })
+    };
+    let (mut remote, mut sink) = (0.0, 0.0);
+    for r in 0..ROUNDS {
+        while turn.load(Ordering::Acquire) != 2 * r + 1 {
+            std::hint::spin_loop();
+        }
+        let b = buf.lock().expect("buffer");
+        let t = Instant::now();
+        sink += read(&b);
+        remote += t.elapsed().as_secs_f64();
+        drop(b);
+        turn.store(2 * r + 2, Ordering::Release);
+    }
+    writer.join().expect("writer thread");
+    let mut local = 0.0;
+    let mut b = buf.lock().expect("buffer");
+    for _ in 0..ROUNDS {
+        b.iter_mut().for_each(|v| *v += 1.0);
+        let t = Instant::now();
+        sink += read(&b);
+        local += t.elapsed().as_secs_f64();
+    }
+    let us = |t: f64| t / ROUNDS as f64 * 1e6;
+    println!(
+        "threads::cross_core_read  1 MiB written by the other core: {:6.1} us; by this core: {:6.1} us ({} checksum)",
+        us(remote),
+        us(local),
+        (sink > 0.0) as u8
+    );
+}
+
+fn main() {
+    // `cargo test --benches` runs bench binaries with `--bench` absent; stay quick there.
+    if !std::env::args().any(|a| a == "--bench") {
+        return;
+    }
+    join_overhead();
+    cross_core_read();
+}
