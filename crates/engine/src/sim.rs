@@ -619,17 +619,20 @@ fn kick_drift_in<const PX: bool, const PY: bool>(
         .zip(fy[..full].chunks_exact_mut(4))
         .zip(tq[..full].chunks_exact_mut(4));
     for (((((((x, y), vx), vy), om), fx), fy), tq) in groups {
-        let mut g = [ld(x), ld(y), ld(vx), ld(vy), ld(om), ld(fx), ld(fy), ld(tq)];
-        kick_drift4::<PX, PY>(&mut g, c, &mut acc);
-        let [gx, gy, gvx, gvy, gom, gfx, gfy, gtq] = g;
-        st(x, gx);
-        st(y, gy);
-        st(vx, gvx);
-        st(vy, gvy);
-        st(om, gom);
-        st(fx, gfx);
-        st(fy, gfy);
-        st(tq, gtq);
+        let g = kick_drift4::<PX, PY>(
+            [ld(x), ld(y), ld(vx), ld(vy), ld(om), ld(fx), ld(fy), ld(tq)],
+            c,
+            &mut acc,
+        );
+        st(x, g[0]);
+        st(y, g[1]);
+        st(vx, g[2]);
+        st(vy, g[3]);
+        st(om, g[4]);
+        let zero = f64x4::ZERO;
+        st(fx, zero);
+        st(fy, zero);
+        st(tq, zero);
     }
     // The last n mod 4 grains, padded with grains at rest at the origin (which neither leave
     // nor move).
@@ -650,8 +653,9 @@ fn kick_drift_in<const PX: bool, const PY: bool>(
             t[..a.len()].copy_from_slice(a);
             *v = f64x4::new(t);
         }
-        kick_drift4::<PX, PY>(&mut g, c, &mut acc);
-        for (v, a) in g.iter().zip(arrays) {
+        let new = kick_drift4::<PX, PY>(g, c, &mut acc);
+        for (k, a) in arrays.into_iter().enumerate() {
+            let v = if k < 5 { new[k] } else { f64x4::ZERO };
             let m = a.len();
             a.copy_from_slice(&v.to_array()[..m]);
         }
@@ -685,44 +689,39 @@ struct DriftAcc {
     out: f64x4,
 }
 
-/// Kick, drift, wrap and the checks of four grains (`x, y, vx, vy, ω, fx, fy, τ`, one SIMD
-/// vector each).
+/// Kick, drift, wrap and the checks of four grains: takes `x, y, vx, vy, ω, fx, fy, τ`, one
+/// SIMD vector each, and returns the new `x, y, vx, vy, ω` (the forces are to be zeroed). By
+/// value, so that the eight vectors stay in registers.
 #[inline(always)]
 fn kick_drift4<const PX: bool, const PY: bool>(
-    g: &mut [f64x4; 8],
+    [x, y, vx, vy, om, fx, fy, tq]: [f64x4; 8],
     c: DriftParams,
     acc: &mut DriftAcc,
-) {
-    let [x, y, vx, vy, om, fx, fy, tq] = g;
+) -> [f64x4; 5] {
     let (h, hi, dt) = (f64x4::splat(c.h), f64x4::splat(c.hi), f64x4::splat(c.dt));
     let zero = f64x4::ZERO;
     let (lx, ly) = (f64x4::splat(c.lx), f64x4::splat(c.ly));
-    let u = *vx + h * *fx;
-    let v = *vy + h * *fy;
-    let w = *om + hi * *tq;
-    *vx = u;
-    *vy = v;
-    *om = w;
-    *fx = zero;
-    *fy = zero;
-    *tq = zero;
-    let xi = *x + dt * u;
-    let yi = *y + dt * v;
+    let u = vx + h * fx;
+    let v = vy + h * fy;
+    let w = om + hi * tq;
+    let xi = x + dt * u;
+    let yi = y + dt * v;
     acc.vmax2 = acc.vmax2.fast_max(u * u + v * v);
     acc.check += (u + v + w) * zero;
     let one = f64x4::ONE;
-    if PX {
-        *x = wrap4(xi, lx);
+    let xn = if PX {
+        wrap4(xi, lx)
     } else {
-        *x = xi;
         acc.out += (xi.cmp_lt(zero) | xi.cmp_ge(lx)).blend(one, zero);
-    }
-    if PY {
-        *y = wrap4(yi, ly);
+        xi
+    };
+    let yn = if PY {
+        wrap4(yi, ly)
     } else {
-        *y = yi;
         acc.out += (yi.cmp_lt(zero) | yi.cmp_ge(ly)).blend(one, zero);
-    }
+        yi
+    };
+    [xn, yn, u, v, w]
 }
 
 /// Wraps coordinates that left `[0, l)` by less than `l` back into it, lane by lane, as
