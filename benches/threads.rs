@@ -7,8 +7,10 @@
 //!   the serial parts of a step separate its parallel regions). Once the gap is long enough
 //!   for the idle worker to go to sleep, each join pays a futex wake-up.
 //! - `threads::cross_core_read`: reading 1 MiB of f64 that the other core has just written,
-//!   against reading it after this core wrote it. The difference is what a step pays when
-//!   the integrator on one core and the force loop on the other touch the same arrays.
+//!   against reading it after this core wrote it, in order (the prefetcher streams it) and one
+//!   value per cache line in random order (as the force loop reads its partners: each line
+//!   pays the full hand-over latency). The difference is what a step pays when the integrator
+//!   on one core and the force loop on the other touch the same arrays.
 //!
 //! Timings, not assertions: a benchmark, never a test.
 
@@ -54,9 +56,21 @@ fn read(buf: &[f64]) -> f64 {
     s.iter().sum()
 }
 
+/// Sums one value of each cache line of `buf`, lines in the order of `lines`.
+fn gather(buf: &[f64], lines: &[u32]) -> f64 {
+    lines.iter().map(|&l| buf[l as usize * 8]).sum()
+}
+
 fn cross_core_read() {
     const LEN: usize = 1 << 17; // 1 MiB of f64
     const ROUNDS: usize = 200;
+    // Cache lines in a fixed pseudo-random order (a full-period LCG over the 2^14 lines).
+    let lines: Vec<u32> = (0..LEN as u32 / 8)
+        .scan(1u32, |x, _| {
+            *x = x.wrapping_mul(1_664_525).wrapping_add(1_013_904_223) % (LEN as u32 / 8);
+            Some(*x)
+        })
+        .collect();
     // The buffer is handed back and forth by a turn counter; the data itself moves as
     // plain memory, which is what the engine's arrays do.
     let turn = Arc::new(AtomicUsize::new(0));
@@ -64,7 +78,7 @@ fn cross_core_read() {
     let writer = {
         let (turn, buf) = (turn.clone(), buf.clone());
         std::thread::spawn(move || {
-            for r in 0..ROUNDS {
+            for r in 0..2 * ROUNDS {
                 while turn.load(Ordering::Acquire) != 2 * r {
                     std::hint::spin_loop();
                 }
@@ -76,32 +90,48 @@ fn cross_core_read() {
             }
         })
     };
-    let (mut remote, mut sink) = (0.0, 0.0);
-    for r in 0..ROUNDS {
+    let (mut remote, mut remote_random, mut sink) = (0.0, 0.0, 0.0);
+    for r in 0..2 * ROUNDS {
         while turn.load(Ordering::Acquire) != 2 * r + 1 {
             std::hint::spin_loop();
         }
         let b = buf.lock().expect("buffer");
         let t = Instant::now();
-        sink += read(&b);
-        remote += t.elapsed().as_secs_f64();
+        if r % 2 == 0 {
+            sink += read(&b);
+            remote += t.elapsed().as_secs_f64();
+        } else {
+            sink += gather(&b, &lines);
+            remote_random += t.elapsed().as_secs_f64();
+        }
         drop(b);
         turn.store(2 * r + 2, Ordering::Release);
     }
     writer.join().expect("writer thread");
-    let mut local = 0.0;
+    let (mut local, mut local_random) = (0.0, 0.0);
     let mut b = buf.lock().expect("buffer");
-    for _ in 0..ROUNDS {
+    for r in 0..2 * ROUNDS {
         b.iter_mut().for_each(|v| *v += 1.0);
         let t = Instant::now();
-        sink += read(&b);
-        local += t.elapsed().as_secs_f64();
+        if r % 2 == 0 {
+            sink += read(&b);
+            local += t.elapsed().as_secs_f64();
+        } else {
+            sink += gather(&b, &lines);
+            local_random += t.elapsed().as_secs_f64();
+        }
     }
     let us = |t: f64| t / ROUNDS as f64 * 1e6;
     println!(
-        "threads::cross_core_read  1 MiB written by the other core: {:6.1} us; by this core: {:6.1} us ({} checksum)",
+        "threads::cross_core_read/stream  1 MiB written by the other core: {:6.1} us; by this core: {:6.1} us",
         us(remote),
-        us(local),
+        us(local)
+    );
+    println!(
+        "threads::cross_core_read/random  16384 lines written by the other core: {:6.1} us ({:5.1} ns a line); by this core: {:6.1} us ({} checksum)",
+        us(remote_random),
+        us(remote_random) * 1e3 / lines.len() as f64,
+        us(local_random),
         (sink > 0.0) as u8
     );
 }
