@@ -61,6 +61,19 @@ fn gather(buf: &[f64], lines: &[u32]) -> f64 {
     lines.iter().map(|&l| buf[l as usize * 8]).sum()
 }
 
+/// Round `r` of a measurement: even rounds read `buf` in order, odd ones one value per line in
+/// the order of `lines`; the time goes to `stream` or `random`. Returns the sum read.
+fn timed_read(buf: &[f64], lines: &[u32], r: usize, stream: &mut f64, random: &mut f64) -> f64 {
+    let t = Instant::now();
+    let (s, into) = if r % 2 == 0 {
+        (read(buf), stream)
+    } else {
+        (gather(buf, lines), random)
+    };
+    *into += t.elapsed().as_secs_f64();
+    s
+}
+
 fn cross_core_read() {
     const LEN: usize = 1 << 17; // 1 MiB of f64
     const ROUNDS: usize = 200;
@@ -96,14 +109,7 @@ fn cross_core_read() {
             std::hint::spin_loop();
         }
         let b = buf.lock().expect("buffer");
-        let t = Instant::now();
-        if r % 2 == 0 {
-            sink += read(&b);
-            remote += t.elapsed().as_secs_f64();
-        } else {
-            sink += gather(&b, &lines);
-            remote_random += t.elapsed().as_secs_f64();
-        }
+        sink += timed_read(&b, &lines, r, &mut remote, &mut remote_random);
         drop(b);
         turn.store(2 * r + 2, Ordering::Release);
     }
@@ -112,14 +118,7 @@ fn cross_core_read() {
     let mut b = buf.lock().expect("buffer");
     for r in 0..2 * ROUNDS {
         b.iter_mut().for_each(|v| *v += 1.0);
-        let t = Instant::now();
-        if r % 2 == 0 {
-            sink += read(&b);
-            local += t.elapsed().as_secs_f64();
-        } else {
-            sink += gather(&b, &lines);
-            local_random += t.elapsed().as_secs_f64();
-        }
+        sink += timed_read(&b, &lines, r, &mut local, &mut local_random);
     }
     let us = |t: f64| t / ROUNDS as f64 * 1e6;
     println!(

@@ -256,6 +256,21 @@ mod tests {
     use super::*;
     use rand::{Rng, SeedableRng};
 
+    /// The candidates that `visit` reports closer than 1, as `(i < j, r_i − r_j)`, sorted.
+    fn touching(
+        visit: impl FnOnce(&mut dyn FnMut(usize, usize, f64, f64)),
+    ) -> Vec<(usize, usize, f64, f64)> {
+        let mut out = Vec::new();
+        visit(&mut |i, j, dx, dy| {
+            if dx * dx + dy * dy < 1.0 {
+                let (a, b, s) = if i < j { (i, j, 1.0) } else { (j, i, -1.0) };
+                out.push((a, b, s * dx, s * dy));
+            }
+        });
+        out.sort_by_key(|p| (p.0, p.1));
+        out
+    }
+
     #[test]
     fn cell_list_finds_exactly_the_brute_force_pairs() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(3);
@@ -270,22 +285,8 @@ mod tests {
             let y: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * ly).collect();
             let mut cl = CellList::new(n, lx, ly, 1.0, px, py);
             cl.build(&x, &y);
-            let mut got = Vec::new();
-            cl.for_each_candidate(&x, &y, |i, j, dx, dy| {
-                if dx * dx + dy * dy < 1.0 {
-                    let (a, b, s) = if i < j { (i, j, 1.0) } else { (j, i, -1.0) };
-                    got.push((a, b, s * dx, s * dy));
-                }
-            });
-            got.sort_by_key(|p| (p.0, p.1));
-            let mut by_grain = Vec::new();
-            cl.for_each_candidate_by_grain(&x, &y, |i, j, dx, dy| {
-                if dx * dx + dy * dy < 1.0 {
-                    let (a, b, s) = if i < j { (i, j, 1.0) } else { (j, i, -1.0) };
-                    by_grain.push((a, b, s * dx, s * dy));
-                }
-            });
-            by_grain.sort_by_key(|p| (p.0, p.1));
+            let got = touching(|f| cl.for_each_candidate(&x, &y, f));
+            let by_grain = touching(|f| cl.for_each_candidate_by_grain(&x, &y, f));
             assert_eq!(by_grain, got, "by grain, {lx} {ly} {px} {py}");
             let want = brute_force_pairs(&x, &y, lx, ly, 1.0, px, py);
             assert_eq!(got.len(), want.len(), "{lx} {ly} {px} {py}");

@@ -590,7 +590,8 @@ fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64, usize) {
 /// [`kick_drift`] for fixed periodicity: one pass over the arrays, so that each grain's eight
 /// values are loaded and stored once per step, four grains at a time in explicit SIMD
 /// (`wide`, portable SSE2 here). The compiler does not vectorise the fused loop by itself, and
-/// five separate loops that it does vectorise took a third more instructions (callgrind).
+/// with the five separate loops it does vectorise the whole step took 107 instructions per
+/// particle-step against 99 with this pass (callgrind, docs/performance.md step 11).
 /// Each lane gets exactly the scalar arithmetic (no fused multiply–add), so the results are
 /// those of a plain loop, whatever the SIMD width. The forces are read here for the last time,
 /// so they are zeroed for the next evaluation in the same pass.
