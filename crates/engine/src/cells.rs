@@ -151,13 +151,27 @@ impl CellList {
     /// ≈ 0.2) leave far fewer mispredicted loop exits; edge cells take the general path with
     /// image shifts.
     #[inline]
-    // `slot` is needed as a position (the runs start after it), and the enumerate form costs
-    // 1 % more instructions per step here.
-    #[allow(clippy::needless_range_loop)]
     pub fn for_each_candidate_by_grain(
         &self,
         x: &[f64],
         y: &[f64],
+        f: impl FnMut(usize, usize, f64, f64),
+    ) {
+        self.for_each_candidate_of_slots(x, y, 0..x.len().min(self.sorted.len()), f);
+    }
+
+    /// [`CellList::for_each_candidate_by_grain`] for the grains at positions `slots` of the
+    /// cell order only (a slab, [`crate::slabs`]), in the same order: the calls for
+    /// consecutive ranges, concatenated, are the calls for their union.
+    #[inline]
+    // `slot` is needed as a position (the runs start after it), and the enumerate form costs
+    // 1 % more instructions per step here.
+    #[allow(clippy::needless_range_loop)]
+    pub fn for_each_candidate_of_slots(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        slots: std::ops::Range<usize>,
         mut f: impl FnMut(usize, usize, f64, f64),
     ) {
         let (nx, ny) = (self.nx, self.ny);
@@ -165,6 +179,10 @@ impl CellList {
         let (x, y) = (&x[..n], &y[..n]);
         let start = &self.start[..nx * ny + 1];
         let sorted = &self.sorted[..];
+        let slots = slots.start..slots.end.min(sorted.len());
+        if slots.is_empty() {
+            return;
+        }
         let mut run = |i: usize, range: std::ops::Range<usize>, sx: f64, sy: f64| {
             for &j in &sorted[range] {
                 let j = j as usize;
@@ -173,7 +191,10 @@ impl CellList {
                 }
             }
         };
-        for cy in 0..ny {
+        // The cells holding the first and last slot.
+        let cell_of_slot = |s: usize| start.partition_point(|&b| b as usize <= s) - 1;
+        let (c0, c1) = (cell_of_slot(slots.start), cell_of_slot(slots.end - 1));
+        for cy in c0 / nx..=c1 / nx {
             // The row above, and its image shift across a periodic top edge.
             let up = if cy + 1 < ny {
                 Some(((cy + 1) * nx, 0.0))
@@ -182,15 +203,19 @@ impl CellList {
             } else {
                 None
             };
-            for cx in 0..nx {
+            let cx0 = if cy == c0 / nx { c0 % nx } else { 0 };
+            let cx1 = if cy == c1 / nx { c1 % nx + 1 } else { nx };
+            for cx in cx0..cx1 {
                 let c = cy * nx + cx;
-                let (s0, s1) = (start[c] as usize, start[c + 1] as usize);
+                let s0 = (start[c] as usize).max(slots.start);
+                let s1 = (start[c + 1] as usize).min(slots.end);
                 for slot in s0..s1 {
                     let i = sorted[slot] as usize;
+                    let own_end = start[c + 1] as usize;
                     if cx + 1 < nx {
                         run(i, slot + 1..start[c + 2] as usize, 0.0, 0.0);
                     } else {
-                        run(i, slot + 1..s1, 0.0, 0.0);
+                        run(i, slot + 1..own_end, 0.0, 0.0);
                         if self.periodic_x {
                             let e = cy * nx;
                             run(i, start[e] as usize..start[e + 1] as usize, self.lx, 0.0);
@@ -218,6 +243,22 @@ impl CellList {
                 }
             }
         }
+    }
+
+    /// The grains in cell order after [`CellList::build`]: position `k` of the order holds
+    /// grain `order()[k]`.
+    pub fn order(&self) -> &[u32] {
+        &self.sorted
+    }
+
+    /// Declares that the grains have just been permuted into the order of the last
+    /// [`CellList::build`] (grain `k` is now the one that was `order()[k]`), so the list stays
+    /// valid for the new indices without a second build.
+    pub fn renumber_in_order(&mut self) {
+        for (k, s) in self.sorted.iter_mut().enumerate() {
+            *s = k as u32;
+        }
+        // `cell_of` is build's scratch and is rewritten by the next build.
     }
 }
 
@@ -288,6 +329,17 @@ mod tests {
             let got = touching(|f| cl.for_each_candidate(&x, &y, f));
             let by_grain = touching(|f| cl.for_each_candidate_by_grain(&x, &y, f));
             assert_eq!(by_grain, got, "by grain, {lx} {ly} {px} {py}");
+            // Slot ranges, concatenated, give the whole traversal in the same order.
+            let mut whole = Vec::new();
+            cl.for_each_candidate_by_grain(&x, &y, |i, j, dx, dy| whole.push((i, j, dx, dy)));
+            let cuts = [0, 1, n / 3, n / 3, n / 2 + 1, n - 1, n];
+            let mut joined = Vec::new();
+            for w in cuts.windows(2) {
+                cl.for_each_candidate_of_slots(&x, &y, w[0]..w[1], |i, j, dx, dy| {
+                    joined.push((i, j, dx, dy))
+                });
+            }
+            assert_eq!(joined, whole, "slot ranges, {lx} {ly} {px} {py}");
             let want = brute_force_pairs(&x, &y, lx, ly, 1.0, px, py);
             assert_eq!(got.len(), want.len(), "{lx} {ly} {px} {py}");
             for (g, w) in got.iter().zip(&want) {

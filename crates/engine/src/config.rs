@@ -31,7 +31,8 @@
 //! | `run.profile_bins` | number of α bins of the angular profiles | 72 |
 //! | `run.insert_tries` | random tries to find a free inlet position | 100 |
 //! | `run.skin` | Verlet-list skin (d); speed only | 0.5 |
-//! | `run.threads` | worker threads inside one run; bit-identical results for any value, but slower than 1 on the 2-core machine measured (docs/performance.md): for throughput run independent runs side by side | 1 |
+//! | `run.threads` | worker threads inside one run; bit-identical results for any value; pays only with `run.reorder = true` (docs/performance.md) | 1 |
+//! | `run.reorder` | sort grains by cell at each neighbour-list rebuild, one slab per thread; changes results (sum and reinsertion order), identically for any `run.threads` | false |
 //! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
 //! | `output.snapshot` | write the final configuration | false |
 //!
@@ -219,6 +220,11 @@ pub struct RunConfig {
     pub skin: f64,
     /// Worker threads inside one run (1: serial). Results are bit-identical for any value.
     pub threads: i64,
+    /// Sort the grains by cell at every neighbour-list rebuild and give each of the
+    /// `threads` threads its own slab of them (owner computes; docs/performance.md). Changes
+    /// the results (the order of pair sums and of reinsertions), identically for every thread
+    /// count, so a 1-thread run with it is the reference for a many-thread run with it.
+    pub reorder: bool,
 }
 
 impl Default for RunConfig {
@@ -233,6 +239,7 @@ impl Default for RunConfig {
             insert_tries: 100,
             skin: 0.5,
             threads: 1,
+            reorder: false,
         }
     }
 }

@@ -153,6 +153,83 @@ fn listed_pairs<const PX: bool, const PY: bool>(
     *max_overlap = overlap;
 }
 
+/// The listed pairs of grains sorted into slabs ([`crate::slabs`]): slab `t` on its own thread
+/// (when `parallel`) sums the forces on its own grains over the pairs that touch them, in list
+/// order, so each grain gets the same terms in the same order as from [`listed_pairs`] over the
+/// whole list. Returns the largest overlap seen.
+fn slab_pairs<const PX: bool, const PY: bool>(
+    k: &PairKernel,
+    nl: &crate::neighbors::VerletList,
+    p: &mut crate::particles::Particles,
+    parallel: bool,
+) -> f64 {
+    let n = p.len();
+    let crate::particles::Particles {
+        x,
+        y,
+        vx,
+        vy,
+        omega,
+        fx,
+        fy,
+        torque,
+    } = p;
+    let (x, y, vx, vy, om) = (&x[..n], &y[..n], &vx[..n], &vy[..n], &omega[..n]);
+    let fresh = &nl.fresh[..n];
+    let any_fresh = !nl.fresh_list.is_empty();
+    let velocity = |k: usize| BodyVelocity {
+        v: Vector::new(vx[k], vy[k]),
+        omega: om[k],
+    };
+    type Own<'a> = (&'a mut [f64], (&'a mut [f64], &'a mut [f64]));
+    let slab = |t: usize, (fx, (fy, tq)): Own<'_>| -> f64 {
+        let b0 = nl.bounds[t];
+        let m = fx.len();
+        let (fy, tq) = (&mut fy[..m], &mut tq[..m]);
+        let mut overlap = 0.0f64;
+        for s in 0..nl.slabs.len() {
+            // This slab's own pairs (first grain here), or another slab's pairs whose second
+            // grain is here, in list order either way.
+            let list = if s == t {
+                &nl.slabs[t].own
+            } else {
+                &nl.slabs[s].cross[t]
+            };
+            for &(i, j) in list {
+                let (i, j) = (i as usize, j as usize);
+                if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
+                    continue;
+                }
+                let dx = min_image(x[i] - x[j], k.lx, PX);
+                let dy = min_image(y[i] - y[j], k.ly, PY);
+                if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
+                    overlap = overlap.max(r.overlap);
+                    let (li, lj) = (i.wrapping_sub(b0), j.wrapping_sub(b0));
+                    if li < m {
+                        fx[li] += r.fx;
+                        fy[li] += r.fy;
+                        tq[li] += r.ti;
+                    }
+                    if lj < m {
+                        fx[lj] -= r.fx;
+                        fy[lj] -= r.fy;
+                        tq[lj] += r.tj;
+                    }
+                }
+            }
+        }
+        overlap
+    };
+    crate::slabs::over_slabs(
+        (&mut fx[..n], (&mut fy[..n], &mut torque[..n])),
+        &nl.bounds,
+        0,
+        parallel,
+        &slab,
+        &f64::max,
+    )
+}
+
 /// The contact of grain `i` with a fixed body (obstacle or wall): evaluated, applied to the
 /// grain, and returned (the body receives the reaction).
 #[inline]
@@ -191,7 +268,9 @@ fn grain_forces<const PX: bool, const PY: bool>(
 ) {
     let fresh = &nl.fresh;
     let any_fresh = !nl.fresh_list.is_empty();
-    if parallel && nl.pairs.len() > PAIR_CHUNK {
+    if !nl.bounds.is_empty() {
+        *max_overlap = max_overlap.max(slab_pairs::<PX, PY>(k, nl, p, parallel));
+    } else if parallel && nl.pairs.len() > PAIR_CHUNK {
         // Contacts of each fixed-size chunk of the pair list computed in parallel, then
         // accumulated serially in pair order: the same sums in the same order as the serial
         // loop below, so the result does not depend on the thread count.
@@ -245,8 +324,12 @@ impl Simulation {
     /// Adds all forces to the force and torque arrays, which the caller has zeroed (the step
     /// zeroes them in the drift pass, where they are read for the last time).
     pub(crate) fn add_forces(&mut self, parallel: bool) {
+        if self.nlist.bounds.is_empty() {
+            self.nlist.update(&self.p.x, &self.p.y, 2.0 * RADIUS);
+        } else if !self.nlist.is_valid() {
+            self.sort_into_slabs(parallel);
+        }
         let p = &mut self.p;
-        self.nlist.update(&p.x, &p.y, 2.0 * RADIUS);
         if self.config.flow.grain_grain {
             let k = PairKernel {
                 law: self.law,
@@ -442,7 +525,7 @@ impl Simulation {
             }
         };
         let nl = &self.nlist;
-        for &(i, j) in &nl.pairs {
+        for &(i, j) in nl.pair_runs().flatten() {
             if !(nl.fresh[i as usize] || nl.fresh[j as usize]) {
                 visit(i as usize, j as usize);
             }

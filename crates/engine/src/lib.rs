@@ -32,6 +32,7 @@ pub mod measure;
 pub mod neighbors;
 pub mod particles;
 pub mod sim;
+mod slabs;
 pub mod stats;
 pub mod summary;
 

@@ -22,15 +22,30 @@
 //! row-major order), so the force sums stay a deterministic function of the state.
 
 use crate::cells::CellList;
+use crate::slabs::{over_slabs, owner, slab_bounds, PerSlab};
 use serde::{Deserialize, Serialize};
+
+/// The listed pairs of one slab when the grains are sorted into slabs ([`crate::slabs`]).
+#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+pub(crate) struct SlabPairs {
+    /// The listed pairs whose first grain is in this slab, in list order.
+    pub(crate) own: Vec<(u32, u32)>,
+    /// `cross[t]`: those of `own` whose second grain is in slab `t` (empty for this slab).
+    pub(crate) cross: Vec<Vec<(u32, u32)>>,
+}
 
 /// The neighbour list.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct VerletList {
     skin: f64,
-    cells: CellList,
-    /// Listed pairs `(i, j)`.
+    pub(crate) cells: CellList,
+    /// Listed pairs `(i, j)` (when the grains are not sorted into slabs).
     pub(crate) pairs: Vec<(u32, u32)>,
+    /// Grain index bounds of the slabs (`slabs.len() + 1` of them), empty when the grains are
+    /// not sorted into slabs.
+    pub(crate) bounds: Vec<usize>,
+    /// The listed pairs, slab by slab, when the grains are sorted into slabs.
+    pub(crate) slabs: Vec<SlabPairs>,
     /// Bound on every grain's displacement since the last rebuild: the sum over steps of
     /// Δt times the largest speed in that step's drift.
     moved: f64,
@@ -102,6 +117,8 @@ impl VerletList {
             skin,
             cells: CellList::new(n, lx, ly, range + skin, periodic_x, periodic_y),
             pairs: Vec::with_capacity(4 * n),
+            bounds: Vec::new(),
+            slabs: Vec::new(),
             moved: 0.0,
             fresh: vec![false; n],
             fresh_list: Vec::new(),
@@ -114,6 +131,35 @@ impl VerletList {
             #[cfg(test)]
             no_bands: false,
         }
+    }
+
+    /// Keeps the pairs slab by slab for grains sorted into `slabs` slabs of index
+    /// ([`crate::slabs`]); the caller sorts the grains before every rebuild
+    /// ([`VerletList::is_valid`], [`VerletList::rebuild_sorted`]).
+    pub fn with_slabs(mut self, n: usize, slabs: usize) -> Self {
+        let slabs = slabs.max(1);
+        self.bounds = slab_bounds(n, slabs);
+        self.slabs = (0..slabs)
+            .map(|_| SlabPairs {
+                own: Vec::with_capacity(4 * n / slabs),
+                cross: vec![Vec::new(); slabs],
+            })
+            .collect();
+        self.pairs = Vec::new();
+        self
+    }
+
+    /// Whether the list is up to date (no rebuild needed before the next force evaluation).
+    pub fn is_valid(&self) -> bool {
+        self.valid
+    }
+
+    /// The listed pairs, in list order, as consecutive runs (one per slab, or one).
+    pub(crate) fn pair_runs(&self) -> impl Iterator<Item = &[(u32, u32)]> + '_ {
+        let single = self.bounds.is_empty().then_some(&self.pairs[..]);
+        single
+            .into_iter()
+            .chain(self.slabs.iter().map(|s| &s.own[..]))
     }
 
     /// Marks the list stale (e.g. after the state was edited from outside).
@@ -141,23 +187,60 @@ impl VerletList {
     /// Rebuilds the list if it is stale.
     pub fn update(&mut self, x: &[f64], y: &[f64], range: f64) {
         if !self.valid {
-            self.rebuild(x, y, range);
+            self.rebuild(x, y, range, None);
         }
     }
 
-    fn rebuild(&mut self, x: &[f64], y: &[f64], range: f64) {
+    /// Rebuilds the list of grains sorted into slabs: the caller has just built
+    /// [`VerletList::cells`] and permuted the grains into its order
+    /// ([`CellList::renumber_in_order`]). Each slab's pairs are found on its own thread when
+    /// `parallel` (on the current rayon pool).
+    pub(crate) fn rebuild_sorted(&mut self, x: &[f64], y: &[f64], range: f64, parallel: bool) {
+        self.rebuild(x, y, range, Some(parallel));
+    }
+
+    /// `sorted`: `Some(parallel)` for grains sorted into slabs, with the cells already built.
+    fn rebuild(&mut self, x: &[f64], y: &[f64], range: f64, sorted: Option<bool>) {
         let cut = range + self.skin;
         let cut2 = cut * cut;
         self.pairs.clear();
         if self.grain_pairs {
-            self.cells.build(x, y);
-            let pairs = &mut self.pairs;
-            self.cells
-                .for_each_candidate_by_grain(x, y, |i, j, dx, dy| {
-                    if dx * dx + dy * dy < cut2 {
-                        pairs.push((i as u32, j as u32));
-                    }
-                });
+            if let Some(parallel) = sorted {
+                let (cells, bounds) = (&self.cells, &self.bounds[..]);
+                let each = |t: usize, s: PerSlab<SlabPairs>| {
+                    let sp = &mut s.0[0];
+                    sp.own.clear();
+                    sp.cross.iter_mut().for_each(Vec::clear);
+                    let (b0, b1) = (bounds[t], bounds[t + 1]);
+                    let (own, cross) = (&mut sp.own, &mut sp.cross);
+                    cells.for_each_candidate_of_slots(x, y, b0..b1, |i, j, dx, dy| {
+                        if dx * dx + dy * dy < cut2 {
+                            debug_assert!((b0..b1).contains(&i));
+                            own.push((i as u32, j as u32));
+                            if j < b0 || j >= b1 {
+                                cross[owner(bounds, j)].push((i as u32, j as u32));
+                            }
+                        }
+                    });
+                };
+                over_slabs(
+                    PerSlab(&mut self.slabs[..]),
+                    bounds,
+                    0,
+                    parallel,
+                    &each,
+                    &|(), ()| (),
+                );
+            } else {
+                self.cells.build(x, y);
+                let pairs = &mut self.pairs;
+                self.cells
+                    .for_each_candidate_by_grain(x, y, |i, j, dx, dy| {
+                        if dx * dx + dy * dy < cut2 {
+                            pairs.push((i as u32, j as u32));
+                        }
+                    });
+            }
         }
         // Every grain moves less than skin/2 before the next rebuild, so these lists stay
         // complete: within reach + skin/2 of the obstacle centre now, or (inlet band) within

@@ -61,6 +61,13 @@ pub struct Simulation {
     pub(crate) meas: Measurements,
     pub(crate) obstacle_force: [f64; 6],
     pub(crate) inlet: Vec<u32>,
+    /// `ids[k]`: the identity (initial index) of the grain stored at index `k`; the identity
+    /// permutation unless `run.reorder` sorts the grains ([`crate::slabs`]).
+    #[serde(default)]
+    pub(crate) ids: Vec<u32>,
+    /// Scratch for sorting the grains: the arrays being filled, swapped in afterwards.
+    #[serde(skip)]
+    pub(crate) sort_scratch: (Particles, Vec<u32>),
     /// Scratch: the grains outside the box this step.
     #[serde(skip)]
     pub(crate) exits: Vec<u32>,
@@ -160,7 +167,7 @@ impl Simulation {
             profiles: Profiles::new(config.run.profile_bins as usize),
             ..Default::default()
         };
-        let nlist = VerletList::new(
+        let mut nlist = VerletList::new(
             n,
             s.lx,
             s.ly,
@@ -171,6 +178,9 @@ impl Simulation {
             config.flow.grain_grain,
             ellipse.map(|e| (e.centre().x, e.centre().y, e.circumradius() + RADIUS)),
         );
+        if config.run.reorder {
+            nlist = nlist.with_slabs(n, config.run.threads as usize);
+        }
         let pool = if config.run.threads > 1 {
             Some(std::sync::Arc::new(
                 rayon::ThreadPoolBuilder::new()
@@ -202,6 +212,8 @@ impl Simulation {
             meas,
             obstacle_force: [0.0; 6],
             inlet: Vec::with_capacity(n),
+            ids: (0..n as u32).collect(),
+            sort_scratch: Default::default(),
             exits: Vec::new(),
             guard,
             config,
@@ -212,11 +224,18 @@ impl Simulation {
     pub fn config(&self) -> &Config {
         &self.config
     }
-    /// The grains.
+    /// The grains, in storage order: grain `k` here is the one with identity `ids()[k]`
+    /// (the same unless `run.reorder` sorts them). Velocities are the half-step ones between
+    /// steps ([`Simulation::full_step_state`] gives full-step ones, in identity order).
     pub fn particles(&self) -> &Particles {
         &self.p
     }
-    /// The grains, mutably (e.g. to set velocities before a run). Call
+    /// The identity (index in the initial state) of each stored grain: `ids()[k]` for grain
+    /// `k` of [`Simulation::particles`].
+    pub fn ids(&self) -> &[u32] {
+        &self.ids
+    }
+    /// The grains, mutably and in storage order (e.g. to set velocities before a run). Call
     /// [`Simulation::refresh_forces`] after moving grains.
     pub fn particles_mut(&mut self) -> &mut Particles {
         self.make_full_step();
@@ -280,14 +299,30 @@ impl Simulation {
 
     /// The state with full-step velocities `v(n) = v(n − ½) + Δt/2 · F(n)/m` (and likewise ω):
     /// what a snapshot or an energy should use. [`Simulation::particles`] holds the leapfrog's
-    /// half-step velocities between steps. Allocates a copy.
+    /// half-step velocities between steps. Grains are in identity order (grain `i` is the
+    /// `i`-th of the initial state), whatever the storage order. Allocates a copy.
     pub fn full_step_state(&self) -> Particles {
         let mut s = self.p.clone();
         if self.half_step {
             let h = 0.5 * self.config.run.dt;
             half_kick(&mut s, h / MASS, h / INERTIA);
         }
-        s
+        if self.ids.iter().enumerate().all(|(k, &id)| k == id as usize) {
+            return s;
+        }
+        let mut out = s.clone();
+        for (k, &id) in self.ids.iter().enumerate() {
+            let id = id as usize;
+            out.x[id] = s.x[k];
+            out.y[id] = s.y[k];
+            out.vx[id] = s.vx[k];
+            out.vy[id] = s.vy[k];
+            out.omega[id] = s.omega[k];
+            out.fx[id] = s.fx[k];
+            out.fy[id] = s.fy[k];
+            out.torque[id] = s.torque[k];
+        }
+        out
     }
 
     /// Turns the stored half-step velocities into full-step ones.
@@ -323,7 +358,7 @@ impl Simulation {
             let p = &self.p;
             let particle = (0..p.len())
                 .find(|&i| !(p.vx[i] + p.vy[i] + p.omega[i] + p.x[i] + p.y[i]).is_finite())
-                .unwrap_or(0);
+                .map_or(0, |i| self.ids.get(i).map_or(i, |&id| id as usize));
             return Err(EngineError::NonFinite {
                 particle,
                 step: self.step,
@@ -364,7 +399,19 @@ impl Simulation {
             py: cfg.flow.boundary_y == BoundaryY::Periodic,
         };
         let lanes = Lanes::new(&mut self.p);
-        let (outside, vmax2, bad) = for_lanes(lanes, parallel, &|l| kick_drift(l, c));
+        let (outside, vmax2, bad) = if self.nlist.bounds.is_empty() {
+            for_lanes(lanes, parallel, &|l| kick_drift(l, c))
+        } else {
+            // One slab per thread, the same slab on the same thread in every phase.
+            crate::slabs::over_slabs(
+                lanes,
+                &self.nlist.bounds,
+                0,
+                parallel,
+                &|_, l| kick_drift(l, c),
+                &|a, b| (a.0 + b.0, a.1.max(b.1), a.2 + b.2),
+            )
+        };
         self.nonfinite = bad;
         self.nlist.add_displacement_bound(dt * vmax2.sqrt());
         if outside > 0 {
@@ -421,9 +468,12 @@ impl Simulation {
         while done < steps {
             let k = (steps - done).min(1000);
             match &pool {
+                Some(pool) if !self.nlist.bounds.is_empty() => {
+                    pool.install(|| crate::slabs::keeping_workers_awake(|| self.steps_here(k)))?
+                }
                 // Enter the pool once per 1000 steps: the hand-over between threads is not free.
-                Some(pool) => pool.install(|| (0..k).try_for_each(|_| self.step_here()))?,
-                None => (0..k).try_for_each(|_| self.step_here())?,
+                Some(pool) => pool.install(|| self.steps_here(k))?,
+                None => self.steps_here(k)?,
             }
             done += k;
             progress(k);
@@ -432,6 +482,10 @@ impl Simulation {
             }
         }
         Ok(done)
+    }
+
+    fn steps_here(&mut self, k: u64) -> Result<(), EngineError> {
+        (0..k).try_for_each(|_| self.step_here())
     }
 
     /// The full run of the configuration: `run.thermal_steps` unmeasured, then
@@ -476,7 +530,7 @@ fn half_kick(p: &mut Particles, hv: f64, hw: f64) {
 
 /// The per-grain arrays the integrator touches, as slices of one length, so that a range of
 /// grains can be split off for another thread ([`Lanes::split`]).
-struct Lanes<'a> {
+pub(crate) struct Lanes<'a> {
     x: &'a mut [f64],
     y: &'a mut [f64],
     vx: &'a mut [f64],
@@ -537,6 +591,12 @@ impl<'a> Lanes<'a> {
                 tq: tq1,
             },
         )
+    }
+}
+
+impl crate::slabs::Piece for Lanes<'_> {
+    fn split(self, _slabs: usize, grains: usize) -> (Self, Self) {
+        Lanes::split(self, grains)
     }
 }
 
