@@ -25,6 +25,9 @@ pub struct CellList {
     cell_of: Vec<u32>,
     start: Vec<u32>,
     sorted: Vec<u32>,
+    /// Whether `sorted` is the identity ([`CellList::renumber_in_order`]).
+    #[serde(default)]
+    in_order: bool,
 }
 
 const HALF_SHELL: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
@@ -47,6 +50,7 @@ impl CellList {
             cell_of: vec![0; n],
             start: vec![0; nx * ny + 1],
             sorted: vec![0; n],
+            in_order: false,
         }
     }
 
@@ -58,6 +62,7 @@ impl CellList {
     /// Rebuilds the list for the current positions (no allocation).
     pub fn build(&mut self, x: &[f64], y: &[f64]) {
         let (nx, ny) = (self.nx, self.ny);
+        self.in_order = false;
         self.start.iter_mut().for_each(|s| *s = 0);
         for i in 0..x.len() {
             let cx = ((x[i] / self.wx) as isize).clamp(0, nx as isize - 1) as usize;
@@ -172,6 +177,24 @@ impl CellList {
         x: &[f64],
         y: &[f64],
         slots: std::ops::Range<usize>,
+        f: impl FnMut(usize, usize, f64, f64),
+    ) {
+        if self.in_order {
+            self.candidates_of_slots::<true>(x, y, slots, f)
+        } else {
+            self.candidates_of_slots::<false>(x, y, slots, f)
+        }
+    }
+
+    /// The traversal; `IN_ORDER`: `sorted` is the identity, so a slot is its grain and the
+    /// runs are read straight from the position arrays.
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)]
+    fn candidates_of_slots<const IN_ORDER: bool>(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        slots: std::ops::Range<usize>,
         mut f: impl FnMut(usize, usize, f64, f64),
     ) {
         let (nx, ny) = (self.nx, self.ny);
@@ -184,10 +207,18 @@ impl CellList {
             return;
         }
         let mut run = |i: usize, range: std::ops::Range<usize>, sx: f64, sy: f64| {
-            for &j in &sorted[range] {
-                let j = j as usize;
-                if j < n {
-                    f(i, j, x[i] - (x[j] + sx), y[i] - (y[j] + sy));
+            if IN_ORDER {
+                let (xi, yi) = (x[i], y[i]);
+                let range = range.start..range.end.min(n);
+                for j in range.clone() {
+                    f(i, j, xi - (x[j] + sx), yi - (y[j] + sy));
+                }
+            } else {
+                for &j in &sorted[range] {
+                    let j = j as usize;
+                    if j < n {
+                        f(i, j, x[i] - (x[j] + sx), y[i] - (y[j] + sy));
+                    }
                 }
             }
         };
@@ -258,6 +289,7 @@ impl CellList {
         for (k, s) in self.sorted.iter_mut().enumerate() {
             *s = k as u32;
         }
+        self.in_order = true;
         // `cell_of` is build's scratch and is rewritten by the next build.
     }
 }

@@ -174,18 +174,9 @@ fn slab_pairs<const PX: bool, const PY: bool>(
         fy,
         torque,
     } = p;
-    let (x, y, vx, vy, om) = (&x[..n], &y[..n], &vx[..n], &vy[..n], &omega[..n]);
-    let fresh = &nl.fresh[..n];
-    let any_fresh = !nl.fresh_list.is_empty();
-    let velocity = |k: usize| BodyVelocity {
-        v: Vector::new(vx[k], vy[k]),
-        omega: om[k],
-    };
+    let state = [&x[..], &y[..], &vx[..], &vy[..], &omega[..]];
     type Own<'a> = (&'a mut [f64], (&'a mut [f64], &'a mut [f64]));
     let slab = |t: usize, (fx, (fy, tq)): Own<'_>| -> f64 {
-        let b0 = nl.bounds[t];
-        let m = fx.len();
-        let (fy, tq) = (&mut fy[..m], &mut tq[..m]);
         let mut overlap = 0.0f64;
         for s in 0..nl.slabs.len() {
             // This slab's own pairs (first grain here), or another slab's pairs whose second
@@ -195,28 +186,8 @@ fn slab_pairs<const PX: bool, const PY: bool>(
             } else {
                 &nl.slabs[s].cross[t]
             };
-            for &(i, j) in list {
-                let (i, j) = (i as usize, j as usize);
-                if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
-                    continue;
-                }
-                let dx = min_image(x[i] - x[j], k.lx, PX);
-                let dy = min_image(y[i] - y[j], k.ly, PY);
-                if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
-                    overlap = overlap.max(r.overlap);
-                    let (li, lj) = (i.wrapping_sub(b0), j.wrapping_sub(b0));
-                    if li < m {
-                        fx[li] += r.fx;
-                        fy[li] += r.fy;
-                        tq[li] += r.ti;
-                    }
-                    if lj < m {
-                        fx[lj] -= r.fx;
-                        fy[lj] -= r.fy;
-                        tq[lj] += r.tj;
-                    }
-                }
-            }
+            let own = (&mut *fx, &mut *fy, &mut *tq);
+            overlap = overlap.max(owned_pairs::<PX, PY>(k, nl, list, state, nl.bounds[t], own));
         }
         overlap
     };
@@ -228,6 +199,55 @@ fn slab_pairs<const PX: bool, const PY: bool>(
         &slab,
         &f64::max,
     )
+}
+
+/// The pairs of `list` added to the grains `b0..b0 + fx.len()` (the others' shares left to
+/// their owners); returns the largest overlap. A function of its own, with every array a local
+/// slice of one length, so that the loop keeps them in registers and needs one bounds check
+/// per index, as in [`listed_pairs`].
+#[inline(always)]
+fn owned_pairs<const PX: bool, const PY: bool>(
+    k: &PairKernel,
+    nl: &crate::neighbors::VerletList,
+    list: &[(u32, u32)],
+    [x, y, vx, vy, om]: [&[f64]; 5],
+    b0: usize,
+    (fx, fy, tq): (&mut [f64], &mut [f64], &mut [f64]),
+) -> f64 {
+    let n = x.len();
+    let (x, y, vx, vy, om) = (&x[..n], &y[..n], &vx[..n], &vy[..n], &om[..n]);
+    let m = fx.len();
+    let (fy, tq) = (&mut fy[..m], &mut tq[..m]);
+    let fresh = &nl.fresh[..n];
+    let any_fresh = !nl.fresh_list.is_empty();
+    let velocity = |k: usize| BodyVelocity {
+        v: Vector::new(vx[k], vy[k]),
+        omega: om[k],
+    };
+    let mut overlap = 0.0f64;
+    for &(i, j) in list {
+        let (i, j) = (i as usize, j as usize);
+        if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
+            continue;
+        }
+        let dx = min_image(x[i] - x[j], k.lx, PX);
+        let dy = min_image(y[i] - y[j], k.ly, PY);
+        if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
+            overlap = overlap.max(r.overlap);
+            let (li, lj) = (i.wrapping_sub(b0), j.wrapping_sub(b0));
+            if li < m {
+                fx[li] += r.fx;
+                fy[li] += r.fy;
+                tq[li] += r.ti;
+            }
+            if lj < m {
+                fx[lj] -= r.fx;
+                fy[lj] -= r.fy;
+                tq[lj] += r.tj;
+            }
+        }
+    }
+    overlap
 }
 
 /// The contact of grain `i` with a fixed body (obstacle or wall): evaluated, applied to the

@@ -36,13 +36,7 @@ pub(crate) fn keeping_workers_awake<R: Send>(work: impl FnOnce() -> R + Send) ->
     use std::sync::atomic::{AtomicBool, Ordering};
     let done = AtomicBool::new(false);
     let others = rayon::current_num_threads().saturating_sub(1);
-    let poll = || {
-        while !done.load(Ordering::Acquire) {
-            if rayon::yield_now() != Some(rayon::Yield::Executed) {
-                std::hint::spin_loop();
-            }
-        }
-    };
+    let poll = || poll_until(&done);
     let mut out = None;
     rayon::scope(|s| {
         for _ in 0..others {
@@ -52,6 +46,16 @@ pub(crate) fn keeping_workers_awake<R: Send>(work: impl FnOnce() -> R + Send) ->
         done.store(true, Ordering::Release);
     });
     out.expect("the scope ran `work`")
+}
+
+/// Spins until `done` is set, running any pending rayon job meanwhile (the job that will set
+/// it among them, when no other worker has taken it).
+fn poll_until(done: &std::sync::atomic::AtomicBool) {
+    while !done.load(std::sync::atomic::Ordering::Acquire) {
+        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+            std::hint::spin_loop();
+        }
+    }
 }
 
 /// Something that can be cut at a slab boundary into two pieces for two threads.
@@ -106,9 +110,21 @@ pub(crate) fn over_slabs<P: Piece, R: Send>(
     let (a, b) = piece.split(m, bounds[m] - bounds[0]);
     let (lo, hi) = (&bounds[..=m], &bounds[m..]);
     let (ra, rb) = if parallel {
+        // The first half on this thread, which then polls until the second half is done
+        // rather than waiting inside `join`: a rayon worker waiting there falls asleep after
+        // a few dozen idle rounds, and waking it took 8–25 µs per phase here.
+        let done = std::sync::atomic::AtomicBool::new(false);
         rayon::join(
-            || over_slabs(a, lo, first, parallel, f, combine),
-            || over_slabs(b, hi, first + m, parallel, f, combine),
+            || {
+                let r = over_slabs(a, lo, first, parallel, f, combine);
+                poll_until(&done);
+                r
+            },
+            || {
+                let r = over_slabs(b, hi, first + m, parallel, f, combine);
+                done.store(true, std::sync::atomic::Ordering::Release);
+                r
+            },
         )
     } else {
         (
