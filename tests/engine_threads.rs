@@ -31,7 +31,11 @@ fn run(threads: i64, reorder: bool) -> (Vec<u64>, Vec<u64>) {
             .map(|v| v.to_bits())
             .chain(sim.ids().iter().map(|&i| i as u64))
             .collect();
-    let forces = sim.obstacle_force().iter().map(|v| v.to_bits()).collect();
+    let mut forces: Vec<u64> = sim.obstacle_force().iter().map(|v| v.to_bits()).collect();
+    // The accumulators (force blocks, profiles, arcs, diagnostics), through their exact JSON.
+    let meas = serde_json::to_string(sim.measurements()).unwrap();
+    assert!(sim.measurements().diagnostics.obstacle_contacts > 0);
+    forces.extend(meas.bytes().map(u64::from));
     (state, forces)
 }
 

@@ -162,6 +162,8 @@ fn slab_pairs<const PX: bool, const PY: bool>(
     nl: &crate::neighbors::VerletList,
     p: &mut crate::particles::Particles,
     parallel: bool,
+    ob: Option<&ObstacleKernel>,
+    hits: &mut [Vec<ObstacleHit>],
 ) -> f64 {
     let n = p.len();
     let crate::particles::Particles {
@@ -175,10 +177,15 @@ fn slab_pairs<const PX: bool, const PY: bool>(
         torque,
     } = p;
     let state = [&x[..], &y[..], &vx[..], &vy[..], &omega[..]];
-    type Own<'a> = (&'a mut [f64], (&'a mut [f64], &'a mut [f64]));
-    let slab = |t: usize, (fx, (fy, tq)): Own<'_>| -> f64 {
+    let slabs = nl.slabs.len();
+    type Own<'a> = (
+        (&'a mut [f64], (&'a mut [f64], &'a mut [f64])),
+        crate::slabs::PerSlab<'a, Vec<ObstacleHit>>,
+    );
+    let slab = |t: usize, ((fx, (fy, tq)), hits): Own<'_>| -> f64 {
+        let b0 = nl.bounds[t];
         let mut overlap = 0.0f64;
-        for s in 0..nl.slabs.len() {
+        for s in 0..slabs {
             // This slab's own pairs (first grain here), or another slab's pairs whose second
             // grain is here, in list order either way.
             let list = if s == t {
@@ -187,12 +194,65 @@ fn slab_pairs<const PX: bool, const PY: bool>(
                 &nl.slabs[s].cross[t]
             };
             let own = (&mut *fx, &mut *fy, &mut *tq);
-            overlap = overlap.max(owned_pairs::<PX, PY>(k, nl, list, state, nl.bounds[t], own));
+            overlap = overlap.max(owned_pairs::<PX, PY>(k, nl, list, state, b0, own));
+        }
+        // Then, in the serial order, the fresh grains' pairs and the obstacle: each thread
+        // evaluates all fresh pairs (a few hundred distance checks) and keeps its grains'
+        // shares.
+        let m = fx.len();
+        let [x, y, vx, vy, om] = state;
+        let velocity = |k: usize| BodyVelocity {
+            v: Vector::new(vx[k], vy[k]),
+            omega: om[k],
+        };
+        nl.fresh_pairs(|i, j| {
+            let (li, lj) = (i.wrapping_sub(b0), j.wrapping_sub(b0));
+            if li >= m && lj >= m {
+                return;
+            }
+            let dx = min_image(x[i] - x[j], k.lx, PX);
+            let dy = min_image(y[i] - y[j], k.ly, PY);
+            if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
+                overlap = overlap.max(r.overlap);
+                if li < m {
+                    fx[li] += r.fx;
+                    fy[li] += r.fy;
+                    tq[li] += r.ti;
+                }
+                if lj < m {
+                    fx[lj] -= r.fx;
+                    fy[lj] -= r.fy;
+                    tq[lj] += r.tj;
+                }
+            }
+        });
+        if let Some(ob) = ob {
+            let buf = &mut hits.0[0];
+            buf.clear();
+            let near = &nl.near_obstacle;
+            let lo = near.partition_point(|&i| (i as usize) < b0);
+            let hi = near.partition_point(|&i| (i as usize) < b0 + m);
+            for &i in &near[lo..hi] {
+                let i = i as usize;
+                if nl.fresh[i] {
+                    continue;
+                }
+                if let Some(h) = ob.hit([x[i], y[i], vx[i], vy[i], om[i]]) {
+                    let l = i - b0;
+                    fx[l] += h.grain[0];
+                    fy[l] += h.grain[1];
+                    tq[l] += h.grain[2];
+                    buf.push(h);
+                }
+            }
         }
         overlap
     };
     crate::slabs::over_slabs(
-        (&mut fx[..n], (&mut fy[..n], &mut torque[..n])),
+        (
+            (&mut fx[..n], (&mut fy[..n], &mut torque[..n])),
+            crate::slabs::PerSlab(&mut hits[..slabs]),
+        ),
         &nl.bounds,
         0,
         parallel,
@@ -271,7 +331,8 @@ fn fixed_body_contact(
 }
 
 /// Arguments of [`grain_forces`]: kernel, list, state, parallel buffers, whether to run in
-/// parallel, running maximum overlap.
+/// parallel, running maximum overlap, and for grains sorted into slabs the obstacle kernel (if
+/// the obstacle's contacts are to be found slab by slab) and one buffer of contacts per slab.
 type GrainForceArgs<'a> = (
     &'a PairKernel,
     &'a crate::neighbors::VerletList,
@@ -279,17 +340,22 @@ type GrainForceArgs<'a> = (
     &'a mut Vec<Vec<PairForce>>,
     bool,
     &'a mut f64,
+    Option<&'a ObstacleKernel>,
+    &'a mut [Vec<ObstacleHit>],
 );
 
 /// All grain–grain contact forces: the listed pairs (in parallel chunks accumulated in pair
 /// order, or serially in the same order), then the fresh grains' pairs.
 fn grain_forces<const PX: bool, const PY: bool>(
-    (k, nl, p, pair_buf, parallel, max_overlap): GrainForceArgs<'_>,
+    (k, nl, p, pair_buf, parallel, max_overlap, obstacle, hits): GrainForceArgs<'_>,
 ) {
     let fresh = &nl.fresh;
     let any_fresh = !nl.fresh_list.is_empty();
     if !nl.bounds.is_empty() {
-        *max_overlap = max_overlap.max(slab_pairs::<PX, PY>(k, nl, p, parallel));
+        // The fresh grains' pairs (and the obstacle, when given) are done per slab too.
+        let m = slab_pairs::<PX, PY>(k, nl, p, parallel, obstacle, hits);
+        *max_overlap = max_overlap.max(m);
+        return;
     } else if parallel && nl.pairs.len() > PAIR_CHUNK {
         // Contacts of each fixed-size chunk of the pair list computed in parallel, then
         // accumulated serially in pair order: the same sums in the same order as the serial
@@ -331,6 +397,161 @@ fn grain_forces<const PX: bool, const PY: bool>(
     });
 }
 
+/// What the grain–obstacle contact needs besides the grain (SPEC §3: broad phase by the
+/// circumscribed circle, narrow phase by the closest point on the ellipse).
+pub(crate) struct ObstacleKernel {
+    e: Ellipse,
+    law: granlift_contact::ContactLaw,
+    guard: f64,
+    reach2: f64,
+    measuring: bool,
+}
+
+/// One grain's contact with the obstacle: the force and torque on the grain, and what the
+/// measurements record of it.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ObstacleHit {
+    grain: [f64; 3],
+    /// Force on the obstacle (the reaction): total, normal and tangential parts.
+    on: [f64; 6],
+    overlap: f64,
+    inside: bool,
+    sliding: bool,
+    /// The rest only when measuring.
+    alpha: f64,
+    arc: granlift_geom::ArcLabel,
+    vx: f64,
+    vy: f64,
+    normal: f64,
+    tangential: f64,
+}
+
+impl ObstacleKernel {
+    fn new(e: Ellipse, law: granlift_contact::ContactLaw, guard: f64, measuring: bool) -> Self {
+        let reach = e.circumradius() + RADIUS;
+        Self {
+            e,
+            law,
+            guard,
+            reach2: reach * reach,
+            measuring,
+        }
+    }
+
+    /// The contact of a grain at `(x, y)` with velocity `(vx, vy)` and spin `ω`, if any.
+    #[inline]
+    fn hit(&self, [x, y, vx, vy, om]: [f64; 5]) -> Option<ObstacleHit> {
+        let (e, c) = (&self.e, self.e.centre());
+        let (dx, dy) = (x - c.x, y - c.y);
+        if dx * dx + dy * dy >= self.reach2 || !e.may_touch(Point::new(x, y), RADIUS) {
+            return None;
+        }
+        let cp = e.closest_point(Point::new(x, y));
+        let g = ContactGeometry::disk_surface(
+            cp.distance,
+            cp.normal,
+            cp.point - c,
+            RADIUS,
+            1.0,
+            self.guard,
+        )?;
+        let vi = BodyVelocity {
+            v: Vector::new(vx, vy),
+            omega: om,
+        };
+        let f = contact_force(&self.law, &g, &vi, &BodyVelocity::FIXED);
+        let (alpha, arc) = if self.measuring {
+            (
+                e.alpha_of_point(cp.point),
+                Ellipse::arc_of_normal(cp.normal),
+            )
+        } else {
+            (0.0, granlift_geom::ArcLabel::Back)
+        };
+        Some(ObstacleHit {
+            grain: [f.force.x, f.force.y, f.torque_i],
+            on: [
+                -f.force.x,
+                -f.force.y,
+                -f.normal * g.normal.x,
+                -f.normal * g.normal.y,
+                -f.tangential.x,
+                -f.tangential.y,
+            ],
+            overlap: g.overlap,
+            inside: cp.distance < 0.0,
+            sliding: f.sliding,
+            alpha,
+            arc,
+            vx,
+            vy,
+            normal: f.normal,
+            tangential: f.tangential.norm(),
+        })
+    }
+}
+
+/// Grain `i`'s obstacle contact, if any, applied to it and recorded.
+#[inline]
+fn apply_hit(
+    ob: &ObstacleKernel,
+    p: &mut crate::particles::Particles,
+    i: usize,
+    meas: &mut crate::measure::Measurements,
+    total: &mut [f64; 6],
+) {
+    if let Some(h) = ob.hit([p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i]]) {
+        p.fx[i] += h.grain[0];
+        p.fy[i] += h.grain[1];
+        p.torque[i] += h.grain[2];
+        record_hit(meas, total, &h, ob);
+    }
+}
+
+/// Adds one obstacle contact to the force on the obstacle and, when measuring, to the
+/// diagnostics, the angular profiles and the arc statistics.
+#[inline]
+fn record_hit(
+    meas: &mut crate::measure::Measurements,
+    total: &mut [f64; 6],
+    h: &ObstacleHit,
+    ob: &ObstacleKernel,
+) {
+    for (t, on) in total.iter_mut().zip(h.on) {
+        *t += on;
+    }
+    let d = &mut meas.diagnostics;
+    d.max_overlap_obstacle = d.max_overlap_obstacle.max(h.overlap);
+    if h.inside {
+        d.inside_contacts += 1;
+    }
+    if ob.measuring {
+        d.obstacle_contacts += 1;
+        d.sliding_contacts += h.sliding as u64;
+        let pr = &mut meas.profiles;
+        let b = pr.bin(h.alpha);
+        pr.count[b] += 1;
+        pr.sum_vx[b] += h.vx;
+        pr.sum_vy[b] += h.vy;
+        pr.sum_fx[b] += h.on[0];
+        pr.sum_fy[b] += h.on[1];
+        pr.sum_fn[b] += h.normal;
+        pr.sum_ft[b] += h.tangential;
+        let arc = match h.arc {
+            granlift_geom::ArcLabel::AD => Some(&mut meas.arcs.ad),
+            granlift_geom::ArcLabel::AC => Some(&mut meas.arcs.ac),
+            granlift_geom::ArcLabel::Back => None,
+        };
+        if let Some(a) = arc {
+            a.contacts += 1;
+            a.sum_vx += h.vx;
+            a.sum_vy += h.vy;
+            a.sum_fx += h.on[0];
+            a.sum_fy += h.on[1];
+        }
+    }
+}
+
 impl Simulation {
     /// Zeroes the force and torque arrays, then computes all forces.
     pub(crate) fn compute_forces(&mut self, parallel: bool) {
@@ -350,6 +571,8 @@ impl Simulation {
             self.sort_into_slabs(parallel);
         }
         let p = &mut self.p;
+        // Whether the obstacle contacts of the listed grains were found slab by slab.
+        let mut by_slab = false;
         if self.config.flow.grain_grain {
             let k = PairKernel {
                 law: self.law,
@@ -360,6 +583,22 @@ impl Simulation {
                 guard: self.guard.0,
             };
             let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
+            let slabs = self.nlist.slabs.len();
+            if self.obstacle_hits.len() != slabs {
+                self.obstacle_hits.resize_with(slabs, Vec::new);
+            }
+            let ob = match self.ellipse {
+                Some(e) if slabs > 0 => {
+                    by_slab = true;
+                    Some(ObstacleKernel::new(
+                        e,
+                        self.law,
+                        self.guard.1,
+                        self.measuring,
+                    ))
+                }
+                _ => None,
+            };
             // Periodicity as compile-time constants: no minimum-image branch where a direction
             // is not periodic.
             let args = (
@@ -369,6 +608,8 @@ impl Simulation {
                 &mut self.pair_buf,
                 parallel,
                 &mut max_overlap,
+                ob.as_ref(),
+                &mut self.obstacle_hits[..],
             );
             match (k.px, k.py) {
                 (false, false) => grain_forces::<false, false>(args),
@@ -380,86 +621,34 @@ impl Simulation {
         }
         self.obstacle_force = [0.0; 6];
         if let Some(e) = self.ellipse {
-            self.obstacle_contacts(&e);
+            self.obstacle_contacts(&e, by_slab);
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
             self.wall_contacts();
         }
     }
 
-    fn obstacle_contacts(&mut self, e: &Ellipse) {
-        let law = self.law;
-        let guard = self.guard.1;
-        let c = e.centre();
-        let reach = e.circumradius() + RADIUS;
-        let reach2 = reach * reach;
-        let measuring = self.measuring;
+    /// The grain–obstacle contacts, in the order of the near-obstacle list and then of the
+    /// fresh grains. `by_slab`: those of the listed grains were found and applied in the slab
+    /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
+    fn obstacle_contacts(&mut self, e: &Ellipse, by_slab: bool) {
+        let ob = ObstacleKernel::new(*e, self.law, self.guard.1, self.measuring);
         let p = &mut self.p;
-        let meas = &mut self.meas;
         let mut total = [0.0; 6];
         let nl = &self.nlist;
-        let near = nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]);
-        for &i in near.chain(nl.fresh_list.iter()) {
-            let i = i as usize;
-            let (dx, dy) = (p.x[i] - c.x, p.y[i] - c.y);
-            if dx * dx + dy * dy >= reach2 || !e.may_touch(Point::new(p.x[i], p.y[i]), RADIUS) {
-                continue;
-            }
-            let cp = e.closest_point(Point::new(p.x[i], p.y[i]));
-            let Some(g) = ContactGeometry::disk_surface(
-                cp.distance,
-                cp.normal,
-                cp.point - c,
-                RADIUS,
-                1.0,
-                guard,
-            ) else {
-                continue;
-            };
-            let f = fixed_body_contact(&law, &g, p, i);
-            // Force on the obstacle: the reaction, split into normal and tangential parts.
-            let on = [
-                -f.force.x,
-                -f.force.y,
-                -f.normal * g.normal.x,
-                -f.normal * g.normal.y,
-                -f.tangential.x,
-                -f.tangential.y,
-            ];
-            for k in 0..6 {
-                total[k] += on[k];
-            }
-            let d = &mut meas.diagnostics;
-            d.max_overlap_obstacle = d.max_overlap_obstacle.max(g.overlap);
-            if cp.distance < 0.0 {
-                d.inside_contacts += 1;
-            }
-            if measuring {
-                d.obstacle_contacts += 1;
-                d.sliding_contacts += f.sliding as u64;
-                let alpha = e.alpha_of_point(cp.point);
-                let pr = &mut meas.profiles;
-                let b = pr.bin(alpha);
-                pr.count[b] += 1;
-                pr.sum_vx[b] += p.vx[i];
-                pr.sum_vy[b] += p.vy[i];
-                pr.sum_fx[b] += on[0];
-                pr.sum_fy[b] += on[1];
-                pr.sum_fn[b] += f.normal;
-                pr.sum_ft[b] += f.tangential.norm();
-                let arc = match Ellipse::arc_of_normal(cp.normal) {
-                    granlift_geom::ArcLabel::AD => Some(&mut meas.arcs.ad),
-                    granlift_geom::ArcLabel::AC => Some(&mut meas.arcs.ac),
-                    granlift_geom::ArcLabel::Back => None,
-                };
-                if let Some(a) = arc {
-                    a.contacts += 1;
-                    a.sum_vx += p.vx[i];
-                    a.sum_vy += p.vy[i];
-                    a.sum_fx += on[0];
-                    a.sum_fy += on[1];
+        if by_slab {
+            for buf in &self.obstacle_hits {
+                for h in buf {
+                    record_hit(&mut self.meas, &mut total, h, &ob);
                 }
             }
+        } else {
+            for &i in nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]) {
+                apply_hit(&ob, p, i as usize, &mut self.meas, &mut total);
+            }
+        }
+        for &i in &nl.fresh_list {
+            apply_hit(&ob, p, i as usize, &mut self.meas, &mut total);
         }
         self.obstacle_force = total;
     }

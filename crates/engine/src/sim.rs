@@ -48,6 +48,9 @@ pub struct Simulation {
     /// Per-chunk buffers of grain–grain contact results for the parallel force loop.
     #[serde(skip)]
     pub(crate) pair_buf: Vec<Vec<crate::forces::PairForce>>,
+    /// Per-slab buffers of obstacle contacts when the grains are sorted into slabs.
+    #[serde(skip)]
+    pub(crate) obstacle_hits: Vec<Vec<crate::forces::ObstacleHit>>,
     pub(crate) nonfinite: usize,
     /// Whether the stored velocities are the half-step ones `v(n − ½)` of the leapfrog (after
     /// a step) rather than full-step `v(n)` (after construction or `particles_mut`).
@@ -198,6 +201,7 @@ impl Simulation {
         Ok(Self {
             pool,
             pair_buf: Vec::new(),
+            obstacle_hits: Vec::new(),
             nonfinite: 0,
             half_step: false,
             vfull: (vec![0.0; n], vec![0.0; n]),
