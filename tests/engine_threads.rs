@@ -10,7 +10,25 @@ fn sim(threads: i64, reorder: bool) -> Simulation {
     let mut cfg = Config::paper_system(true);
     cfg.run.threads = threads;
     cfg.run.reorder = reorder;
-    Simulation::new(cfg).unwrap()
+    let mut sim = Simulation::new(cfg).unwrap();
+    stir(&mut sim);
+    sim
+}
+
+/// Gives the grains scattered velocities (a fixed pseudo-random pattern), so that they
+/// collide everywhere from the first steps, across slab boundaries too (the stream's initial
+/// state moves them all at (U, 0), and they would collide only near the obstacle for a while).
+/// By identity, so that sorted and unsorted runs get the same velocities.
+fn stir(sim: &mut Simulation) {
+    let ids = sim.ids().to_vec();
+    let p = sim.particles_mut();
+    for (i, &id) in ids.iter().enumerate() {
+        let h = (id as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+        let (a, b) = ((h >> 11) % 1000, (h >> 31) % 1000);
+        p.vx[i] += 3.0 * (a as f64 / 500.0 - 1.0);
+        p.vy[i] += 3.0 * (b as f64 / 500.0 - 1.0);
+    }
+    sim.refresh_forces();
 }
 
 fn run(threads: i64, reorder: bool) -> (Vec<u64>, Vec<u64>) {
@@ -78,4 +96,41 @@ fn sorting_keeps_each_grain_s_identity() {
         .fold(0.0f64, f64::max);
     assert!(worst < 1e-9, "largest difference {worst}");
     assert!(b.neighbor_rebuilds() >= 2);
+}
+
+/// Every boundary and the ideal stream, sorted into 1 and 3 slabs (an odd count, so slabs of
+/// unequal size): the same bits.
+#[test]
+fn sorted_slabs_give_the_same_bits_for_every_boundary() {
+    use granlift::engine::{BoundaryX, BoundaryY};
+    let cases = [
+        (BoundaryX::Reinsert, BoundaryY::Walls, true),
+        (BoundaryX::Reinsert, BoundaryY::Reinsert, true),
+        (BoundaryX::Periodic, BoundaryY::Periodic, true),
+        (BoundaryX::Reinsert, BoundaryY::Periodic, false),
+    ];
+    for (bx, by, grain_grain) in cases {
+        let run = |threads: i64| {
+            let mut cfg = Config::paper_system(false);
+            cfg.system.n = 1500;
+            cfg.flow.boundary_x = bx;
+            cfg.flow.boundary_y = by;
+            cfg.flow.grain_grain = grain_grain;
+            cfg.run.reorder = true;
+            cfg.run.threads = threads;
+            let mut sim = Simulation::new(cfg).unwrap();
+            stir(&mut sim);
+            sim.set_measuring(true);
+            sim.advance(400, &mut |_| {}).unwrap();
+            let s = sim.full_step_state();
+            let bits: Vec<u64> =
+                s.x.iter()
+                    .chain(&s.y)
+                    .chain(&s.vx)
+                    .map(|v| v.to_bits())
+                    .collect();
+            (bits, serde_json::to_string(sim.measurements()).unwrap())
+        };
+        assert_eq!(run(1), run(3), "{bx:?} {by:?} grain_grain {grain_grain}");
+    }
 }

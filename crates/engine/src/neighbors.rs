@@ -32,6 +32,9 @@ pub(crate) struct SlabPairs {
     pub(crate) own: Vec<(u32, u32)>,
     /// `cross[t]`: those of `own` whose second grain is in slab `t` (empty for this slab).
     pub(crate) cross: Vec<Vec<(u32, u32)>>,
+    /// This slab's part of the near-obstacle, inlet-band and edge lists (scratch).
+    #[serde(skip)]
+    pub(crate) lists: [Vec<u32>; 3],
 }
 
 /// The neighbour list.
@@ -94,6 +97,77 @@ pub(crate) fn min_image(d: f64, l: f64, periodic: bool) -> f64 {
     }
 }
 
+/// What the band lists of a rebuild need: the grains near the obstacle, near the inlet, and
+/// near a non-periodic edge.
+#[derive(Clone, Copy)]
+struct Bands {
+    obstacle: Option<(f64, f64, f64)>,
+    skin: f64,
+    range: f64,
+    grain_pairs: bool,
+    periodic_x: bool,
+    periodic_y: bool,
+    lx: f64,
+    ly: f64,
+}
+
+impl Bands {
+    fn of(l: &VerletList, range: f64) -> Self {
+        Self {
+            obstacle: l.obstacle,
+            skin: l.skin,
+            range,
+            grain_pairs: l.grain_pairs,
+            periodic_x: l.periodic_x,
+            periodic_y: l.periodic_y,
+            lx: l.lx,
+            ly: l.ly,
+        }
+    }
+
+    /// Appends the grains of `grains` (in index order) to the near-obstacle, inlet-band and
+    /// edge lists. Every grain moves less than skin/2 before the next rebuild, so the lists
+    /// stay complete: within reach + skin/2 of the obstacle centre now, or (inlet band)
+    /// within d + skin of a grain reinserted at x = d/2 (which itself stays within skin/2 of
+    /// it), or within skin of a non-periodic edge.
+    fn collect(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        grains: std::ops::Range<usize>,
+        [near, band, edge]: &mut [Vec<u32>; 3],
+    ) {
+        if let Some((cx, cy, reach)) = self.obstacle {
+            let r = reach + 0.5 * self.skin;
+            let r2 = r * r;
+            for i in grains.clone() {
+                let (dx, dy) = (x[i] - cx, y[i] - cy);
+                if dx * dx + dy * dy < r2 {
+                    near.push(i as u32);
+                }
+            }
+        }
+        if self.grain_pairs {
+            let e = 0.5 * self.range + self.range + self.skin;
+            for i in grains.clone() {
+                let xi = x[i];
+                if xi < e || (self.periodic_x && xi > self.lx - e) {
+                    band.push(i as u32);
+                }
+            }
+        }
+        let (sx, sy) = (!self.periodic_x, !self.periodic_y);
+        if sx || sy {
+            let (lx, ly, m) = (self.lx, self.ly, self.skin);
+            for i in grains {
+                if (sx && (x[i] < m || x[i] >= lx - m)) || (sy && (y[i] < m || y[i] >= ly - m)) {
+                    edge.push(i as u32);
+                }
+            }
+        }
+    }
+}
+
 impl VerletList {
     /// A list for `n` grains with interaction range `range` and the given skin.
     #[allow(clippy::too_many_arguments)]
@@ -143,6 +217,7 @@ impl VerletList {
             .map(|_| SlabPairs {
                 own: Vec::with_capacity(4 * n / slabs),
                 cross: vec![Vec::new(); slabs],
+                lists: Default::default(),
             })
             .collect();
         self.pairs = Vec::new();
@@ -204,14 +279,17 @@ impl VerletList {
         let cut = range + self.skin;
         let cut2 = cut * cut;
         self.pairs.clear();
-        if self.grain_pairs {
-            if let Some(parallel) = sorted {
-                let (cells, bounds) = (&self.cells, &self.bounds[..]);
-                let each = |t: usize, s: PerSlab<SlabPairs>| {
-                    let sp = &mut s.0[0];
-                    sp.own.clear();
-                    sp.cross.iter_mut().for_each(Vec::clear);
-                    let (b0, b1) = (bounds[t], bounds[t + 1]);
+        let bands = Bands::of(self, range);
+        if let Some(parallel) = sorted {
+            // Each slab's pairs and band lists on its own thread; the band lists are then
+            // joined in slab order, which is index order.
+            let (cells, bounds, grain_pairs) = (&self.cells, &self.bounds[..], self.grain_pairs);
+            let each = |t: usize, s: PerSlab<SlabPairs>| {
+                let sp = &mut s.0[0];
+                sp.own.clear();
+                sp.cross.iter_mut().for_each(Vec::clear);
+                let (b0, b1) = (bounds[t], bounds[t + 1]);
+                if grain_pairs {
                     let (own, cross) = (&mut sp.own, &mut sp.cross);
                     cells.for_each_candidate_of_slots(x, y, b0..b1, |i, j, dx, dy| {
                         if dx * dx + dy * dy < cut2 {
@@ -222,16 +300,27 @@ impl VerletList {
                             }
                         }
                     });
-                };
-                over_slabs(
-                    PerSlab(&mut self.slabs[..]),
-                    bounds,
-                    0,
-                    parallel,
-                    &each,
-                    &|(), ()| (),
-                );
-            } else {
+                }
+                sp.lists.iter_mut().for_each(Vec::clear);
+                bands.collect(x, y, b0..b1, &mut sp.lists);
+            };
+            over_slabs(
+                PerSlab(&mut self.slabs[..]),
+                bounds,
+                0,
+                parallel,
+                &each,
+                &|(), ()| (),
+            );
+            let mut lists = [&mut self.near_obstacle, &mut self.band, &mut self.edge];
+            lists.iter_mut().for_each(|l| l.clear());
+            for sp in &self.slabs {
+                for (l, part) in lists.iter_mut().zip(&sp.lists) {
+                    l.extend_from_slice(part);
+                }
+            }
+        } else {
+            if self.grain_pairs {
                 self.cells.build(x, y);
                 let pairs = &mut self.pairs;
                 self.cells
@@ -241,39 +330,15 @@ impl VerletList {
                         }
                     });
             }
-        }
-        // Every grain moves less than skin/2 before the next rebuild, so these lists stay
-        // complete: within reach + skin/2 of the obstacle centre now, or (inlet band) within
-        // d + skin of a grain reinserted at x = d/2 (which itself stays within skin/2 of it).
-        self.near_obstacle.clear();
-        if let Some((cx, cy, reach)) = self.obstacle {
-            let r = reach + 0.5 * self.skin;
-            let r2 = r * r;
-            for i in 0..x.len() {
-                let (dx, dy) = (x[i] - cx, y[i] - cy);
-                if dx * dx + dy * dy < r2 {
-                    self.near_obstacle.push(i as u32);
-                }
-            }
-        }
-        self.band.clear();
-        if self.grain_pairs {
-            let edge = 0.5 * range + range + self.skin;
-            for (i, &xi) in x.iter().enumerate() {
-                if xi < edge || (self.periodic_x && xi > self.lx - edge) {
-                    self.band.push(i as u32);
-                }
-            }
-        }
-        self.edge.clear();
-        let (sx, sy) = (!self.periodic_x, !self.periodic_y);
-        if sx || sy {
-            let (lx, ly, m) = (self.lx, self.ly, self.skin);
-            for i in 0..x.len() {
-                if (sx && (x[i] < m || x[i] >= lx - m)) || (sy && (y[i] < m || y[i] >= ly - m)) {
-                    self.edge.push(i as u32);
-                }
-            }
+            let mut lists = [
+                std::mem::take(&mut self.near_obstacle),
+                std::mem::take(&mut self.band),
+                std::mem::take(&mut self.edge),
+            ];
+            lists.iter_mut().for_each(Vec::clear);
+            bands.collect(x, y, 0..x.len(), &mut lists);
+            let [near, band, edge] = lists;
+            (self.near_obstacle, self.band, self.edge) = (near, band, edge);
         }
         self.moved = 0.0;
         for &f in &self.fresh_list {
