@@ -30,6 +30,26 @@ pub struct CellList {
     in_order: bool,
 }
 
+/// The map from positions to cells of a [`CellList`].
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct CellGeometry {
+    nx: usize,
+    ny: usize,
+    wx: f64,
+    wy: f64,
+}
+
+impl CellGeometry {
+    /// The cell (row-major, x fastest) of the position `(x, y)`; positions outside the box
+    /// (by rounding) go to the nearest edge cell.
+    #[inline(always)]
+    pub(crate) fn cell(&self, x: f64, y: f64) -> u32 {
+        let cx = ((x / self.wx) as isize).clamp(0, self.nx as isize - 1) as usize;
+        let cy = ((y / self.wy) as isize).clamp(0, self.ny as isize - 1) as usize;
+        (cy * self.nx + cx) as u32
+    }
+}
+
 const HALF_SHELL: [(isize, isize); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
 
 impl CellList {
@@ -61,21 +81,44 @@ impl CellList {
 
     /// Rebuilds the list for the current positions (no allocation).
     pub fn build(&mut self, x: &[f64], y: &[f64]) {
+        let g = self.geometry();
+        for (c, (&xi, &yi)) in self.cell_of.iter_mut().zip(x.iter().zip(y)) {
+            *c = g.cell(xi, yi);
+        }
+        self.build_from_cells(x.len());
+    }
+
+    /// How positions map to cells, detached from the list so that several threads can fill
+    /// [`CellList::cells_mut`] at once.
+    pub(crate) fn geometry(&self) -> CellGeometry {
+        CellGeometry {
+            nx: self.nx,
+            ny: self.ny,
+            wx: self.wx,
+            wy: self.wy,
+        }
+    }
+
+    /// The cell of every grain, to be filled (with [`CellGeometry::cell`]) before
+    /// [`CellList::build_from_cells`].
+    pub(crate) fn cells_mut(&mut self) -> &mut [u32] {
+        &mut self.cell_of
+    }
+
+    /// [`CellList::build`] for `n` grains whose cells are already in [`CellList::cells_mut`]:
+    /// the counting sort.
+    pub(crate) fn build_from_cells(&mut self, n: usize) {
         let (nx, ny) = (self.nx, self.ny);
         self.in_order = false;
         self.start.iter_mut().for_each(|s| *s = 0);
-        for i in 0..x.len() {
-            let cx = ((x[i] / self.wx) as isize).clamp(0, nx as isize - 1) as usize;
-            let cy = ((y[i] / self.wy) as isize).clamp(0, ny as isize - 1) as usize;
-            let c = cy * nx + cx;
-            self.cell_of[i] = c as u32;
-            self.start[c + 1] += 1;
+        for &c in &self.cell_of[..n] {
+            self.start[c as usize + 1] += 1;
         }
         for c in 0..nx * ny {
             self.start[c + 1] += self.start[c];
         }
         // Fill by a moving cursor per cell; reuses `start` shifted by one as the cursor.
-        for i in 0..x.len() {
+        for i in 0..n {
             let c = self.cell_of[i] as usize;
             let slot = self.start[c] as usize;
             self.sorted[slot] = i as u32;

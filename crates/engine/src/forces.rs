@@ -237,7 +237,7 @@ fn slab_pairs<const PX: bool, const PY: bool>(
                 if nl.fresh[i] {
                     continue;
                 }
-                if let Some(h) = ob.hit([x[i], y[i], vx[i], vy[i], om[i]]) {
+                if let Some(h) = ob.hit(x[i], y[i], || [vx[i], vy[i], om[i]]) {
                     let l = i - b0;
                     fx[l] += h.grain[0];
                     fy[l] += h.grain[1];
@@ -438,9 +438,10 @@ impl ObstacleKernel {
         }
     }
 
-    /// The contact of a grain at `(x, y)` with velocity `(vx, vy)` and spin `ω`, if any.
+    /// The contact of a grain at `(x, y)`, if any; `velocity()` gives its `(vx, vy, ω)`, read
+    /// only for a grain that passes the broad phase (most of the near list does not).
     #[inline]
-    fn hit(&self, [x, y, vx, vy, om]: [f64; 5]) -> Option<ObstacleHit> {
+    fn hit(&self, x: f64, y: f64, velocity: impl FnOnce() -> [f64; 3]) -> Option<ObstacleHit> {
         let (e, c) = (&self.e, self.e.centre());
         let (dx, dy) = (x - c.x, y - c.y);
         if dx * dx + dy * dy >= self.reach2 || !e.may_touch(Point::new(x, y), RADIUS) {
@@ -455,6 +456,7 @@ impl ObstacleKernel {
             1.0,
             self.guard,
         )?;
+        let [vx, vy, om] = velocity();
         let vi = BodyVelocity {
             v: Vector::new(vx, vy),
             omega: om,
@@ -500,7 +502,7 @@ fn apply_hit(
     meas: &mut crate::measure::Measurements,
     total: &mut [f64; 6],
 ) {
-    if let Some(h) = ob.hit([p.x[i], p.y[i], p.vx[i], p.vy[i], p.omega[i]]) {
+    if let Some(h) = ob.hit(p.x[i], p.y[i], || [p.vx[i], p.vy[i], p.omega[i]]) {
         p.fx[i] += h.grain[0];
         p.fy[i] += h.grain[1];
         p.torque[i] += h.grain[2];

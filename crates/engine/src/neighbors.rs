@@ -137,31 +137,33 @@ impl Bands {
         grains: std::ops::Range<usize>,
         [near, band, edge]: &mut [Vec<u32>; 3],
     ) {
+        let b0 = grains.start;
+        let (x, y) = (&x[grains.clone()], &y[grains]);
+        let ids = (b0 as u32..).zip(x.iter().zip(y));
         if let Some((cx, cy, reach)) = self.obstacle {
             let r = reach + 0.5 * self.skin;
             let r2 = r * r;
-            for i in grains.clone() {
-                let (dx, dy) = (x[i] - cx, y[i] - cy);
+            for (i, (&xi, &yi)) in ids.clone() {
+                let (dx, dy) = (xi - cx, yi - cy);
                 if dx * dx + dy * dy < r2 {
-                    near.push(i as u32);
+                    near.push(i);
                 }
             }
         }
         if self.grain_pairs {
             let e = 0.5 * self.range + self.range + self.skin;
-            for i in grains.clone() {
-                let xi = x[i];
+            for (i, (&xi, _)) in ids.clone() {
                 if xi < e || (self.periodic_x && xi > self.lx - e) {
-                    band.push(i as u32);
+                    band.push(i);
                 }
             }
         }
         let (sx, sy) = (!self.periodic_x, !self.periodic_y);
         if sx || sy {
             let (lx, ly, m) = (self.lx, self.ly, self.skin);
-            for i in grains {
-                if (sx && (x[i] < m || x[i] >= lx - m)) || (sy && (y[i] < m || y[i] >= ly - m)) {
-                    edge.push(i as u32);
+            for (i, (&xi, &yi)) in ids {
+                if (sx && (xi < m || xi >= lx - m)) || (sy && (yi < m || yi >= ly - m)) {
+                    edge.push(i);
                 }
             }
         }

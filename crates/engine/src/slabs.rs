@@ -168,7 +168,29 @@ impl crate::Simulation {
             self.ids = (0..n as u32).collect();
         }
         let nl = &mut self.nlist;
-        nl.cells.build(&self.p.x, &self.p.y);
+        // The cells of the grains, slab by slab (each thread its own grains, which are still
+        // the ones it sorted at the last rebuild, nearly all in its own cache), then the
+        // counting sort on this thread.
+        {
+            let (cells, bounds) = (&mut nl.cells, &nl.bounds[..]);
+            let g = cells.geometry();
+            let (x, y) = (&self.p.x[..n], &self.p.y[..n]);
+            let fill = |t: usize, cell: &mut [u32]| {
+                let (x, y) = (&x[bounds[t]..], &y[bounds[t]..]);
+                for ((c, &xi), &yi) in cell.iter_mut().zip(x).zip(y) {
+                    *c = g.cell(xi, yi);
+                }
+            };
+            over_slabs(
+                &mut cells.cells_mut()[..n],
+                bounds,
+                0,
+                parallel,
+                &fill,
+                &|(), ()| (),
+            );
+            cells.build_from_cells(n);
+        }
         let (scratch, id_scratch) = &mut self.sort_scratch;
         for a in [
             &mut scratch.x,
