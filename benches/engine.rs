@@ -1,6 +1,7 @@
 //! Criterion benches of the engine: one step on the paper's two systems after the shock has
-//! formed (10⁴ steps of warm-up in the setup, outside the timing), and the neighbour-list
-//! rebuild. Names: `engine::thing/param`.
+//! formed (10⁴ steps of warm-up in the setup, outside the timing), 100 steps of the large
+//! system sorted into 1 or 2 slabs, and the neighbour-list rebuild. Names:
+//! `engine::thing/param`.
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
@@ -24,6 +25,27 @@ fn step(c: &mut Criterion) {
             });
         }
     }
+}
+
+/// One run of the large system sorted into slabs (`run.reorder`), on 1 and 2 threads: 100
+/// steps per iteration through `advance`, the way a run steps (one pool entry, workers kept
+/// polling), so that the parallel phases are timed as they run.
+fn slabs(c: &mut Criterion) {
+    let mut g = c.benchmark_group("engine::advance100");
+    g.sample_size(10);
+    for gamma_n in [10.0, 100.0] {
+        for threads in [1, 2] {
+            let mut cfg = case(true, gamma_n);
+            cfg.run.reorder = true;
+            cfg.run.threads = threads;
+            let mut sim = Simulation::new(cfg).unwrap();
+            sim.advance(10_000, &mut |_| {}).unwrap();
+            g.bench_function(format!("large_gamma{gamma_n}_slabs{threads}"), |b| {
+                b.iter(|| sim.advance(100, &mut |_| {}).unwrap())
+            });
+        }
+    }
+    g.finish();
 }
 
 fn rebuild(c: &mut Criterion) {
@@ -53,5 +75,5 @@ fn rebuild(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, step, rebuild);
+criterion_group!(benches, step, slabs, rebuild);
 criterion_main!(benches);

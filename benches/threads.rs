@@ -11,6 +11,11 @@
 //!   value per cache line in random order (as the force loop reads its partners: each line
 //!   pays the full hand-over latency). The difference is what a step pays when the integrator
 //!   on one core and the force loop on the other touch the same arrays.
+//! - `threads::split_stream/KiB=S`: one read–modify–write pass over S KiB of f64 (as the
+//!   drift makes over the grain arrays), on one thread, and split in two halves that stay on
+//!   their threads from pass to pass (the slab layout of `run.reorder`, the same join and
+//!   polling as the engine), with the speed-up. Nothing is shared but the join itself, so
+//!   this is the most a slab phase of that size can gain on the machine.
 //!
 //! Timings, not assertions: a benchmark, never a test.
 
@@ -135,6 +140,69 @@ fn cross_core_read() {
     );
 }
 
+/// One read–modify–write pass, the drift's kind of memory traffic.
+fn pass(v: &mut [f64]) {
+    for x in v.iter_mut() {
+        *x = *x * 1.000_000_1 + 0.5;
+    }
+}
+
+fn poll_until(done: &std::sync::atomic::AtomicBool) {
+    while !done.load(Ordering::Acquire) {
+        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+            std::hint::spin_loop();
+        }
+    }
+}
+
+fn split_stream() {
+    use std::sync::atomic::AtomicBool;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .expect("a 2-thread pool");
+    for kib in [64usize, 320, 640, 1280, 5120] {
+        let n = kib * 1024 / 8;
+        let reps = (200_000_000 / n.max(1)).clamp(50, 20_000);
+        let mut data = vec![1.0f64; n];
+        let t = Instant::now();
+        for _ in 0..reps {
+            pass(&mut data);
+        }
+        let one = t.elapsed().as_secs_f64() / reps as f64 * 1e6;
+        let two = pool.install(|| {
+            let stop = AtomicBool::new(false);
+            let mut out = 0.0;
+            rayon::scope(|s| {
+                // The other worker polls for jobs all along, as in the engine.
+                s.spawn(|_| poll_until(&stop));
+                let t = Instant::now();
+                for _ in 0..reps {
+                    let (a, b) = data.split_at_mut(n / 2);
+                    let done = AtomicBool::new(false);
+                    rayon::join(
+                        || {
+                            pass(a);
+                            poll_until(&done)
+                        },
+                        || {
+                            pass(b);
+                            done.store(true, Ordering::Release)
+                        },
+                    );
+                }
+                out = t.elapsed().as_secs_f64() / reps as f64 * 1e6;
+                stop.store(true, Ordering::Release);
+            });
+            out
+        });
+        println!(
+            "threads::split_stream/KiB={kib}  1 thread {one:8.2} us, 2 halves {two:8.2} us, speed-up {:.2}",
+            one / two
+        );
+    }
+}
+
 fn main() {
     // `cargo test --benches` runs bench binaries with `--bench` absent; stay quick there.
     if !std::env::args().any(|a| a == "--bench") {
@@ -142,4 +210,5 @@ fn main() {
     }
     join_overhead();
     cross_core_read();
+    split_stream();
 }

@@ -31,8 +31,8 @@
 //! | `run.profile_bins` | number of α bins of the angular profiles | 72 |
 //! | `run.insert_tries` | random tries to find a free inlet position | 100 |
 //! | `run.skin` | Verlet-list skin (d); speed only | 0.5 |
-//! | `run.threads` | worker threads inside one run; bit-identical results for any value; pays only with `run.reorder = true` (docs/performance.md) | 1 |
-//! | `run.reorder` | sort grains by cell at each neighbour-list rebuild, one slab per thread; changes results (sum and reinsertion order), identically for any `run.threads` | false |
+//! | `run.threads` | worker threads inside one run; bit-identical results for any value; pays only with `run.reorder = true` (1.2–1.5× with 2 threads on the 2-core machine for N = 10⁴; slower than 1 without it; docs/performance.md) | 1 |
+//! | `run.reorder` | sort grains by cell at each neighbour-list rebuild into one slab per thread (owner computes); changes results in the last bits (sum and reinsertion order), identically for any `run.threads`; same speed as false on one thread | false |
 //! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
 //! | `output.snapshot` | write the final configuration | false |
 //!
