@@ -209,7 +209,7 @@ impl CellList {
     }
 
     /// [`CellList::for_each_candidate_by_grain`] for the grains at positions `slots` of the
-    /// cell order only (a slab, [`crate::slabs`]), in the same order: the calls for
+    /// cell order only (a slab, the engine's `slabs` module), in the same order: the calls for
     /// consecutive ranges, concatenated, are the calls for their union.
     #[inline]
     // `slot` is needed as a position (the runs start after it), and the enumerate form costs

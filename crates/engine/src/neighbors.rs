@@ -210,7 +210,7 @@ impl VerletList {
     }
 
     /// Keeps the pairs slab by slab for grains sorted into `slabs` slabs of index
-    /// ([`crate::slabs`]); the caller sorts the grains before every rebuild
+    /// (the engine's `slabs` module); the caller sorts the grains before every rebuild
     /// ([`VerletList::is_valid`], [`VerletList::rebuild_sorted`]).
     pub fn with_slabs(mut self, n: usize, slabs: usize) -> Self {
         let slabs = slabs.max(1);
