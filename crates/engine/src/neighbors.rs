@@ -211,7 +211,7 @@ impl VerletList {
 
     /// Keeps the pairs slab by slab for grains sorted into `slabs` slabs of index
     /// (the engine's `slabs` module); the caller sorts the grains before every rebuild
-    /// ([`VerletList::is_valid`], [`VerletList::rebuild_sorted`]).
+    /// ([`VerletList::is_valid`]; `Simulation` does both under `run.reorder`).
     pub fn with_slabs(mut self, n: usize, slabs: usize) -> Self {
         let slabs = slabs.max(1);
         self.bounds = slab_bounds(n, slabs);
