@@ -25,8 +25,9 @@
 //! core keeps its grains in its own cache, and only the pairs across a slab boundary read the
 //! other core's lines (docs/performance.md, step 15).
 
-/// Runs `work` on the current thread while every other worker of the current rayon pool polls
-/// for jobs instead of going to sleep, and returns what `work` returns.
+/// Runs `work` on the current thread while the other workers of the current rayon pool (one
+/// per other core at most) poll for jobs instead of going to sleep, and returns what `work`
+/// returns.
 ///
 /// A rayon worker that finds no job sleeps after a few dozen rounds, and waking it takes
 /// 20–30 µs here (`cargo bench --bench threads`), longer than half a slab phase of the large
@@ -35,7 +36,10 @@
 pub(crate) fn keeping_workers_awake<R: Send>(work: impl FnOnce() -> R + Send) -> R {
     use std::sync::atomic::{AtomicBool, Ordering};
     let done = AtomicBool::new(false);
-    let others = rayon::current_num_threads().saturating_sub(1);
+    // No more pollers than there are other cores: with more threads than cores they would
+    // take turns with the working threads.
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let others = rayon::current_num_threads().min(cores).saturating_sub(1);
     let poll = || poll_until(&done);
     let mut out = None;
     rayon::scope(|s| {
@@ -49,10 +53,20 @@ pub(crate) fn keeping_workers_awake<R: Send>(work: impl FnOnce() -> R + Send) ->
 }
 
 /// Spins until `done` is set, running any pending rayon job meanwhile (the job that will set
-/// it among them, when no other worker has taken it).
+/// it among them, when no other worker has taken it). Every few hundred idle rounds (≈ 10 µs)
+/// it also yields to the operating system, so that with more threads than cores a spinning
+/// thread does not hold a core that a working one needs for a whole time slice.
 fn poll_until(done: &std::sync::atomic::AtomicBool) {
+    let mut idle = 0u32;
     while !done.load(std::sync::atomic::Ordering::Acquire) {
-        if rayon::yield_now() != Some(rayon::Yield::Executed) {
+        if rayon::yield_now() == Some(rayon::Yield::Executed) {
+            idle = 0;
+            continue;
+        }
+        idle += 1;
+        if idle % 256 == 0 {
+            std::thread::yield_now();
+        } else {
             std::hint::spin_loop();
         }
     }
