@@ -134,3 +134,28 @@ fn sorted_slabs_give_the_same_bits_for_every_boundary() {
         assert_eq!(run(1), run(3), "{bx:?} {by:?} grain_grain {grain_grain}");
     }
 }
+
+/// A dense stream with a wide spread of reinsertion velocities, so that freshly reinserted
+/// grains collide before the next rebuild — also with grains of other slabs (a reinserted grain
+/// keeps its index, hence its slab, but lands at a random y): 1 and 3 slabs, the same bits.
+#[test]
+fn sorted_slabs_give_the_same_bits_with_fresh_grains_in_contact() {
+    let run = |threads: i64| {
+        let mut cfg = Config::default();
+        cfg.system.n = 700;
+        cfg.system.lx = 40.0;
+        cfg.system.ly = 40.0;
+        cfg.obstacle.a = 6.0;
+        cfg.flow.f = 0.5;
+        cfg.run.reorder = true;
+        cfg.run.threads = threads;
+        let mut sim = Simulation::new(cfg).unwrap();
+        stir(&mut sim);
+        sim.set_measuring(true);
+        sim.advance(3000, &mut |_| {}).unwrap();
+        let s = sim.full_step_state();
+        let bits: Vec<u64> = s.x.iter().chain(&s.vy).map(|v| v.to_bits()).collect();
+        (bits, serde_json::to_string(sim.measurements()).unwrap())
+    };
+    assert_eq!(run(1), run(3));
+}
