@@ -98,6 +98,21 @@ fn sorting_keeps_each_grain_s_identity() {
     assert!(b.neighbor_rebuilds() >= 2);
 }
 
+/// `cfg` sorted into `threads` slabs, stirred, run `steps` measured steps: the state's bits
+/// (identity order) and the accumulators' exact JSON.
+fn sorted_run(mut cfg: Config, threads: i64, steps: u64) -> (Vec<u64>, String) {
+    cfg.run.reorder = true;
+    cfg.run.threads = threads;
+    let mut sim = Simulation::new(cfg).unwrap();
+    stir(&mut sim);
+    sim.set_measuring(true);
+    sim.advance(steps, &mut |_| {}).unwrap();
+    let s = sim.full_step_state();
+    let bits = s.x.iter().chain(&s.y).chain(&s.vx).chain(&s.vy);
+    let bits = bits.map(|v| v.to_bits()).collect();
+    (bits, serde_json::to_string(sim.measurements()).unwrap())
+}
+
 /// Every boundary and the ideal stream, sorted into 1 and 3 slabs (an odd count, so slabs of
 /// unequal size): the same bits.
 #[test]
@@ -110,28 +125,16 @@ fn sorted_slabs_give_the_same_bits_for_every_boundary() {
         (BoundaryX::Reinsert, BoundaryY::Periodic, false),
     ];
     for (bx, by, grain_grain) in cases {
-        let run = |threads: i64| {
-            let mut cfg = Config::paper_system(false);
-            cfg.system.n = 1500;
-            cfg.flow.boundary_x = bx;
-            cfg.flow.boundary_y = by;
-            cfg.flow.grain_grain = grain_grain;
-            cfg.run.reorder = true;
-            cfg.run.threads = threads;
-            let mut sim = Simulation::new(cfg).unwrap();
-            stir(&mut sim);
-            sim.set_measuring(true);
-            sim.advance(400, &mut |_| {}).unwrap();
-            let s = sim.full_step_state();
-            let bits: Vec<u64> =
-                s.x.iter()
-                    .chain(&s.y)
-                    .chain(&s.vx)
-                    .map(|v| v.to_bits())
-                    .collect();
-            (bits, serde_json::to_string(sim.measurements()).unwrap())
-        };
-        assert_eq!(run(1), run(3), "{bx:?} {by:?} grain_grain {grain_grain}");
+        let mut cfg = Config::paper_system(false);
+        cfg.system.n = 1500;
+        cfg.flow.boundary_x = bx;
+        cfg.flow.boundary_y = by;
+        cfg.flow.grain_grain = grain_grain;
+        assert_eq!(
+            sorted_run(cfg.clone(), 1, 400),
+            sorted_run(cfg, 3, 400),
+            "{bx:?} {by:?} grain_grain {grain_grain}"
+        );
     }
 }
 
@@ -140,22 +143,11 @@ fn sorted_slabs_give_the_same_bits_for_every_boundary() {
 /// keeps its index, hence its slab, but lands at a random y): 1 and 3 slabs, the same bits.
 #[test]
 fn sorted_slabs_give_the_same_bits_with_fresh_grains_in_contact() {
-    let run = |threads: i64| {
-        let mut cfg = Config::default();
-        cfg.system.n = 700;
-        cfg.system.lx = 40.0;
-        cfg.system.ly = 40.0;
-        cfg.obstacle.a = 6.0;
-        cfg.flow.f = 0.5;
-        cfg.run.reorder = true;
-        cfg.run.threads = threads;
-        let mut sim = Simulation::new(cfg).unwrap();
-        stir(&mut sim);
-        sim.set_measuring(true);
-        sim.advance(3000, &mut |_| {}).unwrap();
-        let s = sim.full_step_state();
-        let bits: Vec<u64> = s.x.iter().chain(&s.vy).map(|v| v.to_bits()).collect();
-        (bits, serde_json::to_string(sim.measurements()).unwrap())
-    };
-    assert_eq!(run(1), run(3));
+    let mut cfg = Config::default();
+    cfg.system.n = 700;
+    cfg.system.lx = 40.0;
+    cfg.system.ly = 40.0;
+    cfg.obstacle.a = 6.0;
+    cfg.flow.f = 0.5;
+    assert_eq!(sorted_run(cfg.clone(), 1, 3000), sorted_run(cfg, 3, 3000));
 }

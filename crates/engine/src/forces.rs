@@ -214,16 +214,7 @@ fn slab_pairs<const PX: bool, const PY: bool>(
             let dy = min_image(y[i] - y[j], k.ly, PY);
             if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
                 overlap = overlap.max(r.overlap);
-                if li < m {
-                    fx[li] += r.fx;
-                    fy[li] += r.fy;
-                    tq[li] += r.ti;
-                }
-                if lj < m {
-                    fx[lj] -= r.fx;
-                    fy[lj] -= r.fy;
-                    tq[lj] += r.tj;
-                }
+                add_owned(&r, li, lj, (&mut *fx, &mut *fy, &mut *tq));
             }
         });
         if let Some(ob) = ob {
@@ -295,19 +286,34 @@ fn owned_pairs<const PX: bool, const PY: bool>(
         if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             let (li, lj) = (i.wrapping_sub(b0), j.wrapping_sub(b0));
-            if li < m {
-                fx[li] += r.fx;
-                fy[li] += r.fy;
-                tq[li] += r.ti;
-            }
-            if lj < m {
-                fx[lj] -= r.fx;
-                fy[lj] -= r.fy;
-                tq[lj] += r.tj;
-            }
+            add_owned(&r, li, lj, (&mut *fx, &mut *fy, &mut *tq));
         }
     }
     overlap
+}
+
+/// Adds a pair's contact to those of its two grains that this slab owns, given their indices
+/// `li`, `lj` within the slab (≥ the slab's length, wrapped, for a grain of another slab):
+/// the arithmetic of [`PairForce::add_to`], on one side or both.
+#[inline(always)]
+fn add_owned(
+    r: &PairForce,
+    li: usize,
+    lj: usize,
+    (fx, fy, tq): (&mut [f64], &mut [f64], &mut [f64]),
+) {
+    let m = fx.len();
+    let (fy, tq) = (&mut fy[..m], &mut tq[..m]);
+    if li < m {
+        fx[li] += r.fx;
+        fy[li] += r.fy;
+        tq[li] += r.ti;
+    }
+    if lj < m {
+        fx[lj] -= r.fx;
+        fy[lj] -= r.fy;
+        tq[lj] += r.tj;
+    }
 }
 
 /// The contact of grain `i` with a fixed body (obstacle or wall): evaluated, applied to the
