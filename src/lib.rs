@@ -1,11 +1,15 @@
 //! granlift: a granular stream of soft frictional disks flowing past a fixed tilted ellipse.
 //!
 //! This facade re-exports the workspace crates so that downstream code (and the root `tests/` and
-//! `benches/`) can depend on one package. Layering, lowest first:
-//! [`geom`] ← [`contact`] ← [`engine`]; [`theory`] depends on [`geom`] only and is the engine's
-//! independent oracle. Only the `granlift` binary (crate `granlift-cli`) prints or exits.
+//! `benches/`) can depend on one package. The dependencies between them: [`geom`] and
+//! [`contact`] depend on no other granlift crate; [`engine`] on both (and on [`theory`], only
+//! to put the theory beside the measurement in a run's summary); [`theory`] on [`geom`] only,
+//! so that it stays the engine's independent oracle; [`sweep`] (grids, ensembles, their
+//! statistics) on [`engine`] and [`theory`]. Only the `granlift` binary (crate `granlift-cli`)
+//! prints, exits or touches files.
 
 pub use granlift_contact as contact;
 pub use granlift_engine as engine;
 pub use granlift_geom as geom;
+pub use granlift_sweep as sweep;
 pub use granlift_theory as theory;
