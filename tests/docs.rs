@@ -1,6 +1,7 @@
 //! The documentation cannot drift from the code: every key row of the config table in
 //! `crates/engine/src/config.rs` appears in docs/config.md with the same text, and the example
-//! configuration in docs/config.md parses and validates.
+//! configuration in docs/config.md parses and validates; the example sweep of docs/sweeps.md
+//! is valid and the figures the page gives for it (task count, seed rule) are the code's.
 
 use granlift::engine::Config;
 
@@ -26,4 +27,20 @@ fn config_doc_matches_the_code_and_its_example_parses() {
     let cfg = Config::from_toml_str(&doc[start..end]).unwrap();
     cfg.validate().unwrap();
     assert_eq!(cfg.obstacle.a, 20.0);
+}
+
+/// The example sweep of docs/sweeps.md (the paper's a = 10 k-sweep) is a valid sweep with the
+/// task count its comment gives, and the documented seed of member 1 is the rule's.
+#[test]
+fn sweep_doc_example_parses_and_its_figures_hold() {
+    let doc = std::fs::read_to_string(format!("{ROOT}/docs/sweeps.md")).unwrap();
+    let start = doc.find("```toml\n").expect("example") + 8;
+    let end = start + doc[start..].find("```").unwrap();
+    let sweep = granlift::sweep::Sweep::parse(&doc[start..end], false).unwrap();
+    assert_eq!(sweep.tasks().len(), 1320);
+    assert!(doc[start..end].contains("1320 tasks"));
+    assert_eq!(sweep.points(), 66);
+    let seed = granlift::sweep::task::member_seed(1, 1);
+    assert!(doc.contains(&format!("Member 1 of base seed 1 has seed {seed}.")));
+    assert_eq!(sweep.tasks()[0].seed, seed);
 }

@@ -5,6 +5,11 @@
 //! library inputs before any work starts (ripgrep's `main → run` pattern).
 
 mod cmd;
+mod csv;
+mod files;
+mod interrupt;
+mod progress;
+mod rundir;
 mod svg;
 
 use clap::{Parser, Subcommand};
@@ -36,6 +41,9 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// Write a run's initial state as a LAMMPS data file (for side-by-side comparisons).
     LammpsData(cmd::lammps_data::LammpsDataArgs),
+    /// Sweep a grid of parameters with ensembles of runs: plan, run (resumable, sharded),
+    /// status, merge into one table, SLURM job arrays (docs/sweeps.md).
+    Sweep(cmd::sweep::SweepArgs),
 }
 
 fn run() -> anyhow::Result<ExitCode> {
@@ -46,6 +54,7 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Collide(args) => cmd::collide::run(&args),
         Command::Bench(args) => cmd::bench::run(&args),
         Command::LammpsData(args) => cmd::lammps_data::run(&args),
+        Command::Sweep(args) => cmd::sweep::run(&args),
     }
 }
 

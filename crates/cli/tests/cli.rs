@@ -156,6 +156,29 @@ fn theory_and_collide_json_contracts() {
     assert!((v["exact"].as_f64().unwrap() - 0.4864).abs() < 1e-3);
 }
 
+/// Waits until process `pid` catches SIGINT (Linux: bit 2 of `SigCgt` in /proc/PID/status),
+/// so that the signal sent next reaches the handler and not the default action, however slow
+/// the machine is.
+fn wait_for_sigint_handler(pid: u32) {
+    let start = std::time::Instant::now();
+    loop {
+        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
+        let caught = status
+            .lines()
+            .find_map(|l| l.strip_prefix("SigCgt:"))
+            .and_then(|m| u64::from_str_radix(m.trim(), 16).ok())
+            .unwrap();
+        if caught & (1 << (2 - 1)) != 0 {
+            return;
+        }
+        assert!(
+            start.elapsed().as_secs() < 60,
+            "no SIGINT handler after 60 s"
+        );
+        std::thread::sleep(std::time::Duration::from_millis(2));
+    }
+}
+
 /// Ctrl-C (SIGINT) during a run: exit status 130, and what was measured so far is written with
 /// `"interrupted": true`.
 #[test]
@@ -175,7 +198,7 @@ fn sigint_writes_partial_results() {
         .stderr(std::process::Stdio::piped())
         .spawn()
         .unwrap();
-    std::thread::sleep(std::time::Duration::from_millis(2500));
+    wait_for_sigint_handler(child.id());
     let killed = Command::new("kill")
         .args(["-INT", &child.id().to_string()])
         .status()

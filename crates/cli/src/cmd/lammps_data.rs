@@ -8,7 +8,7 @@
 //! reads the density column with the sphere volume even in 2D; see shared LAMMPS notes).
 
 use crate::cmd::run::load_config;
-use crate::cmd::theory::write_atomic;
+use crate::files::write_atomic;
 use anyhow::bail;
 use clap::Args;
 use granlift_engine::Simulation;

@@ -4,4 +4,5 @@ pub mod bench;
 pub mod collide;
 pub mod lammps_data;
 pub mod run;
+pub mod sweep;
 pub mod theory;

@@ -10,7 +10,7 @@ use clap::Args;
 use granlift_theory::{dilute_force, DiluteForce, Obstacle, Stream};
 use serde_json::json;
 use std::f64::consts::PI;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Flags of `granlift theory`.
@@ -76,23 +76,6 @@ fn point_json(args: &TheoryArgs, r: &Row) -> serde_json::Value {
     })
 }
 
-/// Writes `contents` to `path` atomically (temporary file, then rename), so an interrupted
-/// run never leaves a half-written file under the final name.
-pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
-    let dir = path
-        .parent()
-        .filter(|p| !p.as_os_str().is_empty())
-        .unwrap_or(Path::new("."));
-    let name = path.file_name().context("output path has no file name")?;
-    let tmp = dir.join(format!(
-        ".{}.tmp{}",
-        name.to_string_lossy(),
-        std::process::id()
-    ));
-    std::fs::write(&tmp, contents).with_context(|| format!("cannot write {}", tmp.display()))?;
-    std::fs::rename(&tmp, path).with_context(|| format!("cannot move output to {}", path.display()))
-}
-
 /// Runs the subcommand.
 pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
     let ks = if args.k.is_empty() {
@@ -143,7 +126,7 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
                 r.f.drag_ac
             );
         }
-        write_atomic(path, s.as_bytes())?;
+        crate::files::write_atomic(path, s.as_bytes())?;
     }
     if let Some(path) = &args.plot {
         let series: Vec<Series> = ks
@@ -161,7 +144,7 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
             "Dilute-stream lift, a = {}, nu = {}, U = {}, e = {}",
             args.a, args.nu, args.u, args.e
         );
-        write_atomic(
+        crate::files::write_atomic(
             path,
             line_chart(&title, "phi / pi", "lift [kappa d]", &series).as_bytes(),
         )?;

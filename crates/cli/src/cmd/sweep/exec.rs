@@ -1,0 +1,270 @@
+//! `granlift sweep run`: runs the tasks of a sweep, `--jobs` at a time, each into
+//! `DIR/runs/NAME/` (docs/sweeps.md).
+//!
+//! Before anything runs, every selected task's state is read: finished tasks are skipped
+//! (rerunning resumes an interrupted sweep), and a finished task whose configuration differs
+//! from the sweep's is an error that stops the command before it starts. Each task is then
+//! claimed when a worker takes it (its partial directory created atomically, so two processes
+//! never run the same task), run, and published by renaming the directory. Ctrl-C stops every
+//! run at its next 1000-step boundary; the interrupted tasks leave nothing, and the next
+//! `sweep run` runs them again. A second Ctrl-C exits at once (their partial directories are
+//! then stale and are taken over by the next run).
+//!
+//! Exit status: 0 when every selected task is done (or running in another process), 1 when
+//! some failed (their errors are in `DIR/failed/`), 130 when interrupted, 2 on bad input.
+
+use super::layout::{now_s, Claim, Failure, Layout, Owner, State, TaskRecord};
+use super::{load_sweep, particle_steps, select};
+use anyhow::bail;
+use clap::Args;
+use granlift_engine::Simulation;
+use granlift_sweep::{Shard, Task};
+use indicatif::ProgressBar;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// Flags of `granlift sweep run`.
+#[derive(Debug, Args)]
+pub struct ExecArgs {
+    /// The sweep file (TOML, or JSON by the extension `.json`).
+    file: PathBuf,
+    /// The sweep directory (created if absent; see docs/sweeps.md for its layout).
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+    /// Runs at once in this process, each on one thread [default: the number of cores].
+    #[arg(long, value_name = "J")]
+    jobs: Option<usize>,
+    /// Only the tasks of shard I of N (1 <= I <= N): those whose id modulo N is I - 1.
+    #[arg(long, value_name = "I/N", conflicts_with = "task")]
+    shard: Option<Shard>,
+    /// Only task K (its id in `granlift sweep plan`).
+    #[arg(long, value_name = "K")]
+    task: Option<usize>,
+    /// Record this sweep in DIR even if DIR holds another one (tasks already run are kept
+    /// where their configurations match; a finished task that differs is still an error).
+    #[arg(long)]
+    update: bool,
+    /// No progress bar and no line per task.
+    #[arg(long)]
+    quiet: bool,
+}
+
+/// How one task ended.
+enum Outcome {
+    Done,
+    Failed,
+    Interrupted,
+    /// Another process took it first.
+    Elsewhere,
+}
+
+/// Everything a worker needs besides its task.
+struct Ctx<'a> {
+    layout: &'a Layout,
+    owner: Owner,
+    stop: &'a AtomicBool,
+    bar: &'a ProgressBar,
+    /// Print a line per task on stderr (the bar is hidden: not a terminal).
+    lines: bool,
+    quiet: bool,
+    finished: AtomicUsize,
+    todo: usize,
+}
+
+impl Ctx<'_> {
+    fn say(&self, msg: String) {
+        if self.quiet {
+            return;
+        }
+        if self.lines {
+            eprintln!("{msg}");
+        } else {
+            self.bar.println(msg);
+        }
+    }
+
+    fn fail(&self, task: &Task, error: String) -> Outcome {
+        self.say(format!("task {} {}: FAILED: {error}", task.id, task.name));
+        let f = Failure {
+            id: task.id,
+            name: task.name.clone(),
+            error,
+            host: self.owner.host.clone(),
+            shard: self.owner.shard.clone(),
+            time: now_s(),
+        };
+        if let Err(e) = self.layout.record_failure(&f) {
+            self.say(format!(
+                "task {}: cannot record the failure: {e:#}",
+                task.id
+            ));
+        }
+        Outcome::Failed
+    }
+
+    fn run_task(&self, task: &Task) -> Outcome {
+        let mut claim: Claim = match self.layout.claim(task, &self.owner) {
+            Ok(Some(c)) => c,
+            Ok(None) => return Outcome::Elsewhere,
+            Err(e) => return self.fail(task, format!("{e:#}")),
+        };
+        let mut sim = match Simulation::new(task.config.clone()) {
+            Ok(s) => s,
+            Err(e) => {
+                claim.abandon();
+                return self.fail(task, format!("{:#}", anyhow::Error::from(e)));
+            }
+        };
+        let n = task.config.system.n as u64;
+        let result = sim.run_until(
+            &mut |k| {
+                self.bar.inc(k * n);
+                claim.heartbeat();
+            },
+            &|| self.stop.load(Ordering::SeqCst),
+        );
+        let (wall, interrupted) = match result {
+            Ok(r) => r,
+            Err(e) => {
+                claim.abandon();
+                return self.fail(task, format!("{:#}", anyhow::Error::from(e)));
+            }
+        };
+        if interrupted {
+            claim.abandon();
+            return Outcome::Interrupted;
+        }
+        let published = (|| -> anyhow::Result<granlift_engine::Summary> {
+            let summary = sim.summary(wall)?;
+            let mut files = crate::rundir::run_files(&sim, &summary)?;
+            let record = TaskRecord {
+                id: task.id,
+                name: task.name.clone(),
+                point: task.point,
+                point_name: task.point_name.clone(),
+                member: task.member,
+                seed: task.seed,
+                params: task.params.iter().cloned().collect(),
+                host: self.owner.host.clone(),
+                shard: self.owner.shard.clone(),
+                finished: now_s(),
+            };
+            files.push((
+                "task.json".into(),
+                serde_json::to_string_pretty(&record)? + "\n",
+            ));
+            claim.publish(&files, &self.layout.run_dir(&task.name))?;
+            Ok(summary)
+        })();
+        match published {
+            Ok(s) => {
+                self.layout.clear_failure(&task.name);
+                let k = self.finished.fetch_add(1, Ordering::SeqCst) + 1;
+                self.bar.set_message(format!("{k}/{} tasks", self.todo));
+                self.say(format!(
+                    "task {} {}: done in {:.1} s, lift = {:.3}, drag = {:.3}",
+                    task.id, task.name, wall, s.lift.mean, s.drag.mean
+                ));
+                Outcome::Done
+            }
+            Err(e) => self.fail(task, format!("{e:#}")),
+        }
+    }
+}
+
+/// Runs the subcommand.
+pub fn run(args: &ExecArgs) -> anyhow::Result<ExitCode> {
+    let sweep = load_sweep(&args.file)?;
+    let jobs = super::jobs(args.jobs)?;
+    let selected = select(&sweep, args.shard, args.task)?;
+    let layout = Layout::new(&args.out);
+    layout.prepare(&sweep, args.update)?;
+    let (mut todo, mut conflicts, mut done, mut elsewhere) = (Vec::new(), Vec::new(), 0, 0);
+    for t in selected {
+        match layout.state(t)? {
+            State::Done => done += 1,
+            State::Conflict(d) => conflicts.push(format!("task {} {}: {d}", t.id, t.name)),
+            State::Running(..) => elsewhere += 1,
+            State::Stale(..) | State::Failed(_) | State::Missing => todo.push(t),
+        }
+    }
+    if !conflicts.is_empty() {
+        let n = conflicts.len();
+        conflicts.truncate(10);
+        bail!(
+            "{n} finished task(s) in {} were run with another configuration than this sweep gives them (remove those run directories, or use another --out):\n  {}",
+            args.out.display(),
+            conflicts.join("\n  ")
+        );
+    }
+    let stop = crate::interrupt::stop_flag();
+    let total: u64 = todo.iter().map(|t| particle_steps(t)).sum();
+    let bar = crate::progress::bar(
+        total,
+        "{elapsed_precise} [{bar:40}] {msg}, {percent}% of the particle-steps ({eta} left)",
+        args.quiet,
+    );
+    bar.set_message(format!("0/{} tasks", todo.len()));
+    if !args.quiet {
+        eprintln!(
+            "granlift sweep: {} task(s) selected: {done} done already, {elsewhere} running elsewhere, {} to run, {jobs} at a time",
+            done + elsewhere + todo.len(),
+            todo.len()
+        );
+    }
+    let ctx = Ctx {
+        layout: &layout,
+        owner: Owner::me(args.shard.map(|s| s.to_string())),
+        stop: &stop,
+        bar: &bar,
+        lines: !crate::progress::shown(args.quiet),
+        quiet: args.quiet,
+        finished: AtomicUsize::new(0),
+        todo: todo.len(),
+    };
+    let next = AtomicUsize::new(0);
+    let outcomes = Mutex::new(Vec::new());
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(todo.len()) {
+            s.spawn(|| loop {
+                if stop.load(Ordering::SeqCst) {
+                    break;
+                }
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                let Some(task) = todo.get(i) else { break };
+                let o = ctx.run_task(task);
+                outcomes.lock().unwrap_or_else(|e| e.into_inner()).push(o);
+            });
+        }
+    });
+    bar.finish_and_clear();
+    let outcomes = outcomes.into_inner().unwrap_or_else(|e| e.into_inner());
+    let count = |f: fn(&Outcome) -> bool| outcomes.iter().filter(|o| f(o)).count();
+    let (ran, failed, taken) = (
+        count(|o| matches!(o, Outcome::Done)),
+        count(|o| matches!(o, Outcome::Failed)),
+        count(|o| matches!(o, Outcome::Elsewhere)),
+    );
+    let interrupted = stop.load(Ordering::SeqCst);
+    let not_started = todo.len() - outcomes.len();
+    if !args.quiet {
+        let stopped = count(|o| matches!(o, Outcome::Interrupted)) + not_started;
+        eprintln!(
+            "granlift sweep: {ran} run now, {failed} failed, {taken} taken by another process, {stopped} interrupted or not started; {}",
+            if interrupted {
+                "rerun the same command to resume".to_string()
+            } else {
+                format!("results in {}", args.out.display())
+            }
+        );
+    }
+    Ok(if interrupted {
+        ExitCode::from(130)
+    } else if failed > 0 {
+        ExitCode::from(1)
+    } else {
+        ExitCode::SUCCESS
+    })
+}

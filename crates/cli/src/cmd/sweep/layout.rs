@@ -1,0 +1,413 @@
+//! The sweep directory (docs/sweeps.md, "The sweep directory") and the state of each task in
+//! it.
+//!
+//! ```text
+//! DIR/sweep.json                  the sweep, canonical JSON (what status and merge read)
+//! DIR/runs/NAME/                  a finished task: the files of `granlift run`, plus task.json
+//! DIR/runs/.NAME.partial/         a task being run: owner.json (host, pid, start) and heartbeat
+//! DIR/failed/NAME.json            the error of a task that failed (removed when it succeeds)
+//! DIR/slurm/                      scripts and logs of `granlift sweep slurm`
+//! ```
+//!
+//! A task is *done* when `runs/NAME/summary.json` exists: the directory is built under its
+//! partial name and renamed when complete, so it exists complete or not at all. A partial
+//! directory is *running* while its owner is alive — the heartbeat (rewritten at most every
+//! 10 s while the run steps) is younger than [`STALE_AFTER_S`] and, on the owner's own host,
+//! its process exists — and *stale* otherwise (killed, or its machine lost); a later
+//! `sweep run` takes a stale task over and starts it again.
+
+use crate::files::{publish_dir, write_atomic, write_file_durable};
+use anyhow::{bail, Context};
+use granlift_sweep::{Sweep, SweepFile, Task};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant, SystemTime, UNIX_EPOCH};
+
+/// A partial directory whose heartbeat is older than this is stale (seconds).
+pub const STALE_AFTER_S: u64 = 600;
+/// Shortest interval between two heartbeats of a running task.
+pub const HEARTBEAT_EVERY: Duration = Duration::from_secs(10);
+
+/// Seconds since the Unix epoch.
+pub fn now_s() -> u64 {
+    SystemTime::now()
+        .duration_since(UNIX_EPOCH)
+        .map_or(0, |d| d.as_secs())
+}
+
+/// This machine's host name.
+pub fn host_name() -> String {
+    std::fs::read_to_string("/proc/sys/kernel/hostname")
+        .or_else(|_| std::fs::read_to_string("/etc/hostname"))
+        .map(|s| s.trim().to_string())
+        .ok()
+        .filter(|s| !s.is_empty())
+        .or_else(|| std::env::var("HOSTNAME").ok())
+        .unwrap_or_else(|| "unknown".into())
+}
+
+/// Who runs a task: `owner.json` of a partial directory.
+#[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
+pub struct Owner {
+    /// Host name.
+    pub host: String,
+    /// Process id on that host.
+    pub pid: u32,
+    /// Start time, Unix seconds.
+    pub started: u64,
+    /// The shard the process runs (`I/N`), if any.
+    pub shard: Option<String>,
+}
+
+impl Owner {
+    /// This process.
+    pub fn me(shard: Option<String>) -> Self {
+        Self {
+            host: host_name(),
+            pid: std::process::id(),
+            started: now_s(),
+            shard,
+        }
+    }
+}
+
+/// What `task.json` of a finished task says.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct TaskRecord {
+    /// Task id.
+    pub id: usize,
+    /// Task name.
+    pub name: String,
+    /// Grid point index and name.
+    pub point: usize,
+    /// Name of the grid point.
+    pub point_name: String,
+    /// Ensemble member and its seed.
+    pub member: u64,
+    /// The run's seed.
+    pub seed: u64,
+    /// Axis values.
+    pub params: serde_json::Map<String, serde_json::Value>,
+    /// Where and as part of which shard it ran.
+    pub host: String,
+    /// `I/N` or null.
+    pub shard: Option<String>,
+    /// Finish time, Unix seconds.
+    pub finished: u64,
+}
+
+/// What `failed/NAME.json` says.
+#[derive(Debug, Clone, Serialize, Deserialize)]
+pub struct Failure {
+    /// Task id.
+    pub id: usize,
+    /// Task name.
+    pub name: String,
+    /// The error, with its causes.
+    pub error: String,
+    /// Where it ran.
+    pub host: String,
+    /// `I/N` or null.
+    pub shard: Option<String>,
+    /// Unix seconds.
+    pub time: u64,
+}
+
+/// The state of one task in a sweep directory.
+#[derive(Debug, Clone)]
+pub enum State {
+    /// Finished, with the configuration the task asks for.
+    Done,
+    /// Finished, but with another configuration (the message says where it differs).
+    Conflict(String),
+    /// Being run by a live owner; seconds since its heartbeat.
+    Running(Owner, u64),
+    /// A partial directory whose owner is gone; seconds since its heartbeat.
+    Stale(Option<Owner>, u64),
+    /// Failed, not run since.
+    Failed(Failure),
+    /// Never run (or its partial directory was removed).
+    Missing,
+}
+
+/// The paths of a sweep directory.
+#[derive(Debug, Clone)]
+pub struct Layout {
+    /// `DIR`.
+    pub root: PathBuf,
+}
+
+/// The first place where two JSON documents differ, as a dotted path.
+pub fn first_difference(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    path: &str,
+) -> Option<String> {
+    use serde_json::Value::Object;
+    match (a, b) {
+        (Object(x), Object(y)) => {
+            for k in x.keys().chain(y.keys()) {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                match (x.get(k), y.get(k)) {
+                    (Some(u), Some(v)) => {
+                        if let Some(d) = first_difference(u, v, &p) {
+                            return Some(d);
+                        }
+                    }
+                    _ => return Some(p),
+                }
+            }
+            None
+        }
+        _ => (a != b).then(|| format!("{path} ({a} here, {b} in the sweep)")),
+    }
+}
+
+impl Layout {
+    /// The layout under `root`.
+    pub fn new(root: &Path) -> Self {
+        Self {
+            root: root.to_path_buf(),
+        }
+    }
+    /// `DIR/sweep.json`.
+    pub fn sweep_file(&self) -> PathBuf {
+        self.root.join("sweep.json")
+    }
+    /// `DIR/runs`.
+    pub fn runs(&self) -> PathBuf {
+        self.root.join("runs")
+    }
+    /// A finished task's directory.
+    pub fn run_dir(&self, name: &str) -> PathBuf {
+        self.runs().join(name)
+    }
+    /// A running task's directory.
+    pub fn partial(&self, name: &str) -> PathBuf {
+        self.runs().join(format!(".{name}.partial"))
+    }
+    /// A failed task's record.
+    pub fn failure(&self, name: &str) -> PathBuf {
+        self.root.join("failed").join(format!("{name}.json"))
+    }
+
+    /// Creates the directory for `sweep` and records it in `sweep.json`. A directory that
+    /// already holds another sweep is refused unless `update` (then the new sweep replaces
+    /// the record; tasks already run stay valid where their configurations match).
+    pub fn prepare(&self, sweep: &Sweep, update: bool) -> anyhow::Result<()> {
+        if self.root.exists() && !self.root.is_dir() {
+            bail!("{} exists and is not a directory", self.root.display());
+        }
+        std::fs::create_dir_all(self.runs())
+            .with_context(|| format!("cannot create {}", self.runs().display()))?;
+        let path = self.sweep_file();
+        if path.exists() {
+            let held = self.read_sweep_file()?;
+            if held == *sweep.file() {
+                return Ok(());
+            }
+            if !update {
+                bail!(
+                    "{} holds a different sweep: give another --out, or --update to record this one there (tasks already run are kept where their configurations match)",
+                    path.display()
+                );
+            }
+        }
+        write_atomic(&path, sweep.file().to_json().as_bytes())
+    }
+
+    /// The sweep file recorded in the directory.
+    pub fn read_sweep_file(&self) -> anyhow::Result<SweepFile> {
+        let path = self.sweep_file();
+        let text = std::fs::read_to_string(&path).with_context(|| {
+            format!(
+                "cannot read {} (is {} a sweep directory?)",
+                path.display(),
+                self.root.display()
+            )
+        })?;
+        SweepFile::from_json_str(&text).with_context(|| format!("in {}", path.display()))
+    }
+
+    /// The sweep recorded in the directory, validated.
+    pub fn read_sweep(&self) -> anyhow::Result<Sweep> {
+        Sweep::new(self.read_sweep_file()?)
+            .with_context(|| format!("in {}", self.sweep_file().display()))
+    }
+
+    /// The summary of a finished task, as a JSON document, if there is one.
+    pub fn summary_json(&self, name: &str) -> anyhow::Result<Option<serde_json::Value>> {
+        let path = self.run_dir(name).join("summary.json");
+        if !path.exists() {
+            return Ok(None);
+        }
+        let text = std::fs::read_to_string(&path)
+            .with_context(|| format!("cannot read {}", path.display()))?;
+        let v = serde_json::from_str(&text)
+            .with_context(|| format!("{} is not JSON", path.display()))?;
+        Ok(Some(v))
+    }
+
+    /// Whether a finished run's summary holds the configuration of `task`; the difference if
+    /// not.
+    pub fn config_difference(task: &Task, summary: &serde_json::Value) -> Option<String> {
+        let want = serde_json::to_value(&task.config).unwrap_or_default();
+        let got = summary.get("config").cloned().unwrap_or_default();
+        first_difference(&got, &want, "config")
+    }
+
+    /// The state of `task`.
+    pub fn state(&self, task: &Task) -> anyhow::Result<State> {
+        if let Some(s) = self.summary_json(&task.name)? {
+            return Ok(match Self::config_difference(task, &s) {
+                None => State::Done,
+                Some(d) => State::Conflict(d),
+            });
+        }
+        let partial = self.partial(&task.name);
+        if partial.exists() {
+            let owner: Option<Owner> = std::fs::read_to_string(partial.join("owner.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok());
+            let beat = heartbeat_of(&partial);
+            let age = now_s().saturating_sub(beat);
+            let alive = owner.as_ref().is_some_and(|o| {
+                o.host != host_name() || Path::new(&format!("/proc/{}", o.pid)).exists()
+            });
+            return Ok(match owner {
+                Some(o) if alive && age < STALE_AFTER_S => State::Running(o, age),
+                o => State::Stale(o, age),
+            });
+        }
+        let fail = self.failure(&task.name);
+        if fail.exists() {
+            if let Some(f) = std::fs::read_to_string(&fail)
+                .ok()
+                .and_then(|t| serde_json::from_str(&t).ok())
+            {
+                return Ok(State::Failed(f));
+            }
+        }
+        Ok(State::Missing)
+    }
+
+    /// Takes `task` for this process: `None` when a live owner holds it already. A stale
+    /// partial directory is moved away and removed first.
+    pub fn claim(&self, task: &Task, owner: &Owner) -> anyhow::Result<Option<Claim>> {
+        let partial = self.partial(&task.name);
+        if partial.exists() {
+            match self.state(task)? {
+                State::Stale(..) => {
+                    let away = self.runs().join(format!(
+                        ".{}.stale-{}-{}",
+                        task.name,
+                        std::process::id(),
+                        SystemTime::now()
+                            .duration_since(UNIX_EPOCH)
+                            .map_or(0, |d| d.as_nanos())
+                    ));
+                    // Another process may have taken it over first: then leave it alone.
+                    if std::fs::rename(&partial, &away).is_err() {
+                        return Ok(None);
+                    }
+                    std::fs::remove_dir_all(&away)
+                        .with_context(|| format!("cannot remove {}", away.display()))?;
+                }
+                _ => return Ok(None),
+            }
+        }
+        match std::fs::create_dir(&partial) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return Ok(None),
+            Err(e) => {
+                return Err(e).with_context(|| format!("cannot create {}", partial.display()))
+            }
+        }
+        let claim = Claim {
+            dir: partial,
+            last_beat: Instant::now(),
+        };
+        write_file_durable(
+            &claim.dir.join("owner.json"),
+            (serde_json::to_string_pretty(owner)? + "\n").as_bytes(),
+        )?;
+        claim.beat();
+        Ok(Some(claim))
+    }
+
+    /// Records that `task` failed.
+    pub fn record_failure(&self, f: &Failure) -> anyhow::Result<()> {
+        let path = self.failure(&f.name);
+        std::fs::create_dir_all(crate::files::parent_of(&path))
+            .with_context(|| format!("cannot create {}", path.display()))?;
+        write_atomic(&path, (serde_json::to_string_pretty(f)? + "\n").as_bytes())
+    }
+
+    /// Forgets an earlier failure of `name`.
+    pub fn clear_failure(&self, name: &str) {
+        let _ = std::fs::remove_file(self.failure(name));
+    }
+}
+
+/// The heartbeat of a partial directory, Unix seconds (0 if unreadable).
+fn heartbeat_of(partial: &Path) -> u64 {
+    let path = partial.join("heartbeat");
+    std::fs::read_to_string(&path)
+        .ok()
+        .and_then(|t| t.trim().parse().ok())
+        .or_else(|| {
+            std::fs::metadata(&path)
+                .and_then(|m| m.modified())
+                .ok()
+                .and_then(|t| t.duration_since(UNIX_EPOCH).ok())
+                .map(|d| d.as_secs())
+        })
+        .unwrap_or(0)
+}
+
+/// A task this process runs: its partial directory.
+#[derive(Debug)]
+pub struct Claim {
+    dir: PathBuf,
+    last_beat: Instant,
+}
+
+impl Claim {
+    fn beat(&self) {
+        // Best effort: a missed heartbeat only makes the task look older to `status`.
+        let _ = std::fs::write(self.dir.join("heartbeat"), format!("{}\n", now_s()));
+    }
+
+    /// Rewrites the heartbeat if the last one is older than [`HEARTBEAT_EVERY`].
+    pub fn heartbeat(&mut self) {
+        if self.last_beat.elapsed() >= HEARTBEAT_EVERY {
+            self.beat();
+            self.last_beat = Instant::now();
+        }
+    }
+
+    /// Writes the run's files and moves the directory to its final name.
+    pub fn publish(self, files: &[(String, String)], dir: &Path) -> anyhow::Result<()> {
+        let result = (|| {
+            std::fs::remove_file(self.dir.join("owner.json"))?;
+            std::fs::remove_file(self.dir.join("heartbeat"))?;
+            for (name, contents) in files {
+                write_file_durable(&self.dir.join(name), contents.as_bytes())?;
+            }
+            publish_dir(&self.dir, dir)
+        })();
+        if result.is_err() {
+            let _ = std::fs::remove_dir_all(&self.dir);
+        }
+        result
+    }
+
+    /// Gives the task up (interrupted or failed): its partial directory is removed.
+    pub fn abandon(self) {
+        let _ = std::fs::remove_dir_all(&self.dir);
+    }
+}

@@ -1,0 +1,310 @@
+//! `granlift sweep merge`: the ensemble table of one or several sweep directories
+//! (docs/sweeps.md, "Merged table").
+//!
+//! The directories must hold the same sweep (`sweep.json`); each task's run is taken from the
+//! first directory, in the order given, that has it, and must carry the task's configuration.
+//! Runs are reduced per grid point in member order ([`granlift_sweep::ensemble`]), so the
+//! table does not depend on how the tasks were split over machines or processes.
+
+use super::layout::{Layout, State};
+use crate::csv::{cell, read_table, text_cell, write_table};
+use anyhow::{bail, Context};
+use clap::Args;
+use granlift_engine::Summary;
+use granlift_sweep::ensemble::{average_tables, Combine, Table};
+use granlift_sweep::{PointStats, Quantity};
+use serde_json::{json, Value};
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+/// Flags of `granlift sweep merge`.
+#[derive(Debug, Args)]
+pub struct MergeArgs {
+    /// Sweep directories (shards run on different machines, or one).
+    #[arg(required = true, value_name = "DIR")]
+    dirs: Vec<PathBuf>,
+    /// Output directory of the table (must not exist or be empty, unless --force).
+    #[arg(long, value_name = "TABLE_DIR")]
+    out: PathBuf,
+    /// Merge what there is: points with missing or failed tasks get the runs they have
+    /// (and empty cells where none), instead of an error.
+    #[arg(long)]
+    allow_missing: bool,
+    /// Replace TABLE_DIR if it exists.
+    #[arg(long)]
+    force: bool,
+}
+
+/// A config value as a CSV cell.
+fn value_cell(v: &Value) -> String {
+    match v {
+        Value::Number(n) => match (n.as_i64(), n.as_f64()) {
+            (Some(i), _) => i.to_string(),
+            (_, Some(f)) => f.to_string(),
+            _ => n.to_string(),
+        },
+        Value::String(s) => text_cell(s),
+        other => text_cell(&other.to_string()),
+    }
+}
+
+const QUANTITIES: [&str; 6] = [
+    "lift",
+    "drag",
+    "lift_normal",
+    "lift_tangential",
+    "drag_normal",
+    "drag_tangential",
+];
+
+fn header(axes: &[&str]) -> Vec<String> {
+    let mut h: Vec<String> = axes.iter().map(|s| s.to_string()).collect();
+    h.push("n_runs".into());
+    for q in QUANTITIES {
+        for s in ["mean", "sem", "sem_within"] {
+            h.push(format!("{q}_{s}"));
+        }
+    }
+    for c in [
+        "nu",
+        "nu_sem",
+        "theory_lift",
+        "theory_drag",
+        "theory_drag_enlarged",
+        "lift_ratio",
+        "lift_ratio_sem",
+        "drag_ratio",
+        "drag_ratio_sem",
+        "coulomb_fraction",
+        "lift_ad_mean",
+        "lift_ad_sem",
+        "lift_ac_mean",
+        "lift_ac_sem",
+        "ad_ac_contacts",
+        "ad_ac_mean_vx",
+        "ad_ac_mean_vy",
+        "point",
+    ] {
+        h.push(c.into());
+    }
+    h
+}
+
+fn row(params: &[(String, Value)], name: &str, s: &PointStats) -> Vec<String> {
+    let mut r: Vec<String> = params.iter().map(|(_, v)| value_cell(v)).collect();
+    r.push(s.n_runs.to_string());
+    let qs: [&Quantity; 6] = [
+        &s.lift,
+        &s.drag,
+        &s.lift_normal,
+        &s.lift_tangential,
+        &s.drag_normal,
+        &s.drag_tangential,
+    ];
+    for q in qs {
+        r.extend([cell(q.mean), cell(q.sem), cell(q.sem_within)]);
+    }
+    r.extend(
+        [
+            s.nu.mean,
+            s.nu.sem,
+            s.theory_lift,
+            s.theory_drag,
+            s.theory_drag_enlarged,
+            s.lift_ratio,
+            s.lift_ratio_sem,
+            s.drag_ratio,
+            s.drag_ratio_sem,
+            s.coulomb_fraction,
+            s.lift_ad.mean,
+            s.lift_ad.sem,
+            s.lift_ac.mean,
+            s.lift_ac.sem,
+            s.ad_ac_contacts,
+            s.ad_ac_mean_vx,
+            s.ad_ac_mean_vy,
+        ]
+        .map(cell),
+    );
+    r.push(text_cell(name));
+    r
+}
+
+/// How the columns of a run's fields.csv and profiles.csv combine over runs: bins are keys,
+/// contact counts add up, mean velocities and forces are weighted by what they were taken over
+/// (the grains in a bin for fields, the contacts in an α bin for profiles), the rest
+/// (densities, per-step rates) is averaged over the runs.
+fn combine(file: &str, column: &str) -> Combine {
+    let weight = if file == "fields.csv" {
+        "number_density"
+    } else {
+        "contacts"
+    };
+    match column {
+        "ix" | "iy" | "x" | "y" | "bin" | "alpha_lo" | "alpha_hi" => Combine::Key,
+        "contacts" => Combine::Sum,
+        "mean_vx" | "mean_vy" | "mean_fn" | "mean_ft" => Combine::WeightedBy(weight.into()),
+        _ => Combine::Mean,
+    }
+}
+
+/// The per-point average of one of the runs' tables, if every run has it.
+fn averaged(dirs: &[PathBuf], file: &str) -> anyhow::Result<Option<Table>> {
+    let mut tables = Vec::with_capacity(dirs.len());
+    for d in dirs {
+        let p = d.join(file);
+        if !p.exists() {
+            return Ok(None);
+        }
+        tables.push(read_table(&p)?);
+    }
+    let t = average_tables(&tables, |c| combine(file, c))
+        .with_context(|| format!("averaging {file}"))?;
+    Ok(Some(t))
+}
+
+/// Runs the subcommand.
+pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
+    let layouts: Vec<Layout> = args.dirs.iter().map(|d| Layout::new(d)).collect();
+    let file = layouts[0].read_sweep_file()?;
+    for l in &layouts[1..] {
+        if l.read_sweep_file()? != file {
+            bail!(
+                "{} holds another sweep than {} (compare their sweep.json)",
+                l.root.display(),
+                layouts[0].root.display()
+            );
+        }
+    }
+    if !args.force && crate::files::non_empty_dir(&args.out) {
+        bail!(
+            "output directory {} exists and is not empty (--force replaces it)",
+            args.out.display()
+        );
+    }
+    let sweep = layouts[0].read_sweep()?;
+    // Each task: (directory of its run, summary), or why there is none.
+    let mut found: Vec<Option<(PathBuf, Summary)>> = Vec::with_capacity(sweep.tasks().len());
+    let (mut missing, mut failed) = (Vec::new(), Vec::new());
+    for t in sweep.tasks() {
+        let mut hit = None;
+        for l in &layouts {
+            if let Some(v) = l.summary_json(&t.name)? {
+                if let Some(d) = Layout::config_difference(t, &v) {
+                    bail!(
+                        "task {} {} in {} was run with another configuration: {d}",
+                        t.id,
+                        t.name,
+                        l.root.display()
+                    );
+                }
+                let s: Summary = serde_json::from_value(v).with_context(|| {
+                    format!("{} is not a granlift summary", l.run_dir(&t.name).display())
+                })?;
+                hit = Some((l.run_dir(&t.name), s));
+                break;
+            }
+        }
+        if hit.is_none() {
+            let fail = layouts.iter().find_map(|l| match l.state(t) {
+                Ok(State::Failed(f)) => Some(f.error),
+                _ => None,
+            });
+            match fail {
+                Some(e) => failed.push(json!({"id": t.id, "name": t.name, "error": e})),
+                None => missing.push(json!({"id": t.id, "name": t.name})),
+            }
+        }
+        found.push(hit);
+    }
+    if !(missing.is_empty() && failed.is_empty()) {
+        for f in &failed {
+            eprintln!(
+                "failed: task {} {}: {}",
+                f["id"],
+                f["name"].as_str().unwrap_or(""),
+                f["error"].as_str().unwrap_or("")
+            );
+        }
+        for (k, m) in missing.iter().enumerate() {
+            if k == 20 {
+                eprintln!("missing: ... and {} more", missing.len() - 20);
+                break;
+            }
+            eprintln!(
+                "missing: task {} {}",
+                m["id"],
+                m["name"].as_str().unwrap_or("")
+            );
+        }
+        if !args.allow_missing {
+            eprintln!(
+                "granlift sweep merge: {} missing and {} failed task(s) (see `granlift sweep status`); --allow-missing merges what there is",
+                missing.len(),
+                failed.len()
+            );
+            return Ok(ExitCode::from(1));
+        }
+    }
+    let axes = sweep.axis_keys();
+    let mut csv = header(&axes).join(",") + "\n";
+    let mut points = Vec::with_capacity(sweep.points());
+    let mut files: Vec<(String, String)> = Vec::new();
+    for p in 0..sweep.points() {
+        let tasks: Vec<_> = sweep.tasks_of_point(p).collect();
+        let (name, params) = (&tasks[0].point_name, &tasks[0].params);
+        let runs: Vec<&(PathBuf, Summary)> =
+            tasks.iter().filter_map(|t| found[t.id].as_ref()).collect();
+        let summaries: Vec<&Summary> = runs.iter().map(|(_, s)| s).collect();
+        let stats = PointStats::from_runs(name, &summaries)?;
+        csv += &(row(params, name, &stats).join(",") + "\n");
+        let dirs: Vec<PathBuf> = runs.iter().map(|(d, _)| d.clone()).collect();
+        for f in ["fields.csv", "profiles.csv"] {
+            if let Some(t) = averaged(&dirs, f)? {
+                files.push((format!("points/{name}/{f}"), write_table(&t)));
+            }
+        }
+        let mut v = serde_json::to_value(&stats)?;
+        v["point"] = json!(p);
+        v["name"] = json!(name);
+        v["params"] = Value::Object(params.iter().cloned().collect());
+        v["members"] = json!(tasks
+            .iter()
+            .filter(|t| found[t.id].is_some())
+            .map(|t| t.member)
+            .collect::<Vec<_>>());
+        points.push(v);
+    }
+    let doc = json!({
+        "axes": axes,
+        "members": sweep.members(),
+        "points": points,
+        "missing": missing,
+        "failed": failed,
+        "sweep": serde_json::to_value(sweep.file())?,
+    });
+    files.insert(0, ("points.csv".into(), csv));
+    files.insert(
+        1,
+        (
+            "points.json".into(),
+            serde_json::to_string_pretty(&doc)? + "\n",
+        ),
+    );
+    if args.force {
+        crate::files::replace_dir(&args.out, &files)?;
+    } else {
+        crate::files::write_dir(&args.out, &files)?;
+    }
+    eprintln!(
+        "granlift sweep merge: {} point(s) from {} run(s) written to {}",
+        sweep.points(),
+        found.iter().flatten().count(),
+        args.out.display()
+    );
+    Ok(if missing.is_empty() && failed.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
+}

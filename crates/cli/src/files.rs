@@ -1,0 +1,151 @@
+//! Atomic, durable writes: every output of `granlift` appears complete under its final name or
+//! not at all, even when the process is killed or the machine loses power.
+//!
+//! A file is written to a temporary sibling (`tempfile`, same directory so the rename cannot
+//! cross filesystems), flushed to disk (`fsync`), renamed over the final name, and the
+//! directory holding it is flushed too, so that the rename itself is durable (`tempfile`'s
+//! `persist` does neither fsync). A directory of files is built the same way: filled and
+//! flushed under a hidden temporary name, then renamed.
+
+use anyhow::{bail, Context};
+use std::fs::File;
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// The directory that holds `path` (`.` for a bare name).
+pub fn parent_of(path: &Path) -> &Path {
+    path.parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or(Path::new("."))
+}
+
+/// Flushes a directory's entries to disk.
+pub fn sync_dir(dir: &Path) -> anyhow::Result<()> {
+    File::open(dir)
+        .and_then(|d| d.sync_all())
+        .with_context(|| format!("cannot flush directory {}", dir.display()))
+}
+
+/// Writes `contents` to `path` atomically and durably, replacing an existing file.
+pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
+    let dir = parent_of(path);
+    let name = path
+        .file_name()
+        .with_context(|| format!("output path {} has no file name", path.display()))?;
+    let mut tmp = tempfile::Builder::new()
+        .prefix(&format!(".{}.", name.to_string_lossy()))
+        .suffix(".tmp")
+        .tempfile_in(dir)
+        .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
+    tmp.write_all(contents)
+        .and_then(|()| tmp.as_file().sync_all())
+        .with_context(|| format!("cannot write {}", path.display()))?;
+    // On failure the temporary file is removed when `tmp` drops.
+    tmp.persist(path)
+        .map_err(|e| e.error)
+        .with_context(|| format!("cannot move output to {}", path.display()))?;
+    sync_dir(dir)
+}
+
+/// Writes one file inside a directory being built, flushed to disk.
+pub fn write_file_durable(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
+    let mut f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;
+    f.write_all(contents)
+        .and_then(|()| f.sync_all())
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Whether `dir` exists and holds something (or cannot be read).
+pub fn non_empty_dir(dir: &Path) -> bool {
+    dir.exists()
+        && std::fs::read_dir(dir)
+            .map(|mut d| d.next().is_some())
+            .unwrap_or(true)
+}
+
+/// Moves the finished directory `tmp` to `dir` (which must not exist, or be empty) and flushes
+/// both so that the move is durable.
+pub fn publish_dir(tmp: &Path, dir: &Path) -> anyhow::Result<()> {
+    sync_dir(tmp)?;
+    if dir.exists() {
+        std::fs::remove_dir(dir)
+            .with_context(|| format!("cannot replace {} (not empty?)", dir.display()))?;
+    }
+    std::fs::rename(tmp, dir)
+        .with_context(|| format!("cannot move output to {}", dir.display()))?;
+    sync_dir(parent_of(dir))
+}
+
+/// The hidden temporary sibling in which `dir` is built: `.NAME.partial-PID`.
+pub fn partial_sibling(dir: &Path) -> anyhow::Result<PathBuf> {
+    let name = dir
+        .file_name()
+        .with_context(|| format!("output directory {} has no name", dir.display()))?
+        .to_string_lossy()
+        .into_owned();
+    Ok(parent_of(dir).join(format!(".{name}.partial-{}", std::process::id())))
+}
+
+/// Creates `dir` atomically from the files given; `dir` must not exist or be empty.
+pub fn write_dir(dir: &Path, files: &[(String, String)]) -> anyhow::Result<()> {
+    if non_empty_dir(dir) {
+        bail!("output directory {} exists and is not empty", dir.display());
+    }
+    let parent = parent_of(dir);
+    std::fs::create_dir_all(parent)
+        .with_context(|| format!("cannot create {}", parent.display()))?;
+    let tmp = partial_sibling(dir)?;
+    let _ = std::fs::remove_dir_all(&tmp);
+    std::fs::create_dir(&tmp).with_context(|| format!("cannot create {}", tmp.display()))?;
+    let result = (|| {
+        // Files may sit in subdirectories (`points/NAME/fields.csv`).
+        let mut subdirs: Vec<PathBuf> = Vec::new();
+        for (file, _) in files {
+            let parent = Path::new(file).parent().unwrap_or(Path::new(""));
+            for p in parent.ancestors().filter(|p| !p.as_os_str().is_empty()) {
+                if !subdirs.iter().any(|s| s == p) {
+                    std::fs::create_dir_all(tmp.join(p))
+                        .with_context(|| format!("cannot create {}", tmp.join(p).display()))?;
+                    subdirs.push(p.to_path_buf());
+                }
+            }
+        }
+        for (file, contents) in files {
+            write_file_durable(&tmp.join(file), contents.as_bytes())?;
+        }
+        for s in &subdirs {
+            sync_dir(&tmp.join(s))?;
+        }
+        publish_dir(&tmp, dir)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_dir_all(&tmp);
+    }
+    result
+}
+
+/// Replaces directory `dir` (which may exist) by one holding `files`, atomically: the new
+/// directory is built aside, the old one moved away, the new one moved in, the old removed.
+pub fn replace_dir(dir: &Path, files: &[(String, String)]) -> anyhow::Result<()> {
+    if !dir.exists() {
+        return write_dir(dir, files);
+    }
+    let fresh = parent_of(dir).join(format!(
+        ".{}.new-{}",
+        dir.file_name().unwrap_or_default().to_string_lossy(),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&fresh);
+    write_dir(&fresh, files)?;
+    let old = parent_of(dir).join(format!(
+        ".{}.old-{}",
+        dir.file_name().unwrap_or_default().to_string_lossy(),
+        std::process::id()
+    ));
+    std::fs::rename(dir, &old).with_context(|| format!("cannot move {} aside", dir.display()))?;
+    std::fs::rename(&fresh, dir)
+        .with_context(|| format!("cannot move output to {}", dir.display()))?;
+    sync_dir(parent_of(dir))?;
+    std::fs::remove_dir_all(&old)
+        .with_context(|| format!("cannot remove the old {}", old.display()))
+}
