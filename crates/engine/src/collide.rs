@@ -1,5 +1,5 @@
 //! Head-on collisions run with the engine's own integrator and contact code, to measure the
-//! restitution the time stepping actually delivers (SPEC §3, `granlift collide`).
+//! restitution the time stepping actually delivers (docs/model.md, `granlift collide`).
 //!
 //! Two free grains approaching at relative speed `V`, or one grain hitting the fixed
 //! ellipse's leftmost point A head-on at speed `V`. The measured restitution is

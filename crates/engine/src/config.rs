@@ -1,4 +1,4 @@
-//! The typed run configuration (SPEC §3, §6), its defaults and its validation.
+//! The typed run configuration (docs/model.md, docs/reproduction.md), its defaults and its validation.
 //!
 //! Sections and keys (TOML or JSON; every key optional, unknown keys rejected by name):
 //!
@@ -34,7 +34,9 @@
 //! | `run.threads` | worker threads inside one run; bit-identical results for any value; pays only with `run.reorder = true` (1.2–1.5× with 2 threads on the 2-core machine for N = 10⁴; slower than 1 without it; docs/performance.md) | 1 |
 //! | `run.reorder` | sort grains by cell at each neighbour-list rebuild into one slab per thread (owner computes); changes results in the last bits (sum and reinsertion order), identically for any `run.threads`; same speed as false on one thread | false |
 //! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
-//! | `output.snapshot` | write the final configuration | false |
+//! | `output.fields_vti` | also write the fields as VTK image data (`fields.vti`) | true |
+//! | `output.snapshot` | write the final configuration (`snapshot.csv`, `snapshot.vtp`, `snapshot.xyz`) | false |
+//! | `output.frames_every` | write the grains every this many steps (thermalisation included) as VTK frames (`frames/STEP.vtp`, `frames.pvd`) and extended XYZ (`frames.xyz`); 0: none | 0 |
 //!
 //! The paper's full study uses `thermal_steps = 100000`, `measure_steps = 1000000`; the
 //! defaults are shorter so that a default run takes well under a minute.
@@ -254,8 +256,12 @@ pub struct OutputConfig {
     pub fields: bool,
     /// Write `profiles.csv`.
     pub profiles: bool,
-    /// Write `snapshot.csv` at the end.
+    /// Also write the fields as VTK image data, `fields.vti`.
+    pub fields_vti: bool,
+    /// Write the final configuration (`snapshot.csv`, `.vtp`, `.xyz`).
     pub snapshot: bool,
+    /// Write a frame of the grains every this many steps (0: none).
+    pub frames_every: u64,
 }
 
 impl Default for OutputConfig {
@@ -264,7 +270,9 @@ impl Default for OutputConfig {
             forces: true,
             fields: true,
             profiles: true,
+            fields_vti: true,
             snapshot: false,
+            frames_every: 0,
         }
     }
 }
@@ -304,7 +312,7 @@ fn non_negative(field: &'static str, v: f64) -> Result<(), EngineError> {
 }
 
 impl Config {
-    /// The paper's two systems (SPEC §6) with all other keys at their defaults: small
+    /// The paper's two systems (docs/reproduction.md) with all other keys at their defaults: small
     /// (`large = false`: N = 2500, L_X = L_Y = 100, a = 10) or large (N = 10000, L = 200,
     /// a = 40); the benchmark cases of `granlift bench` and `cargo bench`.
     pub fn paper_system(large: bool) -> Self {

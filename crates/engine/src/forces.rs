@@ -233,7 +233,10 @@ fn slab_pairs<const PX: bool, const PY: bool>(
                     fx[l] += h.grain[0];
                     fy[l] += h.grain[1];
                     tq[l] += h.grain[2];
-                    buf.push(h);
+                    buf.push(ObstacleHit {
+                        index: i as u32,
+                        ..h
+                    });
                 }
             }
         }
@@ -403,7 +406,7 @@ fn grain_forces<const PX: bool, const PY: bool>(
     });
 }
 
-/// What the grain–obstacle contact needs besides the grain (SPEC §3: broad phase by the
+/// What the grain–obstacle contact needs besides the grain (docs/model.md: broad phase by the
 /// circumscribed circle, narrow phase by the closest point on the ellipse).
 pub(crate) struct ObstacleKernel {
     e: Ellipse,
@@ -417,6 +420,8 @@ pub(crate) struct ObstacleKernel {
 /// measurements record of it.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct ObstacleHit {
+    /// Storage index of the grain (set by the caller of [`ObstacleKernel::hit`]).
+    index: u32,
     grain: [f64; 3],
     /// Force on the obstacle (the reaction): total, normal and tangential parts.
     on: [f64; 6],
@@ -477,6 +482,7 @@ impl ObstacleKernel {
             (0.0, granlift_geom::ArcLabel::Back)
         };
         Some(ObstacleHit {
+            index: 0,
             grain: [f.force.x, f.force.y, f.torque_i],
             on: [
                 -f.force.x,
@@ -512,6 +518,10 @@ fn apply_hit(
         p.fx[i] += h.grain[0];
         p.fy[i] += h.grain[1];
         p.torque[i] += h.grain[2];
+        let h = ObstacleHit {
+            index: i as u32,
+            ..h
+        };
         record_hit(meas, total, &h, ob);
     }
 }
@@ -536,6 +546,7 @@ fn record_hit(
     if ob.measuring {
         d.obstacle_contacts += 1;
         d.sliding_contacts += h.sliding as u64;
+        meas.events.now.push((h.index, h.sliding));
         let pr = &mut meas.profiles;
         let b = pr.bin(h.alpha);
         pr.count[b] += 1;
@@ -657,6 +668,14 @@ impl Simulation {
         }
         for &i in &nl.fresh_list {
             apply_hit(&ob, p, i as usize, &mut self.meas, &mut total);
+        }
+        if self.measuring {
+            // Storage indices to identities, then this step's contacts against the last's.
+            let ev = &mut self.meas.events;
+            for c in &mut ev.now {
+                c.0 = self.ids.get(c.0 as usize).copied().unwrap_or(c.0);
+            }
+            ev.end_step();
         }
         self.obstacle_force = total;
     }

@@ -1,4 +1,4 @@
-//! Initial placement and the boundaries along the flow (SPEC §3).
+//! Initial placement and the boundaries along the flow (docs/model.md).
 //!
 //! - Initial state: grains at uniformly random positions, each accepted only if it overlaps no
 //!   grain placed before it (across periodic edges too) and lies outside the circle of radius

@@ -1,11 +1,11 @@
 //! The granlift engine: the paper's discrete-element simulation of a granular stream past a
-//! fixed tilted ellipse (SPEC §3, §4).
+//! fixed tilted ellipse (docs/model.md, docs/outputs.md).
 //!
 //! # Units
 //! Disk diameter `d = 1`, disk mass `m = 1`, moment of inertia `I = m d²/8`; the spring
 //! constant κ sets the force scale; time in the paper's numerical units (κ = 50000,
 //! Δt = 0.001, U = 10). The stream moves along +x; lift is the force on the obstacle along +y,
-//! drag along +x; the tilt φ is counter-clockwise from +x (SPEC §2).
+//! drag along +x; the tilt φ is counter-clockwise from +x (docs/conventions.md).
 //!
 //! # What a run is
 //! A pure function of its [`Config`] (seed included): [`Simulation::new`] places the grains,

@@ -1,4 +1,4 @@
-//! Measurement accumulators (SPEC §4). Each is a plain sum that can be merged with the same
+//! Measurement accumulators (docs/outputs.md). Each is a plain sum that can be merged with the same
 //! accumulator of another run (ensembles), serialised, and reduced to means at the end.
 //!
 //! - [`ForceBlocks`]: the force on the obstacle (total, normal and tangential parts) averaged
@@ -8,6 +8,8 @@
 //! - [`Profiles`]: per α bin, grain–obstacle contacts, the contacting grains' velocity sums and
 //!   the contact force sums (on the obstacle). A contact counts once per step it lasts.
 //! - [`ArcStats`]: the same for arcs AD and AC, with their lift and drag contributions.
+//! - [`ContactEvents`]: grain–obstacle contacts counted once each, from first step to last,
+//!   and how many of them were at the Coulomb limit on at least one step.
 //! - [`Diagnostics`]: faults and extremes.
 
 use serde::{Deserialize, Serialize};
@@ -224,6 +226,63 @@ pub struct Diagnostics {
     pub sliding_contacts: u64,
 }
 
+/// Grain–obstacle contacts as events. A contact begins at the first step a grain touches the
+/// obstacle and lasts while it keeps touching it on every step; it is *sliding* if the
+/// friction was at the Coulomb limit on at least one of its steps. (The paper's "fraction of
+/// all disk–obstacle contacts that reach the failure condition" counts these, not
+/// contact-steps.) A grain touches the convex obstacle at one point at most, so a grain's
+/// identity names its contact.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+pub struct ContactEvents {
+    /// Contacts begun while measuring.
+    pub contacts: u64,
+    /// Of those, the ones at the Coulomb limit on at least one step so far.
+    pub sliding: u64,
+    /// The grains in contact at the last step (identities, increasing) and whether each
+    /// contact has slid yet.
+    ongoing: Vec<(u32, bool)>,
+    /// This step's contacts (identity, sliding), filled by the force loop.
+    #[serde(skip)]
+    pub(crate) now: Vec<(u32, bool)>,
+    #[serde(skip)]
+    next: Vec<(u32, bool)>,
+}
+
+impl ContactEvents {
+    /// Closes the step: this step's contacts (in [`ContactEvents::now`]) against the last
+    /// step's.
+    pub(crate) fn end_step(&mut self) {
+        self.now.sort_unstable_by_key(|c| c.0);
+        self.next.clear();
+        let mut j = 0;
+        for &(id, sliding) in &self.now {
+            while j < self.ongoing.len() && self.ongoing[j].0 < id {
+                j += 1;
+            }
+            let before = self.ongoing.get(j).filter(|o| o.0 == id).map(|o| o.1);
+            match before {
+                None => {
+                    self.contacts += 1;
+                    self.sliding += sliding as u64;
+                    self.next.push((id, sliding));
+                }
+                Some(slid) => {
+                    self.sliding += (sliding && !slid) as u64;
+                    self.next.push((id, slid || sliding));
+                }
+            }
+        }
+        std::mem::swap(&mut self.ongoing, &mut self.next);
+        self.now.clear();
+    }
+
+    /// Adds another run's counts (the ongoing contacts are not merged).
+    pub fn merge(&mut self, o: &ContactEvents) {
+        self.contacts += o.contacts;
+        self.sliding += o.sliding;
+    }
+}
+
 /// Everything measured during the measurement phase.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
 pub struct Measurements {
@@ -237,10 +296,39 @@ pub struct Measurements {
     pub arcs: ArcStats,
     /// Diagnostics (over the whole run, thermalization included, except the contact counts).
     pub diagnostics: Diagnostics,
+    /// Grain–obstacle contacts as events.
+    #[serde(default)]
+    pub events: ContactEvents,
     /// Sum of sampled upstream area fractions.
     pub upstream_fraction_sum: f64,
     /// Number of upstream samples.
     pub upstream_samples: u64,
     /// Measured steps.
     pub steps: u64,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::ContactEvents;
+
+    /// A contact counts once, however many steps it lasts, and as sliding once, whichever of
+    /// its steps slid; a grain that leaves and touches again starts a new contact.
+    #[test]
+    fn contact_events_count_contacts_not_steps() {
+        let mut e = ContactEvents::default();
+        let steps: [&[(u32, bool)]; 6] = [
+            &[(7, false), (3, false)],
+            &[(3, true), (7, false)],
+            &[(3, true), (7, false), (9, true)],
+            &[(9, false)],
+            &[],
+            &[(7, true)],
+        ];
+        for s in steps {
+            e.now.extend_from_slice(s);
+            e.end_step();
+        }
+        // Contacts: 3, 7 (steps 0-2), 9 (2-3), 7 again (5): four; sliding: 3, 9, the second 7.
+        assert_eq!((e.contacts, e.sliding), (4, 3));
+    }
 }

@@ -1,6 +1,6 @@
 //! The simulation: state, one time step, and the thermalize-then-measure run.
 //!
-//! One step (kick–drift–kick velocity Verlet, SPEC §3):
+//! One step (kick–drift–kick velocity Verlet, docs/model.md):
 //!
 //! ```text
 //! v ← v + F Δt/(2m),  ω ← ω + τ Δt/(2I),  x ← x + v Δt       (kick, drift)
@@ -79,7 +79,7 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Validates the configuration, places the grains (SPEC §3 initial state) and computes
+    /// Validates the configuration, places the grains (docs/model.md initial state) and computes
     /// the initial forces.
     pub fn new(config: Config) -> Result<Self, EngineError> {
         let mut sim = Self::build(config)?;
@@ -450,7 +450,8 @@ impl Simulation {
         self.meas.upstream_samples += 1;
     }
 
-    /// Runs `steps` steps, calling `progress(done)` every 1000 steps.
+    /// Runs `steps` steps, calling `progress(k)` with the number of steps just taken, every
+    /// 1000 steps.
     pub fn advance(
         &mut self,
         steps: u64,
@@ -459,18 +460,42 @@ impl Simulation {
         self.advance_until(steps, progress, &|| false).map(|_| ())
     }
 
-    /// Runs up to `steps` steps, calling `progress(done)` and asking `stop()` every 1000 steps;
-    /// returns the number of steps taken (fewer than `steps` when `stop` said so).
+    /// Runs up to `steps` steps, calling `progress(k)` with the number of steps just taken
+    /// and asking `stop()` every 1000 steps; returns the number of steps taken (fewer than
+    /// `steps` when `stop` said so).
     pub fn advance_until(
         &mut self,
         steps: u64,
         progress: &mut dyn FnMut(u64),
         stop: &dyn Fn() -> bool,
     ) -> Result<u64, EngineError> {
+        self.advance_framed(
+            steps,
+            progress,
+            stop,
+            &mut Frames {
+                every: 0,
+                call: None,
+            },
+        )
+    }
+
+    /// [`Simulation::advance_until`], also calling `frames` at every step count that is a
+    /// multiple of its interval (a frame callback that returns `false` stops the run too).
+    fn advance_framed(
+        &mut self,
+        steps: u64,
+        progress: &mut dyn FnMut(u64),
+        stop: &dyn Fn() -> bool,
+        frames: &mut Frames<'_>,
+    ) -> Result<u64, EngineError> {
         let pool = self.pool.clone();
         let mut done = 0;
         while done < steps {
-            let k = (steps - done).min(1000);
+            let mut k = (steps - done).min(1000);
+            if frames.every > 0 {
+                k = k.min(frames.every - self.step % frames.every);
+            }
             match &pool {
                 Some(pool) if !self.nlist.bounds.is_empty() => {
                     pool.install(|| crate::slabs::keeping_workers_awake(|| self.steps_here(k)))?
@@ -481,7 +506,7 @@ impl Simulation {
             }
             done += k;
             progress(k);
-            if done < steps && stop() {
+            if !frames.at(self) || (done < steps && stop()) {
                 break;
             }
         }
@@ -506,19 +531,56 @@ impl Simulation {
         progress: &mut dyn FnMut(u64),
         stop: &dyn Fn() -> bool,
     ) -> Result<(f64, bool), EngineError> {
+        self.run_with_frames(progress, stop, 0, &mut |_| true)
+    }
+
+    /// [`Simulation::run_until`], also calling `frame(self)` before the first step and then at
+    /// every step count that is a multiple of `every` (thermalisation included; `every = 0`:
+    /// never), e.g. to write the grains for a movie. A frame that returns `false` stops the
+    /// run as `stop()` does.
+    pub fn run_with_frames(
+        &mut self,
+        progress: &mut dyn FnMut(u64),
+        stop: &dyn Fn() -> bool,
+        every: u64,
+        frame: &mut dyn FnMut(&Simulation) -> bool,
+    ) -> Result<(f64, bool), EngineError> {
         let start = std::time::Instant::now();
         let (thermal, measure) = (
             self.config.run.thermal_steps as u64,
             self.config.run.measure_steps as u64,
         );
+        let mut frames = Frames {
+            every,
+            call: Some(frame),
+        };
+        if !frames.at(self) {
+            return Ok((start.elapsed().as_secs_f64(), true));
+        }
         self.set_measuring(false);
-        let mut stopped = self.advance_until(thermal, progress, stop)? < thermal;
+        let mut stopped = self.advance_framed(thermal, progress, stop, &mut frames)? < thermal;
         if !stopped {
             self.set_measuring(true);
-            stopped = self.advance_until(measure, progress, stop)? < measure;
+            stopped = self.advance_framed(measure, progress, stop, &mut frames)? < measure;
         }
         self.set_measuring(false);
         Ok((start.elapsed().as_secs_f64(), stopped))
+    }
+}
+
+/// A frame callback and its interval in steps (0: none).
+struct Frames<'a> {
+    every: u64,
+    call: Option<&'a mut dyn FnMut(&Simulation) -> bool>,
+}
+
+impl Frames<'_> {
+    /// Calls the callback if a frame is due at the current step; whether to go on.
+    fn at(&mut self, sim: &Simulation) -> bool {
+        match &mut self.call {
+            Some(f) if self.every > 0 && sim.step % self.every == 0 => f(sim),
+            _ => true,
+        }
     }
 }
 

@@ -1,8 +1,8 @@
 //! The reduced results of a run, as written to `summary.json`.
 //!
-//! Forces are on the obstacle with SPEC §2 signs (lift +y, drag +x), as means of the block
+//! Forces are on the obstacle with the signs of docs/conventions.md (lift +y, drag +x), as means of the block
 //! averages with their correlation-corrected standard errors ([`crate::stats`]). The theory
-//! block evaluates the dilute-stream theory (SPEC §5) for this obstacle at the *measured*
+//! block evaluates the dilute-stream theory (docs/theory.md) for this obstacle at the *measured*
 //! upstream area fraction and the grain–obstacle restitution (`m_eff = m`) of the contact law,
 //! both for point grains (the paper's eq. `lift_AD`) and for the obstacle enlarged by d/2,
 //! the curve that grain centres actually hit.
@@ -135,6 +135,16 @@ pub struct Summary {
     pub arcs: Arcs,
     /// Fraction of grain–obstacle contact-steps at the Coulomb limit.
     pub coulomb_fraction: Option<f64>,
+    /// Fraction of grain–obstacle contacts (each counted once, from its first step to its
+    /// last) that were at the Coulomb limit on at least one step: the paper's measure.
+    #[serde(default)]
+    pub coulomb_fraction_contacts: Option<f64>,
+    /// Grain–obstacle contacts begun while measuring.
+    #[serde(default)]
+    pub obstacle_contact_events: u64,
+    /// Of those, the ones at the Coulomb limit on at least one step.
+    #[serde(default)]
+    pub sliding_contact_events: u64,
     /// Diagnostics.
     pub diagnostics: Diagnostics,
     /// Speed.
@@ -252,6 +262,9 @@ impl Simulation {
                 },
             },
             coulomb_fraction: ratio(d.sliding_contacts as f64, d.obstacle_contacts as f64),
+            coulomb_fraction_contacts: ratio(m.events.sliding as f64, m.events.contacts as f64),
+            obstacle_contact_events: m.events.contacts,
+            sliding_contact_events: m.events.sliding,
             diagnostics: *d,
             perf: Perf {
                 particle_steps,
