@@ -39,7 +39,7 @@ fn sweep_doc_example_parses_and_its_figures_hold() {
     let sweep = granlift::sweep::Sweep::parse(&doc[start..end], false).unwrap();
     assert_eq!(sweep.tasks().len(), 1320);
     assert!(doc[start..end].contains("1320 tasks"));
-    assert_eq!(sweep.points(), 66);
+    assert_eq!(sweep.point_count(), 66);
     let seed = granlift::sweep::task::member_seed(1, 1);
     assert!(doc.contains(&format!("Member 1 of base seed 1 has seed {seed}.")));
     assert_eq!(sweep.tasks()[0].seed, seed);

@@ -1,6 +1,6 @@
 //! The restitution the engine's integrator delivers in head-on collisions (`collide`), against
 //! the closed forms: at a small time step it converges to the exact damped-oscillator value;
-//! at the paper's Δt = 0.001 it stays within the 1–2 % SPEC §3 describes.
+//! at the paper's Δt = 0.001 it stays within the 1–2 % docs/model.md describes.
 
 use granlift::contact::restitution::{restitution, RestitutionFormula};
 use granlift::engine::collide::{head_on, Collision, Target};
@@ -42,7 +42,7 @@ fn engine_restitution_matches_closed_forms() {
             }
         }
     }
-    // SPEC §3's numbers against the fixed body with γ_n = 100: about 0.486 unclipped, 0.539 clipped.
+    // docs/model.md's numbers against the fixed body with γ_n = 100: about 0.486 unclipped, 0.539 clipped.
     let c = Collision {
         kappa: 5e4,
         gamma_n: 100.0,

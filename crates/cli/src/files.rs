@@ -67,12 +67,16 @@ pub fn non_empty_dir(dir: &Path) -> bool {
 /// both so that the move is durable.
 pub fn publish_dir(tmp: &Path, dir: &Path) -> anyhow::Result<()> {
     sync_dir(tmp)?;
-    if dir.exists() {
-        std::fs::remove_dir(dir)
-            .with_context(|| format!("cannot replace {} (not empty?)", dir.display()))?;
+    // POSIX rename replaces an empty directory, so a directory reserved empty keeps its name
+    // to the end; where that fails, the empty directory is removed first.
+    if std::fs::rename(tmp, dir).is_err() {
+        if dir.exists() {
+            std::fs::remove_dir(dir)
+                .with_context(|| format!("cannot replace {} (not empty?)", dir.display()))?;
+        }
+        std::fs::rename(tmp, dir)
+            .with_context(|| format!("cannot move output to {}", dir.display()))?;
     }
-    std::fs::rename(tmp, dir)
-        .with_context(|| format!("cannot move output to {}", dir.display()))?;
     sync_dir(parent_of(dir))
 }
 

@@ -6,11 +6,13 @@
 
 mod cmd;
 mod csv;
+mod export;
 mod files;
 mod interrupt;
+mod paper;
+mod plot;
 mod progress;
 mod rundir;
-mod svg;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -18,7 +20,7 @@ use std::process::ExitCode;
 /// Granular stream of soft frictional disks past a fixed tilted ellipse: lift and drag from
 /// discrete-element simulation and from the dilute-stream theory.
 ///
-/// Units (SPEC §2): disk diameter d = 1, disk mass m = 1, spring constant κ sets the force
+/// Units (docs/conventions.md): disk diameter d = 1, disk mass m = 1, spring constant κ sets the force
 /// scale; the stream moves along +x at speed U; lift is the force on the obstacle along +y,
 /// drag along +x; the tilt φ is the angle of the ellipse's major axis from +x, counter-clockwise
 /// positive, in radians.
@@ -31,7 +33,7 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Dilute-stream theory of the lift and drag (SPEC §5; the paper's Fig. 2 by default).
+    /// Dilute-stream theory of the lift and drag (docs/theory.md; the paper's Fig. 2 by default).
     Theory(cmd::theory::TheoryArgs),
     /// Run one simulation (the paper's default case with no config) and write its results.
     Run(cmd::run::RunArgs),
@@ -41,6 +43,11 @@ enum Command {
     Bench(cmd::bench::BenchArgs),
     /// Write a run's initial state as a LAMMPS data file (for side-by-side comparisons).
     LammpsData(cmd::lammps_data::LammpsDataArgs),
+    /// Plot a run, a merged grid point or a sweep table (SVG or PNG).
+    Plot(cmd::plot::PlotArgs),
+    /// Reproduce the paper's study: its sweep, then its figures, report.md and claims.json
+    /// (presets quick and full; docs/reproduction.md).
+    Reproduce(cmd::reproduce::ReproduceArgs),
     /// Sweep a grid of parameters with ensembles of runs: plan, run (resumable, sharded),
     /// status, merge into one table, SLURM job arrays (docs/sweeps.md).
     Sweep(cmd::sweep::SweepArgs),
@@ -55,6 +62,8 @@ fn run() -> anyhow::Result<ExitCode> {
         Command::Bench(args) => cmd::bench::run(&args),
         Command::LammpsData(args) => cmd::lammps_data::run(&args),
         Command::Sweep(args) => cmd::sweep::run(&args),
+        Command::Plot(args) => cmd::plot::run(&args),
+        Command::Reproduce(args) => cmd::reproduce::run(&args),
     }
 }
 

@@ -1,7 +1,7 @@
 //! The contact force kernel: one contact in, forces and torques on both bodies out.
 //!
 //! For bodies `i` and `j` touching with overlap `δ > 0` and unit normal `n̂` pointing from `j`
-//! to `i` (SPEC §3):
+//! to `i` (docs/model.md):
 //!
 //! ```text
 //! v_rel = (v_i + ω_i × r_i) − (v_j + ω_j × r_j)        relative velocity of the surfaces at the contact

@@ -1,6 +1,6 @@
 //! The contact-law parameters, validated once, with named constructors from physical inputs.
 //!
-//! Normal law (SPEC §3): `F_n = κ δ − γ_n m_eff v_n`, optionally clipped at zero so that a
+//! Normal law (docs/model.md): `F_n = κ δ − γ_n m_eff v_n`, optionally clipped at zero so that a
 //! separating contact never attracts. Tangential law: `|F_t| = min(γ_t m_eff |v_t|, μ |F_n|)`
 //! opposing the sliding velocity.
 

@@ -1,5 +1,5 @@
 //! Contact laws of granlift: the spring–dashpot normal force, the Coulomb-capped viscous
-//! tangential force, and the restitution coefficient they imply (SPEC §3).
+//! tangential force, and the restitution coefficient they imply (docs/model.md).
 //!
 //! Everything here is a pure function of immutable inputs: a validated [`ContactLaw`], a
 //! [`ContactGeometry`] describing one contact and the two bodies' [`BodyVelocity`]; out comes a
@@ -7,7 +7,7 @@
 //! a fixed body has infinite mass, so its effective mass `m_eff = m_i m_j/(m_i + m_j)` is the
 //! disk's own mass and its velocity is zero.
 //!
-//! Units (SPEC §2): disk diameter `d = 1`, disk mass `m = 1`; κ has units of force per length,
+//! Units (docs/conventions.md): disk diameter `d = 1`, disk mass `m = 1`; κ has units of force per length,
 //! γ_n and γ_t of inverse time (the damping is `γ m_eff v`, the convention of LAMMPS
 //! `pair gran/hooke`).
 

@@ -154,7 +154,7 @@ mod tests {
         assert!((r(100.0, 0.5, Approx, false) - 0.608).abs() < 1e-3);
         assert!((r(100.0, 0.5, Approx, false) - 0.608_52).abs() < 1e-5);
         assert!((r(100.0, 0.5, Exact, false) - 0.6047).abs() < 5e-5);
-        // Against a fixed body (SPEC §3: about 0.486 unclipped, 0.539 clipped).
+        // Against a fixed body (docs/model.md: about 0.486 unclipped, 0.539 clipped).
         assert!((r(100.0, 1.0, Exact, false) - 0.486).abs() < 5e-4);
         assert!((r(100.0, 1.0, Exact, true) - 0.539).abs() < 5e-4);
     }

@@ -10,7 +10,7 @@
 //!
 //! The paper writes the same relation in global terms,
 //! `tan θ = (1/tan α_A) (tan α_A − tan α)/(tan α_D − tan α)`, with `tan α_A = C₃/(2C₂)`,
-//! `tan α_D = 2C₁/C₃`. Evaluated literally, that expression is `−tan θ` in SPEC's convention
+//! `tan α_D = 2C₁/C₃`. Evaluated literally, that expression is `−tan θ` in granlift's convention (docs/conventions.md)
 //! (its θ is measured in the mirror image of the frame used here, where the paper's stream
 //! moves along `−x`); [`paper_tan_theta`] returns the literal expression and the tests pin the
 //! sign.

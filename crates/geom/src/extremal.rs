@@ -1,7 +1,7 @@
 //! The extremal points of the tilted ellipse and the arcs of its upstream face.
 //!
 //! A is the leftmost (upstream) point, B the rightmost, C the lowest and D the highest, in the
-//! global frame (SPEC §2). The paper's eqs. `x_DC`, `y_DC`, `x_AB`, `y_AB`:
+//! global frame (docs/conventions.md). The paper's eqs. `x_DC`, `y_DC`, `x_AB`, `y_AB`:
 //!
 //! ```text
 //! x_{D,C} = x_E ± sinφ cosφ (a² − b²) / √(a² sin²φ + b² cos²φ),  y_{D,C} = y_E ± √(a² sin²φ + b² cos²φ),

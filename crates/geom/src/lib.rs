@@ -1,7 +1,7 @@
 //! The tilted ellipse of granlift and every geometric question asked of it.
 //!
 //! The obstacle is an ellipse with semi-axes `a ≥ b > 0` (major axis `a`), centre `(x_E, y_E)` and
-//! tilt `φ`: the angle of the major axis from `+x`, counter-clockwise positive (SPEC §2). Its
+//! tilt `φ`: the angle of the major axis from `+x`, counter-clockwise positive (docs/conventions.md). Its
 //! implicit equation in the global frame is the paper's eq. `ellipse_eq_glob_frame`,
 //!
 //! ```text

@@ -14,7 +14,8 @@
 //! within-run errors were right; a `sem` much larger says they are not. Runs are taken in
 //! member order, so the sums do not depend on where the runs came from.
 //!
-//! Counts are pooled: the Coulomb fraction is `Σ sliding / Σ contacts` over all runs, and an
+//! Counts are pooled: the Coulomb fractions are `Σ sliding / Σ contacts` over all runs (of
+//! contact-steps, and of contacts counted once each), and an
 //! arc's mean velocity is `Σ_r contacts_r · mean_r / Σ_r contacts_r`. The theory is evaluated
 //! at the ensemble's mean upstream area fraction (it is linear in ν) with the grain–obstacle
 //! restitution of the contact law, for point grains (the paper's eq. `lift_AD`), and
@@ -109,6 +110,12 @@ pub struct PointStats {
     pub drag_ratio_sem: Option<f64>,
     /// Fraction of grain–obstacle contact-steps at the Coulomb limit, pooled over runs.
     pub coulomb_fraction: Option<f64>,
+    /// Standard error of the Coulomb fraction, from the spread of the runs' own fractions.
+    pub coulomb_fraction_sem: Option<f64>,
+    /// Fraction of grain–obstacle contacts (events) that reached the Coulomb limit, pooled.
+    pub coulomb_fraction_contacts: Option<f64>,
+    /// Its standard error, from the spread of the runs' own fractions.
+    pub coulomb_fraction_contacts_sem: Option<f64>,
     /// Arc AD's contribution to the lift.
     pub lift_ad: Quantity,
     /// Arc AC's contribution to the lift.
@@ -160,20 +167,24 @@ fn pooled_arc<'a>(
 
 impl PointStats {
     /// The statistics of the runs of one grid point, given in member order. Their
-    /// configurations must agree in everything but `system.seed`; `name` is the point's name
-    /// (for messages).
+    /// configurations must agree in everything but `system.seed` and the `output` keys;
+    /// `name` is the point's name (for messages).
     pub fn from_runs(name: &str, runs: &[&Summary]) -> Result<Self, SweepError> {
         let Some(first) = runs.first() else {
             return Ok(Self::default());
         };
-        let mut reference = first.config.clone();
-        for r in &runs[1..] {
-            reference.system.seed = r.config.system.seed;
-            if r.config != reference {
-                return Err(SweepError::Ensemble(format!(
-                    "the runs of point {name} differ in more than the seed"
-                )));
-            }
+        // The members of an ensemble differ in their seed and (first_member) output keys.
+        let physics = |c: &granlift_engine::Config| {
+            let mut c = c.clone();
+            c.system.seed = 0;
+            c.output = Default::default();
+            c
+        };
+        let reference = physics(&first.config);
+        if runs[1..].iter().any(|r| physics(&r.config) != reference) {
+            return Err(SweepError::Ensemble(format!(
+                "the runs of point {name} differ in more than the seed and the output keys"
+            )));
         }
         let q = |f: fn(&Summary) -> &Estimate| Quantity::of_estimates(runs.iter().map(|s| f(s)));
         let nu_values: Vec<f64> = runs
@@ -226,6 +237,10 @@ impl PointStats {
         });
         let (ad_n, ad_vx, ad_vy) = pooled_arc(runs.iter().map(|s| &s.arcs.AD));
         let (ac_n, ac_vx, ac_vy) = pooled_arc(runs.iter().map(|s| &s.arcs.AC));
+        let per_run_opt = |f: fn(&Summary) -> Option<f64>| {
+            let v: Vec<f64> = runs.iter().filter_map(|s| f(s)).collect();
+            Quantity::of(&v, &[])
+        };
         let per_run = |f: fn(&Summary) -> f64| {
             let v: Vec<f64> = runs
                 .iter()
@@ -251,6 +266,14 @@ impl PointStats {
             drag_ratio,
             drag_ratio_sem,
             coulomb_fraction: ratio(sliding as f64, contacts as f64),
+            coulomb_fraction_sem: per_run_opt(|s| s.coulomb_fraction).sem,
+            coulomb_fraction_contacts_sem: per_run_opt(|s| s.coulomb_fraction_contacts).sem,
+            coulomb_fraction_contacts: {
+                let (s, c) = runs.iter().fold((0u64, 0u64), |(s, c), r| {
+                    (s + r.sliding_contact_events, c + r.obstacle_contact_events)
+                });
+                ratio(s as f64, c as f64)
+            },
             lift_ad: per_run(|s| s.arcs.AD.lift),
             lift_ac: per_run(|s| s.arcs.AC.lift),
             ad_ac_contacts: ratio(ad_n, ac_n),

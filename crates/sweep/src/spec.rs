@@ -47,6 +47,37 @@ pub struct SweepFile {
     /// Groups of axes that vary together.
     #[serde(default)]
     pub zip: Vec<Vec<String>>,
+    /// Overrides of `output` keys for the runs of the first ensemble member only (e.g.
+    /// `output.snapshot = true` to keep one snapshot per grid point).
+    #[serde(default = "empty_table", skip_serializing_if = "is_empty_table")]
+    pub first_member: Value,
+    /// Several grids in one sweep (`[[grid]]`); then `axes` and `zip` belong to each grid.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub grid: Vec<GridFile>,
+}
+
+/// One grid of a sweep of several (`[[grid]]`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GridFile {
+    /// Name (letters, digits, `-`), unique in the sweep; prefixes its tasks' names.
+    pub name: String,
+    /// The grid's ensemble (default: the sweep's `seeds`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seeds: Option<Value>,
+    /// Keys set over the sweep's base for this grid.
+    #[serde(default = "empty_table", skip_serializing_if = "is_empty_table")]
+    pub base: Value,
+    /// The grid's axes in the order written.
+    #[serde(default)]
+    pub axes: OrderedTable,
+    /// Groups of the grid's axes that vary together.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub zip: Vec<Vec<String>>,
+}
+
+fn is_empty_table(v: &Value) -> bool {
+    v.as_object().is_some_and(|m| m.is_empty())
 }
 
 fn one_member() -> Value {
@@ -119,14 +150,57 @@ pub struct Axis {
     pub values: Vec<Vec<Value>>,
 }
 
-/// A validated sweep: its grid, its ensemble and its task list.
+/// One point of a grid: its axis values and its runs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Point {
+    /// Index among all points of the sweep (grids in order).
+    pub index: usize,
+    /// Name (unique in its grid).
+    pub name: String,
+    /// `(key, value)` of each axis, in axis order.
+    pub params: Vec<(String, Value)>,
+    /// Ids of its tasks, in member order. A task whose configuration is the same as one of
+    /// an earlier grid is that task (it runs once and counts in both grids).
+    pub tasks: Vec<usize>,
+}
+
+/// One grid of the sweep.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    /// Its name; `None` for the one grid of a sweep without `[[grid]]`.
+    pub name: Option<String>,
+    /// Its axes, zipped groups as one axis, in order (first slowest).
+    pub axes: Vec<Axis>,
+    /// Its ensemble members.
+    pub members: Vec<u64>,
+    /// Its points, in row-major order of the axes.
+    pub points: Vec<Point>,
+}
+
+impl Grid {
+    /// The config keys of its axes, in order.
+    pub fn axis_keys(&self) -> Vec<&str> {
+        self.axes
+            .iter()
+            .flat_map(|a| a.keys.iter().map(String::as_str))
+            .collect()
+    }
+}
+
+/// A validated sweep: its grids, their ensembles and the task list.
 #[derive(Debug, Clone)]
 pub struct Sweep {
     file: SweepFile,
-    axes: Vec<Axis>,
-    members: Vec<u64>,
+    grids: Vec<Grid>,
     tasks: Vec<Task>,
-    points: usize,
+}
+
+/// A grid as resolved from the file: name, merged base, members, axes.
+pub(crate) struct GridSpec {
+    pub(crate) name: Option<String>,
+    pub(crate) base: Value,
+    pub(crate) members: Vec<u64>,
+    pub(crate) axes: Vec<Axis>,
 }
 
 fn invalid(key: impl Into<String>, reason: impl Into<String>) -> SweepError {
@@ -136,9 +210,9 @@ fn invalid(key: impl Into<String>, reason: impl Into<String>) -> SweepError {
     }
 }
 
-/// The members of the ensemble from `seeds`.
-fn members(seeds: &Value) -> Result<Vec<u64>, SweepError> {
-    let bad = |r: &str| invalid("seeds", r.to_string());
+/// The members of the ensemble from `seeds` (found at `place`).
+fn members(seeds: &Value, place: &str) -> Result<Vec<u64>, SweepError> {
+    let bad = |r: &str| invalid(place, r.to_string());
     match seeds {
         Value::Number(n) => match n.as_u64() {
             Some(s) if (1..=1_000_000).contains(&s) => Ok((1..=s).collect()),
@@ -166,9 +240,9 @@ fn members(seeds: &Value) -> Result<Vec<u64>, SweepError> {
     }
 }
 
-/// The values of one axis entry.
-fn axis_values(key: &str, v: &Value) -> Result<Vec<Value>, SweepError> {
-    let place = format!("axes.\"{key}\"");
+/// The values of one axis entry (found at `place`).
+fn axis_values(place: &str, v: &Value) -> Result<Vec<Value>, SweepError> {
+    let place = place.to_string();
     match v {
         Value::Array(list) => {
             if list.is_empty() {
@@ -240,115 +314,197 @@ pub(crate) fn set_key(doc: &mut Value, key: &str, value: &Value) -> Result<(), S
     Ok(())
 }
 
+/// `base` with the sections and keys of `over` set on it.
+fn merged(base: &Value, over: &Value, place: &str) -> Result<Value, SweepError> {
+    let mut out = base.clone();
+    let Some(over) = over.as_object() else {
+        return Err(invalid(place, "must be a table of config sections"));
+    };
+    for (section, keys) in over {
+        let Some(keys) = keys.as_object() else {
+            return Err(invalid(
+                format!("{place}.{section}"),
+                "must be a table of config keys",
+            ));
+        };
+        for (k, v) in keys {
+            set_key(&mut out, &format!("{section}.{k}"), v)
+                .map_err(|r| invalid(format!("{place}.{section}"), r))?;
+        }
+    }
+    Ok(out)
+}
+
+/// The axes of one grid entry, checked, zipped groups as one axis.
+fn resolve_axes(
+    base: &Value,
+    axes_in: &OrderedTable,
+    zip: &[Vec<String>],
+    place: &str,
+) -> Result<Vec<Axis>, SweepError> {
+    let key_place = |key: &str| format!("{place}axes.\"{key}\"");
+    // Every single axis, checked.
+    let mut single: Vec<(String, Vec<Value>)> = Vec::new();
+    for (key, v) in &axes_in.0 {
+        if key == "system.seed" {
+            return Err(invalid(
+                key_place(key),
+                "the seed of each run follows from base.system.seed and the ensemble member (`seeds`); it cannot be an axis",
+            ));
+        }
+        let mut probe = base.clone();
+        set_key(&mut probe, key, &Value::Null).map_err(|r| invalid(key_place(key), r))?;
+        single.push((key.clone(), axis_values(&key_place(key), v)?));
+    }
+    let zip_place = format!("{place}zip");
+    let mut group_of: Vec<Option<usize>> = vec![None; single.len()];
+    for (g, group) in zip.iter().enumerate() {
+        if group.len() < 2 {
+            return Err(invalid(
+                &zip_place,
+                format!("group {} has fewer than two axes", g + 1),
+            ));
+        }
+        for key in group {
+            let i = single
+                .iter()
+                .position(|(k, _)| k == key)
+                .ok_or_else(|| invalid(&zip_place, format!("`{key}` is not an axis")))?;
+            if group_of[i].is_some() {
+                return Err(invalid(
+                    &zip_place,
+                    format!("`{key}` is in two groups (or twice in one)"),
+                ));
+            }
+            group_of[i] = Some(g);
+        }
+        let len = |k: &String| {
+            single
+                .iter()
+                .find(|(s, _)| s == k)
+                .map_or(0, |(_, v)| v.len())
+        };
+        let n0 = len(&group[0]);
+        if let Some(k) = group.iter().find(|k| len(k) != n0) {
+            return Err(invalid(
+                &zip_place,
+                format!(
+                    "`{}` has {} values but `{k}` has {}: zipped axes need equal lengths",
+                    group[0],
+                    n0,
+                    len(k)
+                ),
+            ));
+        }
+    }
+    let mut axes: Vec<Axis> = Vec::new();
+    let mut done_groups = vec![false; zip.len()];
+    for (i, (key, values)) in single.iter().enumerate() {
+        match group_of[i] {
+            None => axes.push(Axis {
+                keys: vec![key.clone()],
+                values: values.iter().map(|v| vec![v.clone()]).collect(),
+            }),
+            Some(g) if !done_groups[g] => {
+                done_groups[g] = true;
+                // In the order the axes are written, not the order of the zip list.
+                let members: Vec<&(String, Vec<Value>)> = single
+                    .iter()
+                    .enumerate()
+                    .filter(|(j, _)| group_of[*j] == Some(g))
+                    .map(|(_, a)| a)
+                    .collect();
+                axes.push(Axis {
+                    keys: members.iter().map(|(k, _)| k.clone()).collect(),
+                    values: (0..values.len())
+                        .map(|p| members.iter().map(|(_, v)| v[p].clone()).collect())
+                        .collect(),
+                });
+            }
+            Some(_) => {}
+        }
+    }
+    Ok(axes)
+}
+
 impl Sweep {
     /// Validates a sweep file and expands its task list.
     pub fn new(file: SweepFile) -> Result<Self, SweepError> {
-        let members = members(&file.seeds)?;
         if !file.base.is_object() {
             return Err(invalid("base", "must be a table of config sections"));
         }
-        let base_cfg =
-            Config::from_value(file.base.clone()).map_err(|source| SweepError::Config {
-                place: "base".into(),
-                source,
-            })?;
-        // Every single axis, checked.
-        let mut single: Vec<(String, Vec<Value>)> = Vec::new();
-        for (key, v) in &file.axes.0 {
-            if key == "system.seed" {
-                return Err(invalid(
-                    format!("axes.\"{key}\""),
-                    "the seed of each run follows from base.system.seed and the ensemble member (`seeds`); it cannot be an axis",
-                ));
-            }
-            let mut probe = file.base.clone();
-            set_key(&mut probe, key, &Value::Null)
-                .map_err(|r| invalid(format!("axes.\"{key}\""), r))?;
-            single.push((key.clone(), axis_values(key, v)?));
+        Config::from_value(file.base.clone()).map_err(|source| SweepError::Config {
+            place: "base".into(),
+            source,
+        })?;
+        let first = file
+            .first_member
+            .as_object()
+            .ok_or_else(|| invalid("first_member", "must be a table"))?;
+        if let Some(s) = first.keys().find(|s| *s != "output") {
+            return Err(invalid(
+                format!("first_member.{s}"),
+                "only `output` keys may differ between the members of an ensemble",
+            ));
         }
-        // Zipped groups.
-        let mut group_of: Vec<Option<usize>> = vec![None; single.len()];
-        for (g, group) in file.zip.iter().enumerate() {
-            if group.len() < 2 {
+        let mut specs = Vec::new();
+        if file.grid.is_empty() {
+            specs.push(GridSpec {
+                name: None,
+                base: file.base.clone(),
+                members: members(&file.seeds, "seeds")?,
+                axes: resolve_axes(&file.base, &file.axes, &file.zip, "")?,
+            });
+        } else {
+            if !file.axes.0.is_empty() || !file.zip.is_empty() {
                 return Err(invalid(
-                    "zip",
-                    format!("group {} has fewer than two axes", g + 1),
+                    "axes",
+                    "with [[grid]] entries, the axes (and zip) belong to each grid",
                 ));
             }
-            for key in group {
-                let i = single
-                    .iter()
-                    .position(|(k, _)| k == key)
-                    .ok_or_else(|| invalid("zip", format!("`{key}` is not an axis")))?;
-                if group_of[i].is_some() {
+            for (g, gf) in file.grid.iter().enumerate() {
+                let place = format!("grid[{g}]");
+                let name = &gf.name;
+                if name.is_empty() || !name.bytes().all(|b| b.is_ascii_alphanumeric() || b == b'-')
+                {
                     return Err(invalid(
-                        "zip",
-                        format!("`{key}` is in two groups (or twice in one)"),
+                        format!("{place}.name"),
+                        format!("`{name}`: a grid name is letters, digits and `-`"),
                     ));
                 }
-                group_of[i] = Some(g);
-            }
-            let len = |k: &String| {
-                single
-                    .iter()
-                    .find(|(s, _)| s == k)
-                    .map_or(0, |(_, v)| v.len())
-            };
-            let n0 = len(&group[0]);
-            if let Some(k) = group.iter().find(|k| len(k) != n0) {
-                return Err(invalid(
-                    "zip",
-                    format!(
-                        "`{}` has {} values but `{k}` has {}: zipped axes need equal lengths",
-                        group[0],
-                        n0,
-                        len(k)
-                    ),
-                ));
-            }
-        }
-        let mut axes: Vec<Axis> = Vec::new();
-        let mut done_groups = vec![false; file.zip.len()];
-        for (i, (key, values)) in single.iter().enumerate() {
-            match group_of[i] {
-                None => axes.push(Axis {
-                    keys: vec![key.clone()],
-                    values: values.iter().map(|v| vec![v.clone()]).collect(),
-                }),
-                Some(g) if !done_groups[g] => {
-                    done_groups[g] = true;
-                    // In the order the axes are written, not the order of the zip list.
-                    let members: Vec<&(String, Vec<Value>)> = single
-                        .iter()
-                        .enumerate()
-                        .filter(|(j, _)| group_of[*j] == Some(g))
-                        .map(|(_, a)| a)
-                        .collect();
-                    axes.push(Axis {
-                        keys: members.iter().map(|(k, _)| k.clone()).collect(),
-                        values: (0..values.len())
-                            .map(|p| members.iter().map(|(_, v)| v[p].clone()).collect())
-                            .collect(),
-                    });
+                if file.grid[..g].iter().any(|o| o.name == *name) {
+                    return Err(invalid(
+                        format!("{place}.name"),
+                        format!("two grids are named `{name}`"),
+                    ));
                 }
-                Some(_) => {}
+                let base = merged(&file.base, &gf.base, &format!("{place}.base"))?;
+                Config::from_value(base.clone()).map_err(|source| SweepError::Config {
+                    place: format!("{place}.base (grid {name})"),
+                    source,
+                })?;
+                let seeds = gf.seeds.as_ref().unwrap_or(&file.seeds);
+                specs.push(GridSpec {
+                    members: members(seeds, &format!("{place}.seeds"))?,
+                    axes: resolve_axes(&base, &gf.axes, &gf.zip, &format!("{place}."))?,
+                    name: Some(name.clone()),
+                    base,
+                });
             }
         }
-        let points: usize = axes.iter().map(|a| a.values.len()).product();
-        let total = points
-            .checked_mul(members.len())
-            .filter(|&t| t <= 10_000_000);
-        let Some(_) = total else {
-            return Err(invalid("axes", "more than 10^7 tasks"));
-        };
-        let tasks = task::expand(&file.base, base_cfg.system.seed, &axes, &members)?;
-        Ok(Self {
-            file,
-            axes,
-            members,
-            tasks,
-            points,
-        })
+        let points: usize = specs
+            .iter()
+            .map(|g| g.axes.iter().map(|a| a.values.len()).product::<usize>())
+            .sum();
+        let runs: usize = specs
+            .iter()
+            .map(|g| g.axes.iter().map(|a| a.values.len()).product::<usize>() * g.members.len())
+            .sum();
+        if points > 1_000_000 || runs > 10_000_000 {
+            return Err(invalid("axes", "more than 10^6 points or 10^7 tasks"));
+        }
+        let (grids, tasks) = task::expand(&specs, &file.first_member)?;
+        Ok(Self { file, grids, tasks })
     }
 
     /// Reads and validates a sweep document, TOML or (`json = true`) JSON.
@@ -365,32 +521,53 @@ impl Sweep {
     pub fn file(&self) -> &SweepFile {
         &self.file
     }
-    /// The axes, zipped groups as one axis, in the order of the tasks (first slowest).
-    pub fn axes(&self) -> &[Axis] {
-        &self.axes
+    /// The grids, in order (one for a sweep without `[[grid]]`).
+    pub fn grids(&self) -> &[Grid] {
+        &self.grids
     }
-    /// The config keys of all axes, in order.
-    pub fn axis_keys(&self) -> Vec<&str> {
-        self.axes
+    /// Every point of every grid, grids in order.
+    pub fn points(&self) -> impl Iterator<Item = (&Grid, &Point)> + '_ {
+        self.grids
             .iter()
-            .flat_map(|a| a.keys.iter().map(String::as_str))
-            .collect()
+            .flat_map(|g| g.points.iter().map(move |p| (g, p)))
     }
-    /// The ensemble members.
-    pub fn members(&self) -> &[u64] {
-        &self.members
+    /// Number of points over all grids.
+    pub fn point_count(&self) -> usize {
+        self.grids.iter().map(|g| g.points.len()).sum()
     }
-    /// Number of grid points.
-    pub fn points(&self) -> usize {
-        self.points
+    /// The config keys of all axes of all grids, each once, in order of appearance.
+    pub fn axis_keys(&self) -> Vec<&str> {
+        let mut keys: Vec<&str> = Vec::new();
+        for g in &self.grids {
+            for k in g.axis_keys() {
+                if !keys.contains(&k) {
+                    keys.push(k);
+                }
+            }
+        }
+        keys
     }
+    /// The keys that can differ between the sweep's points: every axis key, then every key a
+    /// grid's `base` sets, each once in order of appearance (the columns a merged table gives
+    /// for each point).
+    pub fn varied_keys(&self) -> Vec<String> {
+        let mut keys: Vec<String> = self.axis_keys().into_iter().map(String::from).collect();
+        for g in &self.file.grid {
+            for (section, fields) in g.base.as_object().into_iter().flatten() {
+                for k in fields.as_object().into_iter().flatten().map(|(k, _)| k) {
+                    let key = format!("{section}.{k}");
+                    if !keys.contains(&key) {
+                        keys.push(key);
+                    }
+                }
+            }
+        }
+        keys
+    }
+
     /// Every task, in id order.
     pub fn tasks(&self) -> &[Task] {
         &self.tasks
-    }
-    /// The tasks of grid point `p`, in member order.
-    pub fn tasks_of_point(&self, p: usize) -> impl Iterator<Item = &Task> + '_ {
-        (0..self.members.len()).map(move |m| &self.tasks[m * self.points + p])
     }
 }
 
@@ -414,7 +591,7 @@ mod tests {
         )
         .unwrap();
         assert_eq!(s.axis_keys(), ["obstacle.phi", "contact.gamma_n"]);
-        assert_eq!(s.points(), 6);
+        assert_eq!(s.point_count(), 6);
         assert_eq!(s.tasks().len(), 12);
         let t = &s.tasks()[1];
         assert_eq!(t.config.obstacle.phi, -1.0);
@@ -449,8 +626,8 @@ mod tests {
             "#,
         )
         .unwrap();
-        assert_eq!(s.axes().len(), 2);
-        assert_eq!(s.axes()[0].keys, ["system.lx", "system.ly"]);
+        assert_eq!(s.grids()[0].axes.len(), 2);
+        assert_eq!(s.grids()[0].axes[0].keys, ["system.lx", "system.ly"]);
         let boxes: Vec<(f64, f64)> = s
             .tasks()
             .iter()
@@ -460,6 +637,78 @@ mod tests {
             boxes,
             [(60.0, 50.0), (60.0, 50.0), (80.0, 70.0), (80.0, 70.0)]
         );
+    }
+
+    #[test]
+    fn grids_share_identical_runs_and_first_member_overrides_apply_once() {
+        let s = sweep(
+            r#"
+            seeds = 2
+            [base]
+            system = { n = 400, lx = 40.0, ly = 40.0 }
+            [first_member]
+            output = { snapshot = true }
+            [[grid]]
+            name = "k"
+            base = { obstacle = { a = 5.0 } }
+            axes = { "obstacle.k" = [0.8, 0.5] }
+            [[grid]]
+            name = "a"
+            seeds = 3
+            axes = { "obstacle.a" = [4.0, 5.0] }
+            "#,
+        )
+        .unwrap();
+        let (k, a) = (&s.grids()[0], &s.grids()[1]);
+        assert_eq!((k.points.len(), a.points.len()), (2, 2));
+        assert_eq!(s.point_count(), 4);
+        // a = 5, k = 0.8 is in both grids: its runs are the k grid's, listed in both.
+        assert_eq!(a.points[1].tasks[..2], k.points[0].tasks[..]);
+        // 2·2 + 2·2 − 2 shared + 2 for the third member of grid a.
+        assert_eq!(s.tasks().len(), 8);
+        let t = &s.tasks()[a.points[1].tasks[2]];
+        assert_eq!((t.grid.as_deref(), t.member), (Some("a"), 3));
+        assert_eq!(t.name, "a_a=5_member=3");
+        assert_eq!(s.tasks()[0].name, "k_k=0.8_member=1");
+        // Member 1 keeps a snapshot, the others do not, and their physics is the same.
+        for p in s.points().map(|(_, p)| p) {
+            let snaps: Vec<bool> = p
+                .tasks
+                .iter()
+                .map(|&i| s.tasks()[i].config.output.snapshot)
+                .collect();
+            assert!(snaps[0] && snaps[1..].iter().all(|&x| !x), "{snaps:?}");
+        }
+        assert_eq!(s.axis_keys(), ["obstacle.k", "obstacle.a"]);
+        let again = Sweep::parse(&s.file().to_json(), true).unwrap();
+        assert_eq!(again.tasks(), s.tasks());
+        for (text, key) in [
+            ("[[grid]]\nname = \"x y\"\n", "grid[0].name"),
+            (
+                "[[grid]]\nname = \"x\"\n[[grid]]\nname = \"x\"\n",
+                "grid[1].name",
+            ),
+            (
+                "[axes]\n\"obstacle.k\" = [0.5]\n[[grid]]\nname = \"x\"\n",
+                "axes",
+            ),
+            (
+                "[first_member]\ncontact = { mu = 0.5 }\n",
+                "first_member.contact",
+            ),
+            ("[[grid]]\nname = \"x\"\nseeds = 0\n", "grid[0].seeds"),
+            (
+                "[[grid]]\nname = \"x\"\naxes = { \"obstacle.k\" = [2.0] }\n",
+                "grid x",
+            ),
+        ] {
+            let e = sweep(text).expect_err(text);
+            let msg = format!(
+                "{e}: {:?}",
+                std::error::Error::source(&e).map(|s| s.to_string())
+            );
+            assert!(msg.contains(key), "{text}: {msg}");
+        }
     }
 
     #[test]

@@ -16,11 +16,12 @@
 //! - **Seeds.** Member `M` runs with `system.seed = member_seed(S, M)` where `S` is the base
 //!   config's `system.seed` ([`member_seed`]).
 
-use crate::spec::{set_key, Axis};
+use crate::spec::{set_key, Grid, GridSpec, Point};
 use crate::SweepError;
 use granlift_engine::Config;
 use serde::Serialize;
 use serde_json::Value;
+use std::collections::BTreeMap;
 
 /// One run of a sweep.
 #[derive(Debug, Clone, PartialEq, Serialize)]
@@ -29,9 +30,11 @@ pub struct Task {
     pub id: usize,
     /// Stable name (the run's directory name).
     pub name: String,
-    /// Index of the grid point.
+    /// The grid it was first listed in (`None` in a sweep without `[[grid]]`).
+    pub grid: Option<String>,
+    /// Index of that grid point among all points of the sweep.
     pub point: usize,
-    /// Name of the grid point.
+    /// Name of the grid point within its grid.
     pub point_name: String,
     /// Ensemble member (≥ 1).
     pub member: u64,
@@ -121,23 +124,113 @@ fn labels(keys: &[&str]) -> Vec<String> {
         .collect()
 }
 
-/// The tasks of a grid of `axes` and an ensemble of `members` over the base document.
+/// The points and tasks of the grids. Task order: the first member of every grid (grids in
+/// order, points in order), then the second, and so on; a task whose configuration equals an
+/// earlier task's is that task.
 pub(crate) fn expand(
-    base: &Value,
-    base_seed: u64,
-    axes: &[Axis],
-    members: &[u64],
-) -> Result<Vec<Task>, SweepError> {
+    specs: &[GridSpec],
+    first_member: &Value,
+) -> Result<(Vec<Grid>, Vec<Task>), SweepError> {
+    // Each grid's points, with the configuration of each (the seed left to the member).
+    let mut grids = Vec::with_capacity(specs.len());
+    let mut configs: Vec<Vec<Config>> = Vec::with_capacity(specs.len());
+    let mut index = 0;
+    for spec in specs {
+        let (points, cfgs) = grid_points(spec, &mut index)?;
+        grids.push(Grid {
+            name: spec.name.clone(),
+            axes: spec.axes.clone(),
+            members: spec.members.clone(),
+            points,
+        });
+        configs.push(cfgs);
+    }
+    let mut tasks: Vec<Task> = Vec::new();
+    let mut by_config: BTreeMap<String, usize> = BTreeMap::new();
+    let rounds = specs.iter().map(|s| s.members.len()).max().unwrap_or(0);
+    for m in 0..rounds {
+        for (g, spec) in specs.iter().enumerate() {
+            let Some(&member) = spec.members.get(m) else {
+                continue;
+            };
+            let base_seed = configs[g].first().map_or(0, |c| c.system.seed);
+            let seed = member_seed(base_seed, member);
+            for (p, point_config) in configs[g].iter().enumerate() {
+                let mut config = point_config.clone();
+                config.system.seed = seed;
+                if m == 0 {
+                    config = with_output(config, first_member)?;
+                }
+                let key = serde_json::to_string(&config).unwrap_or_default();
+                let point = &mut grids[g].points[p];
+                if let Some(&id) = by_config.get(&key) {
+                    point.tasks.push(id);
+                    continue;
+                }
+                let id = tasks.len();
+                let name = match &spec.name {
+                    Some(g) => format!("{g}_{}_member={member}", point.name),
+                    None => format!("{}_member={member}", point.name),
+                };
+                tasks.push(Task {
+                    id,
+                    name: bounded(name),
+                    grid: spec.name.clone(),
+                    point: point.index,
+                    point_name: point.name.clone(),
+                    member,
+                    seed,
+                    params: point.params.clone(),
+                    config,
+                });
+                by_config.insert(key, id);
+                point.tasks.push(id);
+            }
+        }
+    }
+    Ok((grids, tasks))
+}
+
+/// `config` with the `output` keys of `over` set.
+fn with_output(config: Config, over: &Value) -> Result<Config, SweepError> {
+    if over.as_object().is_none_or(|m| m.is_empty()) {
+        return Ok(config);
+    }
+    let mut doc = serde_json::to_value(&config).unwrap_or_default();
+    let bad = |source| SweepError::Config {
+        place: "first_member".into(),
+        source,
+    };
+    for (section, keys) in over.as_object().into_iter().flatten() {
+        for (k, v) in keys.as_object().into_iter().flatten() {
+            set_key(&mut doc, &format!("{section}.{k}"), v).map_err(|reason| {
+                SweepError::Invalid {
+                    key: format!("first_member.{section}"),
+                    reason,
+                }
+            })?;
+        }
+    }
+    let c = Config::from_value(doc).map_err(bad)?;
+    c.validate().map_err(bad)?;
+    Ok(c)
+}
+
+/// The points of one grid (numbered from `*index` on) and their configurations.
+fn grid_points(
+    spec: &GridSpec,
+    index: &mut usize,
+) -> Result<(Vec<Point>, Vec<Config>), SweepError> {
+    let axes = &spec.axes;
     let keys: Vec<&str> = axes
         .iter()
         .flat_map(|a| a.keys.iter().map(String::as_str))
         .collect();
     let label = labels(&keys);
-    let points: usize = axes.iter().map(|a| a.values.len()).product();
-    // Each point: its parameters, name and configuration (the seed is left to the member).
-    type Point = (Vec<(String, Value)>, String, Config);
-    let mut grid: Vec<Point> = Vec::with_capacity(points);
-    for p in 0..points {
+    let count: usize = axes.iter().map(|a| a.values.len()).product();
+    let mut points: Vec<Point> = Vec::with_capacity(count);
+    let mut configs = Vec::with_capacity(count);
+    for p in 0..count {
         let mut params = Vec::with_capacity(keys.len());
         let mut rest = p;
         let mut pos = vec![0; axes.len()];
@@ -161,7 +254,11 @@ pub(crate) fn expand(
                 .join("_")
         };
         let name = bounded(name);
-        let mut doc = base.clone();
+        let mut doc = spec.base.clone();
+        let in_grid = spec
+            .name
+            .as_ref()
+            .map_or(String::new(), |g| format!(" of grid {g}"));
         for (k, v) in &params {
             set_key(&mut doc, k, v).map_err(|reason| SweepError::Invalid {
                 key: format!("axes.\"{k}\""),
@@ -170,7 +267,7 @@ pub(crate) fn expand(
         }
         let place = || {
             let set: Vec<String> = params.iter().map(|(k, v)| format!("{k} = {v}")).collect();
-            format!("point {name} ({})", set.join(", "))
+            format!("point {name}{in_grid} ({})", set.join(", "))
         };
         let cfg = Config::from_value(doc).map_err(|source| SweepError::Config {
             place: place(),
@@ -180,35 +277,24 @@ pub(crate) fn expand(
             place: place(),
             source,
         })?;
-        if let Some(q) = grid.iter().position(|g| g.1 == name) {
+        if let Some(q) = points.iter().position(|o| o.name == name) {
             return Err(SweepError::Invalid {
                 key: "axes".into(),
                 reason: format!(
-                    "points {q} and {p} have the same name `{name}` (repeated axis values?)"
+                    "points {q} and {p}{in_grid} have the same name `{name}` (repeated axis values?)"
                 ),
             });
         }
-        grid.push((params, name, cfg));
+        points.push(Point {
+            index: *index,
+            name,
+            params,
+            tasks: Vec::new(),
+        });
+        configs.push(cfg);
+        *index += 1;
     }
-    let mut tasks = Vec::with_capacity(points * members.len());
-    for (m, &member) in members.iter().enumerate() {
-        let seed = member_seed(base_seed, member);
-        for (p, (params, point_name, cfg)) in grid.iter().enumerate() {
-            let mut config = cfg.clone();
-            config.system.seed = seed;
-            tasks.push(Task {
-                id: m * points + p,
-                name: bounded(format!("{point_name}_member={member}")),
-                point: p,
-                point_name: point_name.clone(),
-                member,
-                seed,
-                params: params.clone(),
-                config,
-            });
-        }
-    }
-    Ok(tasks)
+    Ok((points, configs))
 }
 
 #[cfg(test)]

@@ -90,7 +90,7 @@ impl Stream {
     }
 }
 
-/// The dilute-stream force on the obstacle (SPEC §2 signs: lift along `+y`, drag along `+x`).
+/// The dilute-stream force on the obstacle (the signs of docs/conventions.md: lift along `+y`, drag along `+x`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct DiluteForce {
     /// Lift, `F_y`.
@@ -224,7 +224,7 @@ mod tests {
                 let l1 = dilute_force(&o(phi), &S, 0.0).unwrap().lift;
                 let l2 = dilute_force(&o(-phi), &S, 0.0).unwrap().lift;
                 assert!((l1 + l2).abs() < 1e-11 * scale, "{k} {phi}");
-                // SPEC §2: with these conventions the lift is positive on (−π/2, 0).
+                // docs/conventions.md: with these conventions the lift is positive on (−π/2, 0).
                 if phi > -PI / 2.0 + 1e-9 && phi < -1e-9 {
                     assert!(l1 > 0.0, "k={k} phi={phi} lift={l1}");
                 }

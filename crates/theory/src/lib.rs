@@ -1,4 +1,4 @@
-//! Dilute-stream theory of the force on a tilted ellipse (SPEC §5; the paper's eq. `lift_AD`).
+//! Dilute-stream theory of the force on a tilted ellipse (docs/theory.md; the paper's eq. `lift_AD`).
 //!
 //! Every grain of the incoming stream moves at `(U, 0)`, hits the upstream face once and leaves
 //! with normal restitution `e`, frictionlessly. A surface element `ds` with outward normal `n̂`

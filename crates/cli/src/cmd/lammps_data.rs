@@ -43,7 +43,7 @@ pub fn run(args: &LammpsDataArgs) -> anyhow::Result<ExitCode> {
     let mut s = String::new();
     let _ = writeln!(
         s,
-        "LAMMPS data file written by granlift (seed {}, SPEC §2 units)\n",
+        "LAMMPS data file written by granlift (seed {}, the units of docs/conventions.md)\n",
         cfg.system.seed
     );
     let _ = writeln!(s, "{} atoms\n2 atom types\n", p.len() + n_obs);

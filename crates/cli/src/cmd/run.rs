@@ -81,33 +81,93 @@ fn utc_stamp() -> String {
     )
 }
 
+/// Reserves the output directory before anything runs: an explicit one must not exist or be
+/// empty (it is created empty); the default `runs/<UTC timestamp>` takes the first free name
+/// of `runs/<stamp>`, `runs/<stamp>-2`, … (created atomically, so two runs started in the same
+/// second get different names). Returns it and whether this call created it.
+fn reserve_output(out: Option<&Path>) -> anyhow::Result<(PathBuf, bool)> {
+    if let Some(dir) = out {
+        if crate::files::non_empty_dir(dir) {
+            bail!("output directory {} exists and is not empty", dir.display());
+        }
+        if dir.exists() {
+            if !dir.is_dir() {
+                bail!("output {} exists and is not a directory", dir.display());
+            }
+            return Ok((dir.to_path_buf(), false));
+        }
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create output directory {}", dir.display()))?;
+        return Ok((dir.to_path_buf(), true));
+    }
+    std::fs::create_dir_all("runs").context("cannot create runs/")?;
+    let stamp = utc_stamp();
+    for k in 1..1000 {
+        let dir = if k == 1 {
+            PathBuf::from("runs").join(&stamp)
+        } else {
+            PathBuf::from("runs").join(format!("{stamp}-{k}"))
+        };
+        match std::fs::create_dir(&dir) {
+            Ok(()) => return Ok((dir, true)),
+            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => continue,
+            Err(e) => return Err(e).with_context(|| format!("cannot create {}", dir.display())),
+        }
+    }
+    bail!("no free output directory name runs/{stamp}-K")
+}
+
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let cfg = load_config(args.config.as_deref(), &args.set)?;
-    let out = args
-        .out
-        .clone()
-        .unwrap_or_else(|| PathBuf::from("runs").join(utc_stamp()));
-    if crate::files::non_empty_dir(&out) {
-        bail!("output directory {} exists and is not empty", out.display());
+    // The output is reserved and its partial directory created before the first step, so
+    // that an unwritable destination fails now and not after the run.
+    let (out, created) = reserve_output(args.out.as_deref())?;
+    let partial = crate::files::partial_sibling(&out)?;
+    let _ = std::fs::remove_dir_all(&partial);
+    let made = std::fs::create_dir(&partial)
+        .with_context(|| format!("cannot create {}", partial.display()))
+        .and_then(|()| {
+            let probe = partial.join(".write-test");
+            crate::files::write_file_durable(&probe, b"granlift\n")?;
+            std::fs::remove_file(&probe)
+                .with_context(|| format!("cannot remove {}", probe.display()))
+        });
+    let give_up = || {
+        let _ = std::fs::remove_dir_all(&partial);
+        if created {
+            let _ = std::fs::remove_dir(&out);
+        }
+    };
+    if let Err(e) = made {
+        give_up();
+        return Err(e);
     }
-    // Ctrl-C stops the run at the next 1000-step boundary and the results so far are written
-    // (summary.json says `"interrupted": true`); a second Ctrl-C exits at once.
-    let stop = crate::interrupt::stop_flag();
-    let mut sim = Simulation::new(cfg.clone())?;
-    let total = (cfg.run.thermal_steps + cfg.run.measure_steps) as u64;
-    let bar = crate::progress::bar(
-        total,
-        "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta} left)",
-        args.quiet,
-    );
-    let (wall, interrupted) = sim.run_until(&mut |k| bar.inc(k), &|| {
-        stop.load(std::sync::atomic::Ordering::SeqCst)
-    })?;
-    bar.finish_and_clear();
-    let summary = sim.summary(wall)?;
-    let files = crate::rundir::run_files(&sim, &summary)?;
-    crate::files::write_dir(&out, &files)?;
+    let result = (|| -> anyhow::Result<(granlift_engine::Summary, bool)> {
+        // Ctrl-C stops the run at the next 1000-step boundary and the results so far are
+        // written (summary.json says `"interrupted": true`); a second Ctrl-C exits at once.
+        let stop = crate::interrupt::stop_flag();
+        let mut sim = Simulation::new(cfg.clone())?;
+        let total = (cfg.run.thermal_steps + cfg.run.measure_steps) as u64;
+        let bar = crate::progress::bar(
+            total,
+            "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta} left)",
+            args.quiet,
+        );
+        let r = crate::rundir::run_into(&mut sim, &partial, &mut |k| bar.inc(k), &|| {
+            stop.load(std::sync::atomic::Ordering::SeqCst)
+        })?;
+        bar.finish_and_clear();
+        crate::files::publish_dir(&partial, &out)?;
+        Ok(r)
+    })();
+    let (summary, interrupted) = match result {
+        Ok(r) => r,
+        Err(e) => {
+            give_up();
+            return Err(e);
+        }
+    };
     if interrupted {
         eprintln!(
             "granlift: interrupted after {} of {} steps; partial results written to {}",

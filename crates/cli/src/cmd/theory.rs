@@ -1,10 +1,10 @@
-//! `granlift theory`: the dilute-stream lift and drag (SPEC §5).
+//! `granlift theory`: the dilute-stream lift and drag (docs/theory.md).
 //!
 //! With no `--phi`, prints lift and drag versus φ on the paper's 11-point grid
 //! φ = −π/2, −9π/20, …, 0 for each k (default k ∈ {0.8, 0.5, 0.2}: the paper's Fig. 2 curves);
 //! with `--phi`, evaluates one point.
 
-use crate::svg::{line_chart, Series};
+use crate::plot::chart::{Chart, Series};
 use anyhow::{bail, Context};
 use clap::Args;
 use granlift_theory::{dilute_force, DiluteForce, Obstacle, Stream};
@@ -52,9 +52,12 @@ pub struct TheoryArgs {
     /// Print JSON on stdout instead of the text table.
     #[arg(long)]
     json: bool,
-    /// Draw lift versus φ as an SVG line chart to FILE.
+    /// Draw lift versus φ to FILE, SVG or PNG by its extension.
     #[arg(long, value_name = "FILE")]
     plot: Option<PathBuf>,
+    /// Replace existing --csv and --plot files.
+    #[arg(long)]
+    force: bool,
 }
 
 struct Row {
@@ -111,6 +114,9 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
     }
 
     if let Some(path) = &args.csv {
+        if path.exists() && !args.force {
+            bail!("{} exists (--force replaces it)", path.display());
+        }
         let mut s = String::from("a,k,phi,lift,drag,lift_ad,lift_ac,drag_ad,drag_ac\n");
         for r in &rows {
             s += &format!(
@@ -129,25 +135,26 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         crate::files::write_atomic(path, s.as_bytes())?;
     }
     if let Some(path) = &args.plot {
-        let series: Vec<Series> = ks
-            .iter()
-            .map(|&k| Series {
-                label: format!("k = {k}"),
-                points: rows
-                    .iter()
-                    .filter(|r| r.k == k)
-                    .map(|r| (r.phi / PI, r.f.lift))
-                    .collect(),
-            })
-            .collect();
-        let title = format!(
-            "Dilute-stream lift, a = {}, nu = {}, U = {}, e = {}",
-            args.a, args.nu, args.u, args.e
+        let mut ch = Chart::new(
+            format!(
+                "Dilute-stream lift: a = {}, ν = {}, U = {}, e = {}",
+                args.a, args.nu, args.u, args.e
+            ),
+            "φ / π (tilt of the major axis from +x, counter-clockwise)",
+            "lift [m d per time unit²]",
         );
-        crate::files::write_atomic(
-            path,
-            line_chart(&title, "phi / pi", "lift [kappa d]", &series).as_bytes(),
-        )?;
+        ch.zero_line = true;
+        for (c, &k) in ks.iter().enumerate() {
+            let pts = rows
+                .iter()
+                .filter(|r| r.k == k)
+                .map(|r| (r.phi / PI, r.f.lift, None))
+                .collect();
+            let mut s = Series::measured(format!("k = {k}"), c, pts);
+            s.markers = rows.len() <= ks.len() * 11;
+            ch.series.push(s);
+        }
+        crate::plot::save(&ch, path, args.force)?;
     }
 
     if args.json {
@@ -160,7 +167,7 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
     } else if args.phi.is_some() {
         let r = &rows[0];
         let p = &r.f.points;
-        println!("dilute-stream theory (SPEC §5), a = {}, k = {}, phi = {} rad, e = {}, nu = {}, U = {}{}",
+        println!("dilute-stream theory (docs/theory.md), a = {}, k = {}, phi = {} rad, e = {}, nu = {}, U = {}{}",
             args.a, r.k, r.phi, args.e, args.nu, args.u, if args.enlarged { ", enlarged by d/2" } else { "" });
         println!(
             "lift = {:.10}   (AD {:.10}, AC {:.10})",
@@ -173,7 +180,7 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         println!("A = ({:.6}, {:.6})  B = ({:.6}, {:.6})  C = ({:.6}, {:.6})  D = ({:.6}, {:.6})  (relative to the centre)",
             p.a.x, p.a.y, p.b.x, p.b.y, p.c.x, p.c.y, p.d.x, p.d.y);
     } else {
-        println!("# dilute-stream lift and drag (SPEC §5): a = {}, nu = {}, U = {}, e = {}, m = {}, d = {}{}",
+        println!("# dilute-stream lift and drag (docs/theory.md): a = {}, nu = {}, U = {}, e = {}, m = {}, d = {}{}",
             args.a, args.nu, args.u, args.e, args.m, args.d, if args.enlarged { ", enlarged by d/2" } else { "" });
         let mut head = format!("{:>8} {:>10}", "phi/pi", "phi");
         for &k in &ks {

@@ -18,7 +18,7 @@ use super::{load_sweep, particle_steps, select};
 use anyhow::bail;
 use clap::Args;
 use granlift_engine::Simulation;
-use granlift_sweep::{Shard, Task};
+use granlift_sweep::{Shard, Sweep, Task};
 use indicatif::ProgressBar;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -30,25 +30,32 @@ use std::sync::Mutex;
 pub struct ExecArgs {
     /// The sweep file (TOML, or JSON by the extension `.json`).
     file: PathBuf,
+    #[command(flatten)]
+    opts: ExecOptions,
+}
+
+/// How to run the tasks of a sweep (`granlift sweep run`, `granlift reproduce`).
+#[derive(Debug, Args, Clone)]
+pub struct ExecOptions {
     /// The sweep directory (created if absent; see docs/sweeps.md for its layout).
     #[arg(long, value_name = "DIR")]
-    out: PathBuf,
+    pub out: PathBuf,
     /// Runs at once in this process, each on one thread [default: the number of cores].
     #[arg(long, value_name = "J")]
-    jobs: Option<usize>,
+    pub jobs: Option<usize>,
     /// Only the tasks of shard I of N (1 <= I <= N): those whose id modulo N is I - 1.
     #[arg(long, value_name = "I/N", conflicts_with = "task")]
-    shard: Option<Shard>,
+    pub shard: Option<Shard>,
     /// Only task K (its id in `granlift sweep plan`).
     #[arg(long, value_name = "K")]
-    task: Option<usize>,
+    pub task: Option<usize>,
     /// Record this sweep in DIR even if DIR holds another one (tasks already run are kept
     /// where their configurations match; a finished task that differs is still an error).
     #[arg(long)]
-    update: bool,
+    pub update: bool,
     /// No progress bar and no line per task.
     #[arg(long)]
-    quiet: bool,
+    pub quiet: bool,
 }
 
 /// How one task ended.
@@ -118,30 +125,33 @@ impl Ctx<'_> {
             }
         };
         let n = task.config.system.n as u64;
-        let result = sim.run_until(
+        let dir = claim.dir().to_path_buf();
+        let result = crate::rundir::run_into(
+            &mut sim,
+            &dir,
             &mut |k| {
                 self.bar.inc(k * n);
                 claim.heartbeat();
             },
             &|| self.stop.load(Ordering::SeqCst),
         );
-        let (wall, interrupted) = match result {
-            Ok(r) => r,
+        let summary = match result {
+            Ok((_, true)) => {
+                claim.abandon();
+                return Outcome::Interrupted;
+            }
+            Ok((s, false)) => s,
             Err(e) => {
                 claim.abandon();
-                return self.fail(task, format!("{:#}", anyhow::Error::from(e)));
+                return self.fail(task, format!("{e:#}"));
             }
         };
-        if interrupted {
-            claim.abandon();
-            return Outcome::Interrupted;
-        }
+        let wall = summary.perf.wall_seconds;
         let published = (|| -> anyhow::Result<granlift_engine::Summary> {
-            let summary = sim.summary(wall)?;
-            let mut files = crate::rundir::run_files(&sim, &summary)?;
             let record = TaskRecord {
                 id: task.id,
                 name: task.name.clone(),
+                grid: task.grid.clone(),
                 point: task.point,
                 point_name: task.point_name.clone(),
                 member: task.member,
@@ -151,10 +161,10 @@ impl Ctx<'_> {
                 shard: self.owner.shard.clone(),
                 finished: now_s(),
             };
-            files.push((
-                "task.json".into(),
+            let files = [(
+                "task.json".to_string(),
                 serde_json::to_string_pretty(&record)? + "\n",
-            ));
+            )];
             claim.publish(&files, &self.layout.run_dir(&task.name))?;
             Ok(summary)
         })();
@@ -176,11 +186,15 @@ impl Ctx<'_> {
 
 /// Runs the subcommand.
 pub fn run(args: &ExecArgs) -> anyhow::Result<ExitCode> {
-    let sweep = load_sweep(&args.file)?;
+    execute(&load_sweep(&args.file)?, &args.opts)
+}
+
+/// Runs the selected tasks of `sweep` that are not done yet (see the module doc).
+pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
     let jobs = super::jobs(args.jobs)?;
-    let selected = select(&sweep, args.shard, args.task)?;
+    let selected = select(sweep, args.shard, args.task)?;
     let layout = Layout::new(&args.out);
-    layout.prepare(&sweep, args.update)?;
+    layout.prepare(sweep, args.update)?;
     let (mut todo, mut conflicts, mut done, mut elsewhere) = (Vec::new(), Vec::new(), 0, 0);
     for t in selected {
         match layout.state(t)? {

@@ -78,7 +78,9 @@ pub struct TaskRecord {
     pub id: usize,
     /// Task name.
     pub name: String,
-    /// Grid point index and name.
+    /// The grid it was first listed in (null without `[[grid]]`).
+    pub grid: Option<String>,
+    /// Index of its grid point among all points.
     pub point: usize,
     /// Name of the grid point.
     pub point_name: String,
@@ -390,7 +392,12 @@ impl Claim {
         }
     }
 
-    /// Writes the run's files and moves the directory to its final name.
+    /// The partial directory, where the run writes its files.
+    pub fn dir(&self) -> &Path {
+        &self.dir
+    }
+
+    /// Writes `files` beside the run's own, and moves the directory to its final name.
     pub fn publish(self, files: &[(String, String)], dir: &Path) -> anyhow::Result<()> {
         let result = (|| {
             std::fs::remove_file(self.dir.join("owner.json"))?;

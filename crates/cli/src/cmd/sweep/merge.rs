@@ -22,17 +22,17 @@ use std::process::ExitCode;
 pub struct MergeArgs {
     /// Sweep directories (shards run on different machines, or one).
     #[arg(required = true, value_name = "DIR")]
-    dirs: Vec<PathBuf>,
+    pub dirs: Vec<PathBuf>,
     /// Output directory of the table (must not exist or be empty, unless --force).
     #[arg(long, value_name = "TABLE_DIR")]
-    out: PathBuf,
+    pub out: PathBuf,
     /// Merge what there is: points with missing or failed tasks get the runs they have
     /// (and empty cells where none), instead of an error.
     #[arg(long)]
-    allow_missing: bool,
+    pub allow_missing: bool,
     /// Replace TABLE_DIR if it exists.
     #[arg(long)]
-    force: bool,
+    pub force: bool,
 }
 
 /// A config value as a CSV cell.
@@ -57,8 +57,12 @@ const QUANTITIES: [&str; 6] = [
     "drag_tangential",
 ];
 
-fn header(axes: &[&str]) -> Vec<String> {
-    let mut h: Vec<String> = axes.iter().map(|s| s.to_string()).collect();
+/// The files of a run's snapshot, copied into each point's directory.
+const SNAPSHOTS: [&str; 3] = ["snapshot.csv", "snapshot.vtp", "snapshot.xyz"];
+
+fn header(grids: bool, axes: &[&str]) -> Vec<String> {
+    let mut h: Vec<String> = grids.then(|| "grid".to_string()).into_iter().collect();
+    h.extend(axes.iter().map(|s| s.to_string()));
     h.push("n_runs".into());
     for q in QUANTITIES {
         for s in ["mean", "sem", "sem_within"] {
@@ -76,6 +80,9 @@ fn header(axes: &[&str]) -> Vec<String> {
         "drag_ratio",
         "drag_ratio_sem",
         "coulomb_fraction",
+        "coulomb_fraction_sem",
+        "coulomb_fraction_contacts",
+        "coulomb_fraction_contacts_sem",
         "lift_ad_mean",
         "lift_ad_sem",
         "lift_ac_mean",
@@ -90,8 +97,9 @@ fn header(axes: &[&str]) -> Vec<String> {
     h
 }
 
-fn row(params: &[(String, Value)], name: &str, s: &PointStats) -> Vec<String> {
-    let mut r: Vec<String> = params.iter().map(|(_, v)| value_cell(v)).collect();
+fn row(grid: Option<&str>, values: &[Value], name: &str, s: &PointStats) -> Vec<String> {
+    let mut r: Vec<String> = grid.map(text_cell).into_iter().collect();
+    r.extend(values.iter().map(value_cell));
     r.push(s.n_runs.to_string());
     let qs: [&Quantity; 6] = [
         &s.lift,
@@ -116,6 +124,9 @@ fn row(params: &[(String, Value)], name: &str, s: &PointStats) -> Vec<String> {
             s.drag_ratio,
             s.drag_ratio_sem,
             s.coulomb_fraction,
+            s.coulomb_fraction_sem,
+            s.coulomb_fraction_contacts,
+            s.coulomb_fraction_contacts_sem,
             s.lift_ad.mean,
             s.lift_ad.sem,
             s.lift_ac.mean,
@@ -246,38 +257,80 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
             return Ok(ExitCode::from(1));
         }
     }
-    let axes = sweep.axis_keys();
-    let mut csv = header(&axes).join(",") + "\n";
-    let mut points = Vec::with_capacity(sweep.points());
+    let keys = sweep.varied_keys();
+    let axes: Vec<&str> = keys.iter().map(String::as_str).collect();
+    let grids = !sweep.file().grid.is_empty();
+    let mut csv = header(grids, &axes).join(",") + "\n";
+    let mut points = Vec::with_capacity(sweep.point_count());
     let mut files: Vec<(String, String)> = Vec::new();
-    for p in 0..sweep.points() {
-        let tasks: Vec<_> = sweep.tasks_of_point(p).collect();
-        let (name, params) = (&tasks[0].point_name, &tasks[0].params);
-        let runs: Vec<&(PathBuf, Summary)> =
-            tasks.iter().filter_map(|t| found[t.id].as_ref()).collect();
-        let summaries: Vec<&Summary> = runs.iter().map(|(_, s)| s).collect();
-        let stats = PointStats::from_runs(name, &summaries)?;
-        csv += &(row(params, name, &stats).join(",") + "\n");
-        let dirs: Vec<PathBuf> = runs.iter().map(|(d, _)| d.clone()).collect();
+    for (grid, point) in sweep.points() {
+        let name = &point.name;
+        let dir = match &grid.name {
+            Some(g) => format!("points/{g}/{name}"),
+            None => format!("points/{name}"),
+        };
+        let label = match &grid.name {
+            Some(g) => format!("{g}/{name}"),
+            None => name.clone(),
+        };
+        let runs: Vec<(u64, &(PathBuf, Summary))> = point
+            .tasks
+            .iter()
+            .zip(&grid.members)
+            .filter_map(|(&t, &m)| found[t].as_ref().map(|r| (m, r)))
+            .collect();
+        let summaries: Vec<&Summary> = runs.iter().map(|(_, (_, s))| s).collect();
+        let stats = PointStats::from_runs(&label, &summaries)?;
+        // The value at this point of every key that varies in the sweep (an axis, or a key a
+        // grid's base sets), from the configuration itself, so that every row has them all.
+        let config = serde_json::to_value(&sweep.tasks()[point.tasks[0]].config)?;
+        let values: Vec<Value> = axes
+            .iter()
+            .map(|k| {
+                let (s, f) = k.split_once('.').unwrap_or((k, ""));
+                config[s][f].clone()
+            })
+            .collect();
+        csv += &(row(grid.name.as_deref(), &values, &label, &stats).join(",") + "\n");
+        let dirs: Vec<PathBuf> = runs.iter().map(|(_, (d, _))| d.clone()).collect();
         for f in ["fields.csv", "profiles.csv"] {
             if let Some(t) = averaged(&dirs, f)? {
-                files.push((format!("points/{name}/{f}"), write_table(&t)));
+                files.push((format!("{dir}/{f}"), write_table(&t)));
+            }
+        }
+        // One snapshot per point: the first member's that has one.
+        for f in SNAPSHOTS {
+            if let Some(d) = dirs.iter().find(|d| d.join(f).exists()) {
+                let text = std::fs::read_to_string(d.join(f))
+                    .with_context(|| format!("cannot read {}", d.join(f).display()))?;
+                files.push((format!("{dir}/{f}"), text));
             }
         }
         let mut v = serde_json::to_value(&stats)?;
-        v["point"] = json!(p);
+        v["point"] = json!(point.index);
+        v["grid"] = json!(grid.name);
         v["name"] = json!(name);
-        v["params"] = Value::Object(params.iter().cloned().collect());
-        v["members"] = json!(tasks
-            .iter()
-            .filter(|t| found[t.id].is_some())
-            .map(|t| t.member)
-            .collect::<Vec<_>>());
+        v["params"] = Value::Object(point.params.iter().cloned().collect());
+        v["members"] = json!(runs.iter().map(|(m, _)| m).collect::<Vec<_>>());
+        // The point's configuration: a run's, without the seed that differs between them.
+        let mut physics = config.clone();
+        if let Some(s) = physics["system"].as_object_mut() {
+            s.remove("seed");
+        }
+        files.push((
+            format!("{dir}/point.json"),
+            serde_json::to_string_pretty(&json!({
+                "name": name, "grid": grid.name, "params": v["params"], "members": v["members"],
+                "config": physics, "stats": stats,
+            }))? + "\n",
+        ));
         points.push(v);
     }
     let doc = json!({
         "axes": axes,
-        "members": sweep.members(),
+        "grids": sweep.grids().iter().map(|g| json!({
+            "name": g.name, "axes": g.axis_keys(), "members": g.members, "points": g.points.len(),
+        })).collect::<Vec<_>>(),
         "points": points,
         "missing": missing,
         "failed": failed,
@@ -298,7 +351,7 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
     }
     eprintln!(
         "granlift sweep merge: {} point(s) from {} run(s) written to {}",
-        sweep.points(),
+        sweep.point_count(),
         found.iter().flatten().count(),
         args.out.display()
     );

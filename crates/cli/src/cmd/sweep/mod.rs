@@ -9,11 +9,11 @@
 //! - `merge DIR... --out TABLE_DIR`: the ensemble table of one or several sweep directories.
 //! - `slurm FILE --out DIR`: sbatch scripts for a SLURM job array and its merge job.
 
-mod exec;
-mod layout;
-mod merge;
+pub mod exec;
+pub mod layout;
+pub mod merge;
 mod plan;
-mod slurm;
+pub mod slurm;
 mod status;
 
 use anyhow::Context;

@@ -136,11 +136,13 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<ExitCode> {
     let hours = seconds / 3600.0;
     if args.json {
         let v = json!({
-            "points": sweep.points(),
-            "members": sweep.members(),
+            "points": sweep.point_count(),
+            "grids": sweep.grids().iter().map(|g| json!({
+                "name": g.name, "axes": g.axis_keys(), "members": g.members, "points": g.points.len(),
+            })).collect::<Vec<_>>(),
             "axes": sweep.axis_keys(),
             "tasks": tasks.iter().map(|t| json!({
-                "id": t.id, "name": t.name, "point": t.point, "point_name": t.point_name,
+                "id": t.id, "name": t.name, "grid": t.grid, "point": t.point, "point_name": t.point_name,
                 "member": t.member, "seed": t.seed,
                 "params": t.params.iter().cloned().collect::<serde_json::Map<_, _>>(),
                 "particle_steps": particle_steps(t),
@@ -157,17 +159,28 @@ pub fn run(args: &PlanArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let mut out = format!(
-        "sweep {}: {} point(s) x {} member(s) = {} task(s)\n",
+        "sweep {}: {} point(s) in {} grid(s), {} task(s)\n",
         args.file.display(),
-        sweep.points(),
-        sweep.members().len(),
+        sweep.point_count(),
+        sweep.grids().len(),
         tasks.len()
     );
-    for a in sweep.axes() {
+    for g in sweep.grids() {
+        let axes: Vec<String> = g
+            .axes
+            .iter()
+            .map(|a| format!("{} ({})", a.keys.join(" + "), a.values.len()))
+            .collect();
         out += &format!(
-            "  axis {} ({} values)\n",
-            a.keys.join(" + "),
-            a.values.len()
+            "  grid {}: {} point(s) x {} member(s); axes {}\n",
+            g.name.as_deref().unwrap_or("(the one)"),
+            g.points.len(),
+            g.members.len(),
+            if axes.is_empty() {
+                "none".to_string()
+            } else {
+                axes.join(", ")
+            }
         );
     }
     out += &format!(

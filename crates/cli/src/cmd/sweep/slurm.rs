@@ -14,6 +14,7 @@ use super::layout::Layout;
 use super::{load_sweep, particle_steps};
 use anyhow::{bail, Context};
 use clap::Args;
+use granlift_sweep::Sweep;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -25,36 +26,52 @@ pub struct SlurmArgs {
     /// The sweep directory (on a filesystem the compute nodes share).
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
-    /// At most P array elements running at once (sbatch `--array=...%P`).
-    #[arg(long, value_name = "P")]
-    array_limit: Option<usize>,
-    /// Wall-time limit of each array element [default: 1.5 x the estimate at 30 ns per
-    /// particle-step, at least 00:10:00].
-    #[arg(long, value_name = "HH:MM:SS")]
-    time: Option<String>,
-    /// SLURM partition.
-    #[arg(long, value_name = "NAME")]
-    partition: Option<String>,
-    /// Submit the array and the merge job (needs `sbatch` on PATH).
-    #[arg(long)]
-    submit: bool,
-    /// The granlift binary as the compute nodes see it [default: this binary].
-    #[arg(long, value_name = "PATH")]
-    granlift: Option<PathBuf>,
     /// Output directory of the merged table [default: DIR/table].
     #[arg(long, value_name = "TABLE_DIR")]
     table: Option<PathBuf>,
-    /// Largest array the cluster accepts [default: MaxArraySize from `scontrol show config`,
-    /// or SLURM's default 1001].
-    #[arg(long, value_name = "N")]
-    max_array_size: Option<usize>,
-    /// Further `#SBATCH` options for both jobs, e.g. `--sbatch=--account=myproject`
-    /// (repeatable).
-    #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
-    sbatch: Vec<String>,
     /// Record this sweep in DIR even if DIR holds another one (as for `sweep run`).
     #[arg(long)]
     update: bool,
+    #[command(flatten)]
+    opts: SlurmOptions,
+}
+
+/// How to run a sweep on SLURM (`granlift sweep slurm`, `granlift reproduce --slurm`).
+#[derive(Debug, Args, Clone, Default)]
+pub struct SlurmOptions {
+    /// At most P array elements running at once (sbatch `--array=...%P`).
+    #[arg(long, value_name = "P")]
+    pub array_limit: Option<usize>,
+    /// Wall-time limit of each array element [default: 1.5 x the estimate at 30 ns per
+    /// particle-step, at least 00:10:00].
+    #[arg(long, value_name = "HH:MM:SS")]
+    pub time: Option<String>,
+    /// SLURM partition.
+    #[arg(long, value_name = "NAME")]
+    pub partition: Option<String>,
+    /// Submit the array and the final job (needs `sbatch` on PATH).
+    #[arg(long)]
+    pub submit: bool,
+    /// The granlift binary as the compute nodes see it [default: this binary].
+    #[arg(long, value_name = "PATH")]
+    pub granlift: Option<PathBuf>,
+    /// Largest array the cluster accepts [default: MaxArraySize from `scontrol show config`,
+    /// or SLURM's default 1001].
+    #[arg(long, value_name = "N")]
+    pub max_array_size: Option<usize>,
+    /// Further `#SBATCH` options for both jobs, e.g. `--sbatch=--account=myproject`
+    /// (repeatable).
+    #[arg(long = "sbatch", value_name = "OPTION", allow_hyphen_values = true)]
+    pub sbatch: Vec<String>,
+}
+
+/// The job that runs once the whole array has succeeded.
+pub enum LastJob {
+    /// `granlift sweep merge DIR --out TABLE --force` (TABLE default `DIR/table`).
+    Merge(Option<PathBuf>),
+    /// `granlift ARGS...` (e.g. a `reproduce` that draws the figures), with a name and where
+    /// its result goes (for the messages).
+    Granlift(Vec<String>, PathBuf),
 }
 
 /// Quotes a string for the shell (single quotes).
@@ -133,6 +150,29 @@ fn sbatch(args: &[&str]) -> anyhow::Result<String> {
 /// Runs the subcommand.
 pub fn run(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
     let sweep = load_sweep(&args.file)?;
+    let table = match &args.table {
+        Some(t) if t.is_absolute() => Some(t.clone()),
+        Some(t) => Some(std::env::current_dir()?.join(t)),
+        None => None,
+    };
+    scripts(
+        &sweep,
+        &args.out,
+        args.update,
+        &args.opts,
+        LastJob::Merge(table),
+    )
+}
+
+/// Writes (and with `submit`, submits) the array of `sweep` into the sweep directory `out`
+/// and the job that follows it.
+pub fn scripts(
+    sweep: &Sweep,
+    out: &Path,
+    update: bool,
+    args: &SlurmOptions,
+    last: LastJob,
+) -> anyhow::Result<ExitCode> {
     if let Some(t) = &args.time {
         check_time(t)?;
     }
@@ -155,10 +195,10 @@ pub fn run(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
     {
         bail!("--sbatch `{o}`: expected one sbatch option such as --account=NAME");
     }
-    let layout = Layout::new(&args.out);
-    layout.prepare(&sweep, args.update)?;
-    let root = std::fs::canonicalize(&args.out)
-        .with_context(|| format!("cannot resolve {}", args.out.display()))?;
+    let layout = Layout::new(out);
+    layout.prepare(sweep, update)?;
+    let root =
+        std::fs::canonicalize(out).with_context(|| format!("cannot resolve {}", out.display()))?;
     let slurm = root.join("slurm");
     std::fs::create_dir_all(slurm.join("logs"))
         .with_context(|| format!("cannot create {}", slurm.display()))?;
@@ -168,10 +208,22 @@ pub fn run(args: &SlurmArgs) -> anyhow::Result<ExitCode> {
             .and_then(std::fs::canonicalize)
             .context("cannot find this binary; give --granlift")?,
     };
-    let table = match &args.table {
-        Some(t) if t.is_absolute() => t.clone(),
-        Some(t) => std::env::current_dir()?.join(t),
-        None => root.join("table"),
+    let (last_cmd, result) = match last {
+        LastJob::Merge(t) => {
+            let table = t.unwrap_or_else(|| root.join("table"));
+            (
+                format!(
+                    "sweep merge {} --out {} --force",
+                    sh_path(&root),
+                    sh_path(&table)
+                ),
+                table,
+            )
+        }
+        LastJob::Granlift(a, result) => (
+            a.iter().map(|s| sh(s)).collect::<Vec<_>>().join(" "),
+            result,
+        ),
     };
     let tasks = sweep.tasks().len();
     let max = args
@@ -231,18 +283,17 @@ exec {exe} sweep run {dir}/sweep.json --out {dir} {select} --jobs 1
     );
     let merge = format!(
         "#!/bin/bash
-# Merges the sweep once every array element has succeeded (written by `granlift sweep slurm`).
+# Runs once every array element has succeeded (written by `granlift sweep slurm`).
 #SBATCH --job-name=granlift-{name}-merge
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=1
 #SBATCH --time=01:00:00
 #SBATCH --output={logs}/merge.out
 {common}set -euo pipefail
-exec {exe} sweep merge {dir} --out {table} --force
+exec {exe} {last_cmd}
 ",
         logs = slurm.join("logs").to_string_lossy(),
         exe = sh_path(&exe),
-        table = sh_path(&table),
     );
     let submit = "#!/bin/bash
 # Submits the job array, then the merge job to start when all of it has succeeded
@@ -283,8 +334,8 @@ echo \"array job $array, merge job $merge\"
             &slurm.join("merge.sbatch").to_string_lossy(),
         ])?;
         println!(
-            "submitted: array job {a}, merge job {m} (table in {})",
-            table.display()
+            "submitted: array job {a}, final job {m} (results in {})",
+            result.display()
         );
     } else {
         println!("submit with: {}", slurm.join("submit.sh").display());

@@ -128,11 +128,11 @@ pub fn run(args: &StatusArgs) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::SUCCESS);
     }
     let mut out = format!(
-        "sweep {}: {} task(s), {} point(s) x {} member(s)\n",
+        "sweep {}: {} task(s), {} point(s) in {} grid(s)\n",
         args.dir.display(),
         sweep.tasks().len(),
-        sweep.points(),
-        sweep.members().len()
+        sweep.point_count(),
+        sweep.grids().len()
     );
     out += &format!("{:>8}", "shard");
     for k in KINDS {
