@@ -150,4 +150,36 @@ echo "== comparing"
 diff -r "$work/local-table" "$work/cluster/table"
 echo "points.csv:"
 cut -d, -f1-6 "$work/cluster/table/points.csv"
-echo "e2e.sh: PASS: the SLURM array + merge gives the local table bit for bit ($(ls "$work/cluster/runs" | wc -l) runs)"
+echo "e2e.sh: the SLURM array + merge gives the local table bit for bit ($(ls "$work/cluster/runs" | wc -l) runs)"
+
+echo "== granlift reproduce --slurm: the runs as an array, then merge and figures"
+cat > "$work/micro.toml" <<'EOF'
+# The paper's a = 10 geometry, very short runs: 2 k x 2 gamma_n x 3 phi x 2 members.
+seeds = 2
+[base]
+system = { n = 2500, lx = 100.0, ly = 100.0, seed = 3 }
+obstacle = { a = 10.0, k = 0.8 }
+run = { thermal_steps = 200, measure_steps = 800, block = 200, field_every = 20 }
+[first_member]
+output = { snapshot = true }
+[axes]
+"obstacle.k" = [0.8, 0.2]
+"contact.gamma_n" = [10, 100]
+"obstacle.phi" = { from = -1.5707963267948966, to = 0.0, steps = 3 }
+EOF
+"$bin" reproduce --sweep "$work/micro.toml" --out "$work/paper" --slurm --partition e2e \
+  --array-limit 2 --time 00:10:00 --submit
+for _ in $(seq 600); do
+  left=$(squeue -h | wc -l)
+  [ "$left" -eq 0 ] && break
+  sleep 1
+done
+[ "$left" -eq 0 ] || { echo "jobs still queued after 10 minutes"; squeue; exit 1; }
+cat "$work/paper/sweep/slurm/logs/merge.out"
+for f in report.md claims.json lift_k.png lift_k.svg lift_k.csv; do
+  [ -s "$work/paper/$f" ] || { echo "reproduce --slurm wrote no $f"; exit 1; }
+done
+"$bin" reproduce --sweep "$work/micro.toml" --out "$work/paper-local" --jobs 2 --quiet >/dev/null
+cmp "$work/paper/claims.json" "$work/paper-local/claims.json"
+cmp "$work/paper/table/points.csv" "$work/paper-local/table/points.csv"
+echo "e2e.sh: PASS: the SLURM array + merge gives the local table bit for bit, and reproduce --slurm the local claims.json"

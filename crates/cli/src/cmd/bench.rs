@@ -79,19 +79,7 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
         sims.push(sim);
     }
     let rebuilds0 = sims[0].neighbor_rebuilds();
-    let start = Instant::now();
-    std::thread::scope(|s| -> anyhow::Result<()> {
-        let handles: Vec<_> = sims
-            .iter_mut()
-            .map(|sim| s.spawn(move || sim.advance(args.steps, &mut |_| {})))
-            .collect();
-        for h in handles {
-            h.join()
-                .map_err(|_| anyhow::anyhow!("a bench thread panicked"))??;
-        }
-        Ok(())
-    })?;
-    let wall = start.elapsed().as_secs_f64();
+    let wall = advance_at_once(&mut sims, args.steps)?;
     let n = sims[0].particles().len() as i64;
     let ps = (n as u64 * args.steps * threads as u64) as f64;
     Ok(Row {
@@ -105,6 +93,24 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
         steps_per_rebuild: args.steps as f64
             / (sims[0].neighbor_rebuilds() - rebuilds0).max(1) as f64,
     })
+}
+
+/// Advances every simulation by `steps` steps, each on its own thread, all at once; returns
+/// the wall time in seconds.
+pub fn advance_at_once(sims: &mut [Simulation], steps: u64) -> anyhow::Result<f64> {
+    let start = Instant::now();
+    std::thread::scope(|s| -> anyhow::Result<()> {
+        let handles: Vec<_> = sims
+            .iter_mut()
+            .map(|sim| s.spawn(move || sim.advance(steps, &mut |_| {})))
+            .collect();
+        for h in handles {
+            h.join()
+                .map_err(|_| anyhow::anyhow!("a simulation thread panicked"))??;
+        }
+        Ok(())
+    })?;
+    Ok(start.elapsed().as_secs_f64())
 }
 
 /// Runs the subcommand.

@@ -168,7 +168,10 @@ pub fn run(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let out = std::fs::canonicalize(&out)?;
     let sweep_dir = out.join("sweep");
-    let about = about(&sweep, &source);
+    let mut about = about(&sweep, &source);
+    if args.preset == Some(Preset::Quick) {
+        about += " Against the full study (presets/paper-full.toml), the quick preset has 5 tilts instead of 11 (steps of π/8, not π/20), 4 and 3 runs per point instead of 20 and 10, and runs of 1.2·10⁵ steps instead of 1.1·10⁶; the unguarded friction variant has 2 runs at the 3 interior tilts. Its errors are honest for what it ran, and themselves uncertain by ±30–40 % with 3 or 4 runs.";
+    }
     if args.slurm {
         let mut again = vec!["reproduce".to_string()];
         match (args.preset, &args.sweep) {

@@ -241,32 +241,29 @@ impl Figure for Chart {
         let (xs, ys) = (x1 - x0, y1 - y0);
         let xf = move |v: &f64| tick(*v, xs);
         let yf = move |v: &f64| tick(*v, ys);
+        // The same mesh on either kind of axes (their chart types differ).
+        macro_rules! mesh {
+            ($chart:expr) => {
+                pe($chart
+                    .configure_mesh()
+                    .x_desc(&self.x_label)
+                    .y_desc(&self.y_label)
+                    .axis_desc_style(font(18))
+                    .label_style(font(15))
+                    .x_label_formatter(&xf)
+                    .y_label_formatter(&yf)
+                    .light_line_style(RGBColor(235, 235, 235))
+                    .draw())?
+            };
+        }
         if self.log {
             let mut chart =
                 pe(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()))?;
-            pe(chart
-                .configure_mesh()
-                .x_desc(&self.x_label)
-                .y_desc(&self.y_label)
-                .axis_desc_style(font(18))
-                .label_style(font(15))
-                .x_label_formatter(&xf)
-                .y_label_formatter(&yf)
-                .light_line_style(RGBColor(235, 235, 235))
-                .draw())?;
+            mesh!(chart);
             return self.series_on(&mut chart);
         }
         let mut chart = pe(builder.build_cartesian_2d(x0..x1, y0..y1))?;
-        pe(chart
-            .configure_mesh()
-            .x_desc(&self.x_label)
-            .y_desc(&self.y_label)
-            .axis_desc_style(font(18))
-            .label_style(font(15))
-            .x_label_formatter(&xf)
-            .y_label_formatter(&yf)
-            .light_line_style(RGBColor(235, 235, 235))
-            .draw())?;
+        mesh!(chart);
         if self.zero_line && y0 < 0.0 && y1 > 0.0 {
             pe(chart.draw_series(LineSeries::new(
                 [(x0, 0.0), (x1, 0.0)],

@@ -15,7 +15,6 @@ use granlift_sweep::Task;
 use serde_json::json;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::Instant;
 
 /// Flags of `granlift sweep plan`.
 #[derive(Debug, Args)]
@@ -62,20 +61,9 @@ fn measure(cfg: &Config, jobs: usize) -> anyhow::Result<f64> {
             Ok(s)
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
-    let start = Instant::now();
-    std::thread::scope(|s| -> anyhow::Result<()> {
-        let handles: Vec<_> = sims
-            .iter_mut()
-            .map(|sim| s.spawn(move || sim.advance(steps, &mut |_| {})))
-            .collect();
-        for h in handles {
-            h.join()
-                .map_err(|_| anyhow::anyhow!("a calibration thread panicked"))??;
-        }
-        Ok(())
-    })?;
+    let wall = crate::cmd::bench::advance_at_once(&mut sims, steps)?;
     let ps = (cfg.system.n as u64 * steps * jobs as u64) as f64;
-    Ok(start.elapsed().as_secs_f64() * 1e9 / ps)
+    Ok(wall * 1e9 / ps)
 }
 
 fn speeds(tasks: &[Task], jobs: usize, given: Option<f64>) -> anyhow::Result<Vec<Speed>> {
