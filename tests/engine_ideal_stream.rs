@@ -1,7 +1,7 @@
 //! The central check of the collision code: with grain–grain contacts off (the ideal stream),
 //! f = 0, the measured drag equals the dilute-stream theory at the measured upstream area
-//! fraction and the grain–obstacle restitution within 3 %, and the lift within its
-//! statistical error (or 5 %). Grain centres hit the curve parallel to the ellipse at d/2, so
+//! fraction and the grain–obstacle restitution within 3 %, and the lift within three standard
+//! errors, the error itself below 1.5 % of the drag. Grain centres hit the curve parallel to the ellipse at d/2, so
 //! the theory is that of the enlarged obstacle (which has the same lift).
 //!
 //! The y boundary is open (`boundary_y = "reinsert"`): in a periodic box the grains reflected
@@ -33,25 +33,29 @@ fn ideal_stream_matches_dilute_theory() {
     for (k, phi) in [(0.8, -FRAC_PI_4), (0.8, 0.0), (1.0, -FRAC_PI_4), (1.0, 0.0)] {
         let s = ideal(k, phi, 7);
         let t = s.theory.unwrap();
-        let drag_err = (s.drag.mean - t.drag_enlarged) / t.drag_enlarged;
+        let (drag, lift) = (s.drag.mean.unwrap(), s.lift.mean.unwrap());
+        let drag_err = (drag - t.drag_enlarged) / t.drag_enlarged;
         assert!(
             s.drag.sem.unwrap() < 0.01 * t.drag_enlarged,
             "run too short for the test"
         );
         assert!(
             drag_err.abs() < 0.03,
-            "k={k} phi={phi}: drag {} vs theory {} ({:+.2} %)",
-            s.drag.mean,
+            "k={k} phi={phi}: drag {drag} vs theory {} ({:+.2} %)",
             t.drag_enlarged,
             100.0 * drag_err
         );
+        // The lift within 3σ, with σ bounded so that 3σ is a test: below 1.5 % of the drag
+        // (the lift of k = 0.8, φ = −π/4 is about a third of the drag).
         let sem = s.lift.sem.unwrap();
-        let lift_ok = (s.lift.mean - t.lift).abs() < 3.0 * sem
-            || (s.lift.mean - t.lift).abs() < 0.05 * t.lift.abs();
         assert!(
-            lift_ok,
-            "k={k} phi={phi}: lift {} ± {sem} vs theory {}",
-            s.lift.mean, t.lift
+            sem < 0.015 * t.drag_enlarged,
+            "k={k} phi={phi}: lift error {sem} too large for the test"
+        );
+        assert!(
+            (lift - t.lift).abs() < 3.0 * sem,
+            "k={k} phi={phi}: lift {lift} ± {sem} vs theory {}",
+            t.lift
         );
         assert_eq!(s.diagnostics.inside_contacts, 0);
     }

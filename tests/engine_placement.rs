@@ -1,5 +1,6 @@
-//! Placement and reinsertion create no overlaps above 1 % of d, the grain count is constant,
-//! and a run is a pure function of (config, seed): the same seed gives the same summary.
+//! Placement and reinsertion create no overlaps above 1 % of d, every grain stays in the box
+//! (a grain that left it is reinserted), and a run is a pure function of (config, seed): the
+//! same seed gives the same summary.
 
 use granlift::engine::cells::brute_force_pairs;
 use granlift::engine::{Config, Simulation};
@@ -29,7 +30,14 @@ fn reinsertion_keeps_count_and_creates_no_overlap_and_is_reproducible() {
     let run = |cfg: &Config| {
         let mut sim = Simulation::new(cfg.clone()).unwrap();
         sim.run(&mut |_| {}).unwrap();
-        assert_eq!(sim.particles().len(), 900);
+        // Every grain is back in the box (none lost outside it by a missed reinsertion).
+        let p = sim.particles();
+        let inside = (0..p.len())
+            .filter(|&i| {
+                (0.0..cfg.system.lx).contains(&p.x[i]) && (0.0..cfg.system.ly).contains(&p.y[i])
+            })
+            .count();
+        assert_eq!(inside, 900, "grains outside the box");
         let mut v = serde_json::to_value(sim.summary(0.0).unwrap()).unwrap();
         v.as_object_mut().unwrap().remove("perf");
         (v, sim.measurements().diagnostics)

@@ -23,24 +23,19 @@ fn small(k: f64, phi: f64, seed: u64) -> Summary {
 #[test]
 fn circle_has_no_lift_and_mirror_tilts_have_opposite_lift() {
     let c = small(1.0, 0.3, 3);
+    let circle = c.lift.mean.unwrap();
     assert!(
-        c.lift.mean.abs() < 3.0 * c.lift.sem.unwrap(),
-        "circle lift {} ± {:?}",
-        c.lift.mean,
+        circle.abs() < 3.0 * c.lift.sem.unwrap(),
+        "circle lift {circle} ± {:?}",
         c.lift.sem
     );
     let p = small(0.5, -0.6, 4);
     let m = small(0.5, 0.6, 5);
     let err = (p.lift.sem.unwrap().powi(2) + m.lift.sem.unwrap().powi(2)).sqrt();
+    let (lp, lm) = (p.lift.mean.unwrap(), m.lift.mean.unwrap());
     assert!(
-        p.lift.mean > 3.0 * p.lift.sem.unwrap(),
-        "lift at φ=−0.6 should be clearly positive: {}",
-        p.lift.mean
+        lp > 3.0 * p.lift.sem.unwrap(),
+        "lift at φ=−0.6 should be clearly positive: {lp}"
     );
-    assert!(
-        (p.lift.mean + m.lift.mean).abs() < 3.0 * err,
-        "{} vs {} ± {err}",
-        p.lift.mean,
-        m.lift.mean
-    );
+    assert!((lp + lm).abs() < 3.0 * err, "{lp} vs {lm} ± {err}");
 }

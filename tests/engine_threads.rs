@@ -6,7 +6,7 @@
 
 use granlift::engine::{Config, Simulation};
 
-fn sim(threads: i64, reorder: bool) -> Simulation {
+fn sim(threads: u64, reorder: bool) -> Simulation {
     let mut cfg = Config::paper_system(true);
     cfg.run.threads = threads;
     cfg.run.reorder = reorder;
@@ -31,7 +31,20 @@ fn stir(sim: &mut Simulation) {
     sim.refresh_forces();
 }
 
-fn run(threads: i64, reorder: bool) -> (Vec<u64>, Vec<u64>) {
+/// The grains' positions, velocities and spins as bits, then their identities (storage order).
+pub(crate) fn state_bits(sim: &Simulation) -> Vec<u64> {
+    let p = sim.particles();
+    p.x.iter()
+        .chain(&p.y)
+        .chain(&p.vx)
+        .chain(&p.vy)
+        .chain(&p.omega)
+        .map(|v| v.to_bits())
+        .chain(sim.ids().iter().map(|&i| i as u64))
+        .collect()
+}
+
+fn run(threads: u64, reorder: bool) -> (Vec<u64>, Vec<u64>) {
     let mut sim = sim(threads, reorder);
     sim.set_measuring(true);
     sim.advance(600, &mut |_| {}).unwrap();
@@ -39,16 +52,7 @@ fn run(threads: i64, reorder: bool) -> (Vec<u64>, Vec<u64>) {
         sim.neighbor_rebuilds() > 5,
         "the run must cross rebuilds (and re-sorts)"
     );
-    let p = sim.particles();
-    let state =
-        p.x.iter()
-            .chain(&p.y)
-            .chain(&p.vx)
-            .chain(&p.vy)
-            .chain(&p.omega)
-            .map(|v| v.to_bits())
-            .chain(sim.ids().iter().map(|&i| i as u64))
-            .collect();
+    let state = state_bits(&sim);
     let mut forces: Vec<u64> = sim.obstacle_force().iter().map(|v| v.to_bits()).collect();
     // The accumulators (force blocks, profiles, arcs, diagnostics), through their exact JSON.
     let meas = serde_json::to_string(sim.measurements()).unwrap();
@@ -100,7 +104,7 @@ fn sorting_keeps_each_grain_s_identity() {
 
 /// `cfg` sorted into `threads` slabs, stirred, run `steps` measured steps: the state's bits
 /// (identity order) and the accumulators' exact JSON.
-fn sorted_run(mut cfg: Config, threads: i64, steps: u64) -> (Vec<u64>, String) {
+fn sorted_run(mut cfg: Config, threads: u64, steps: u64) -> (Vec<u64>, String) {
     cfg.run.reorder = true;
     cfg.run.threads = threads;
     let mut sim = Simulation::new(cfg).unwrap();

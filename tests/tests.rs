@@ -3,8 +3,10 @@
 //! Each module states the invariant it checks in its own `//!`. Long runs are `#[ignore]`d;
 //! run them with `cargo test --release --test integration -- --ignored`.
 
+mod api_props;
 mod contact_collision;
 mod docs;
+mod engine_checkpoint;
 mod engine_conservation;
 mod engine_golden;
 mod engine_ideal_stream;

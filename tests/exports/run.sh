@@ -9,8 +9,8 @@ if [ ! -x "$venv/bin/python" ] || ! "$venv/bin/python" -c 'import vtk, ase' 2>/d
   python3 -m venv "$venv"
   "$venv/bin/pip" install --quiet --disable-pip-version-check vtk ase
 fi
-bin=${GRANLIFT:-target/debug/granlift}
-[ -x "$bin" ] || cargo build --quiet -p granlift-cli
+bin=${GRANLIFT:-target/release/granlift}
+[ -x "$bin" ] || cargo build --quiet --release -p granlift-cli
 out=$(mktemp -d)
 trap 'rm -rf "$out"' EXIT
 "$bin" run --quiet --out "$out/run" \

@@ -188,15 +188,13 @@ pub struct FrameWriter {
     width: usize,
     entries: Vec<(f64, String)>,
     xyz: std::fs::File,
+    xyz_len: u64,
 }
 
 impl FrameWriter {
-    /// Starts the frames of `sim` in `dir` (the steps of a full run numbered with
-    /// `width` digits at least 6).
+    /// Starts the frames of `sim` in `dir` (step numbers in file names padded to the digits of
+    /// the run's last step, at least 6).
     pub fn new(dir: &Path, sim: &Simulation) -> anyhow::Result<Self> {
-        let r = &sim.config().run;
-        let last = sim.steps() + r.thermal_steps as u64 + r.measure_steps as u64;
-        let width = last.to_string().len().max(6);
         std::fs::create_dir_all(dir.join("frames"))
             .with_context(|| format!("cannot create {}", dir.join("frames").display()))?;
         if let Some(e) = sim.obstacle() {
@@ -206,10 +204,50 @@ impl FrameWriter {
             .with_context(|| format!("cannot create {}", dir.join("frames.xyz").display()))?;
         Ok(Self {
             dir: dir.to_path_buf(),
-            width,
+            width: Self::width(sim),
             entries: Vec::new(),
             xyz,
+            xyz_len: 0,
         })
+    }
+
+    /// Takes the frames of a resumed run up where its checkpoint left them: the frames listed
+    /// then, `frames.xyz` cut back to its length then (frames written after the checkpoint are
+    /// written again, identically).
+    pub fn resume(
+        dir: &Path,
+        sim: &Simulation,
+        entries: Vec<(f64, String)>,
+        xyz_len: u64,
+    ) -> anyhow::Result<Self> {
+        use std::io::{Seek, SeekFrom};
+        let path = dir.join("frames.xyz");
+        let mut xyz = std::fs::OpenOptions::new()
+            .write(true)
+            .create(true)
+            .truncate(false)
+            .open(&path)
+            .with_context(|| format!("cannot open {}", path.display()))?;
+        xyz.set_len(xyz_len)
+            .and_then(|()| xyz.seek(SeekFrom::Start(xyz_len)).map(|_| ()))
+            .with_context(|| format!("cannot cut {} back", path.display()))?;
+        Ok(Self {
+            dir: dir.to_path_buf(),
+            width: Self::width(sim),
+            entries,
+            xyz,
+            xyz_len,
+        })
+    }
+
+    fn width(sim: &Simulation) -> usize {
+        let r = &sim.config().run;
+        (r.thermal_steps + r.measure_steps).to_string().len().max(6)
+    }
+
+    /// The frames written so far and the length of `frames.xyz` (for a checkpoint).
+    pub fn position(&self) -> (Vec<(f64, String)>, u64) {
+        (self.entries.clone(), self.xyz_len)
     }
 
     /// Writes the current state as the next frame.
@@ -220,16 +258,24 @@ impl FrameWriter {
         self.entries
             .push((sim.steps() as f64 * sim.config().run.dt, name));
         write_atomic(&self.dir.join("frames.pvd"), pvd(&self.entries).as_bytes())?;
+        let frame = xyz_frame(sim, &p);
         self.xyz
-            .write_all(xyz_frame(sim, &p).as_bytes())
-            .with_context(|| format!("cannot write {}", self.dir.join("frames.xyz").display()))
+            .write_all(frame.as_bytes())
+            .with_context(|| format!("cannot write {}", self.dir.join("frames.xyz").display()))?;
+        self.xyz_len += frame.len() as u64;
+        Ok(())
     }
 
     /// Flushes `frames.xyz` to disk.
-    pub fn finish(self) -> anyhow::Result<()> {
+    pub fn sync(&self) -> anyhow::Result<()> {
         self.xyz
             .sync_all()
             .with_context(|| format!("cannot write {}", self.dir.join("frames.xyz").display()))
+    }
+
+    /// Flushes `frames.xyz` to disk, at the end.
+    pub fn finish(self) -> anyhow::Result<()> {
+        self.sync()
     }
 }
 

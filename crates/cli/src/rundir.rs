@@ -5,45 +5,168 @@
 //! then renames into place.
 
 use crate::export::{fields_vti, particles_vtp, xyz_frame, FrameWriter};
-use crate::files::write_file_durable;
-use granlift_engine::{Simulation, Summary};
+use crate::files::{write_atomic, write_file_durable};
+use anyhow::Context;
+use granlift_engine::sanity::{self, Finding, Severity};
+use granlift_engine::{Every, Simulation, Summary};
+use serde::{Deserialize, Serialize};
+use std::cell::RefCell;
 use std::fmt::Write as _;
 use std::path::Path;
 
-/// Runs `sim` to the end of its configuration (or until `stop()`), writing its frames into
-/// `dir` as it goes (`output.frames_every`), then its files. Returns the summary and whether
-/// the run was stopped early.
+/// The checkpoint file of a run directory being built.
+pub const CHECKPOINT: &str = "checkpoint.bin";
+
+/// What `checkpoint.bin` holds: the engine's checkpoint, how far the frames had got, and the
+/// wall time spent so far.
+#[derive(Serialize, Deserialize)]
+struct RunCheckpoint {
+    engine: Vec<u8>,
+    frames: Option<(Vec<(f64, String)>, u64)>,
+    wall_seconds: f64,
+}
+
+/// Where a resumed run stands: its simulation, its frames so far and its wall time.
+pub struct Resumed {
+    /// The simulation, as checkpointed.
+    pub sim: Simulation,
+    frames: Option<(Vec<(f64, String)>, u64)>,
+    wall_seconds: f64,
+}
+
+/// Reads `dir/checkpoint.bin`, if there is one.
+pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
+    let path = dir.join(CHECKPOINT);
+    if !path.exists() {
+        return Ok(None);
+    }
+    let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let ck: RunCheckpoint = postcard::from_bytes(&bytes)
+        .with_context(|| format!("{} is damaged or truncated", path.display()))?;
+    let sim = Simulation::from_checkpoint(&ck.engine)
+        .with_context(|| format!("in {}", path.display()))?;
+    Ok(Some(Resumed {
+        sim,
+        frames: ck.frames,
+        wall_seconds: ck.wall_seconds,
+    }))
+}
+
+fn write_checkpoint(
+    dir: &Path,
+    sim: &Simulation,
+    frames: Option<&FrameWriter>,
+    wall_seconds: f64,
+) -> anyhow::Result<()> {
+    // The frames the checkpoint counts must be on disk before it is.
+    if let Some(f) = frames {
+        f.sync()?;
+    }
+    let ck = RunCheckpoint {
+        engine: sim.checkpoint()?,
+        frames: frames.map(|f| f.position()),
+        wall_seconds,
+    };
+    let bytes = postcard::to_allocvec(&ck).context("encoding the checkpoint")?;
+    write_atomic(&dir.join(CHECKPOINT), &bytes)
+}
+
+/// How often (steps) a run's diagnostics are checked while it goes: cheap (a few
+/// comparisons), and often enough to tell within seconds.
+pub const SANITY_EVERY: u64 = 10_000;
+
+/// Runs `sim` (new, or `resumed` from a checkpoint) to the end of its configuration or until
+/// `stop()`, writing into `dir` as it goes its frames (`output.frames_every`) and its
+/// checkpoint (`run.checkpoint_every`, and when stopped), then its files; a finished run's
+/// checkpoint is removed. Every [`SANITY_EVERY`] steps the diagnostics so far are checked
+/// (docs/model.md, "Sanity checks") and each finding not seen before, or grown from warning to
+/// error, goes to `warn` as it happens, so that a long run does not hide its trouble until the
+/// end. Returns the summary and whether the run was stopped early.
 pub fn run_into(
-    sim: &mut Simulation,
+    start: Result<Simulation, Resumed>,
     dir: &Path,
     progress: &mut dyn FnMut(u64),
-    stop: &dyn Fn() -> bool,
+    stop: &(dyn Fn() -> bool + Sync),
+    warn: &mut dyn FnMut(&Finding),
 ) -> anyhow::Result<(Summary, bool)> {
-    let every = sim.config().output.frames_every;
-    let mut frames = if every > 0 {
-        Some(FrameWriter::new(dir, sim)?)
-    } else {
-        None
+    let (mut sim, frames_at, wall_before) = match start {
+        Ok(sim) => (sim, None, 0.0),
+        Err(r) => (r.sim, Some(r.frames), r.wall_seconds),
     };
-    let mut frame_error = None;
-    let (wall, interrupted) = sim.run_with_frames(progress, stop, every, &mut |s| match frames
-        .as_mut()
-        .map(|w| w.write(s))
-    {
-        Some(Err(e)) => {
-            frame_error = Some(e);
-            false
+    let every = sim.config().output.frames_every;
+    let frames = RefCell::new(match (every > 0, frames_at) {
+        (false, _) => None,
+        (true, Some(Some((entries, xyz_len)))) => {
+            Some(FrameWriter::resume(dir, &sim, entries, xyz_len)?)
         }
+        (true, _) => Some(FrameWriter::new(dir, &sim)?),
+    });
+    let error: RefCell<Option<anyhow::Error>> = RefCell::new(None);
+    let began = std::time::Instant::now();
+    let fail = |e: anyhow::Error| {
+        *error.borrow_mut() = Some(e);
+        false
+    };
+    let mut frame = |s: &Simulation| match frames.borrow_mut().as_mut().map(|w| w.write(s)) {
+        Some(Err(e)) => fail(e.context("writing a frame")),
         _ => true,
-    })?;
-    if let Some(e) = frame_error {
-        return Err(e.context("writing a frame"));
+    };
+    let mut checkpoint = |s: &Simulation| {
+        let wall = wall_before + began.elapsed().as_secs_f64();
+        match write_checkpoint(dir, s, frames.borrow().as_ref(), wall) {
+            Ok(()) => true,
+            Err(e) => fail(e.context("writing the checkpoint")),
+        }
+    };
+    let ck_every = sim.config().run.checkpoint_every;
+    // A resumed run's findings so far were told before it stopped.
+    let mut told: Vec<(String, Severity)> = sanity::after(&sim.measurements().diagnostics)
+        .into_iter()
+        .map(|f| (f.code, f.severity))
+        .collect();
+    let mut watch = |s: &Simulation| {
+        for f in sanity::after(&s.measurements().diagnostics) {
+            let key = (f.code.clone(), f.severity);
+            if !told.contains(&key) {
+                warn(&f);
+                told.push(key);
+            }
+        }
+        true
+    };
+    let (_, interrupted) = sim.run_with(
+        progress,
+        stop,
+        &mut [
+            Every {
+                every,
+                call: &mut frame,
+            },
+            Every {
+                every: ck_every,
+                call: &mut checkpoint,
+            },
+            Every {
+                every: SANITY_EVERY,
+                call: &mut watch,
+            },
+        ],
+    )?;
+    if let Some(e) = error.borrow_mut().take() {
+        return Err(e);
+    }
+    let wall = wall_before + began.elapsed().as_secs_f64();
+    let frames = frames.into_inner();
+    if interrupted {
+        write_checkpoint(dir, &sim, frames.as_ref(), wall).context("writing the checkpoint")?;
+    } else {
+        let _ = std::fs::remove_file(dir.join(CHECKPOINT));
     }
     if let Some(w) = frames {
         w.finish()?;
     }
     let summary = sim.summary(wall)?;
-    for (name, contents) in run_files(sim, &summary)? {
+    for (name, contents) in run_files(&sim, &summary)? {
         write_file_durable(&dir.join(name), contents.as_bytes())?;
     }
     Ok((summary, interrupted))

@@ -1,6 +1,6 @@
 //! The `granlift` binary: bad configurations give a clear error naming the field, exit status
 //! 2, and leave no output directory behind; good ones write every file; `theory --json` and
-//! `collide --json` carry their contract fields.
+//! `collide --json` carry their contract fields. (Signals and resuming: tests/resume.rs.)
 
 use std::path::PathBuf;
 use std::process::Command;
@@ -154,61 +154,4 @@ fn theory_and_collide_json_contracts() {
         assert!(v[k].is_f64(), "{k}");
     }
     assert!((v["exact"].as_f64().unwrap() - 0.4864).abs() < 1e-3);
-}
-
-/// Waits until process `pid` catches SIGINT (Linux: bit 2 of `SigCgt` in /proc/PID/status),
-/// so that the signal sent next reaches the handler and not the default action, however slow
-/// the machine is.
-fn wait_for_sigint_handler(pid: u32) {
-    let start = std::time::Instant::now();
-    loop {
-        let status = std::fs::read_to_string(format!("/proc/{pid}/status")).unwrap();
-        let caught = status
-            .lines()
-            .find_map(|l| l.strip_prefix("SigCgt:"))
-            .and_then(|m| u64::from_str_radix(m.trim(), 16).ok())
-            .unwrap();
-        if caught & (1 << (2 - 1)) != 0 {
-            return;
-        }
-        assert!(
-            start.elapsed().as_secs() < 60,
-            "no SIGINT handler after 60 s"
-        );
-        std::thread::sleep(std::time::Duration::from_millis(2));
-    }
-}
-
-/// Ctrl-C (SIGINT) during a run: exit status 130, and what was measured so far is written with
-/// `"interrupted": true`.
-#[test]
-fn sigint_writes_partial_results() {
-    let out = tmp("sigint");
-    let mut child = bin()
-        .args([
-            "run",
-            "--quiet",
-            "--set",
-            "run.thermal_steps=1000",
-            "--set",
-            "run.measure_steps=100000000",
-        ])
-        .arg("--out")
-        .arg(&out)
-        .stderr(std::process::Stdio::piped())
-        .spawn()
-        .unwrap();
-    wait_for_sigint_handler(child.id());
-    let killed = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
-        .status()
-        .unwrap();
-    assert!(killed.success());
-    let status = child.wait().unwrap();
-    assert_eq!(status.code(), Some(130));
-    let s: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
-    assert_eq!(s["interrupted"], serde_json::Value::Bool(true));
-    assert!(s["steps"].as_u64().unwrap() >= 1000);
-    let _ = std::fs::remove_dir_all(&out);
 }

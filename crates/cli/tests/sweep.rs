@@ -410,6 +410,32 @@ fn conflicts_other_sweeps_and_bad_files_are_errors() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
+/// A grid point past a hard sanity limit runs only with --allow-unphysical, and the merged
+/// table counts its runs as invalid (and the sound point's as valid).
+#[test]
+fn unphysical_points_are_refused_or_counted_invalid() {
+    let d = scratch("unphysical");
+    let file = sweep_file(
+        &d,
+        "seeds = 2\n[base]\nsystem = { n = 100, lx = 24.0, ly = 24.0 }\nobstacle = { a = 3.0 }\nrun = { thermal_steps = 100, measure_steps = 400, block = 100, field_every = 20 }\n[axes]\n\"flow.u\" = [10.0, 1000.0]\n",
+    );
+    let out = d.join("sweep");
+    let o = sweep_run(&file, &out, &["--quiet"]);
+    assert_eq!(o.status.code(), Some(3));
+    assert!(!out.exists(), "nothing is written when nothing runs");
+    ok(sweep_run(&file, &out, &["--quiet", "--allow-unphysical"]));
+    let table = d.join("table");
+    ok(merge(&[&out], &table));
+    let (h, rows) = points(&table);
+    let (u, inv) = (column(&h, "flow.u"), column(&h, "n_invalid"));
+    let counts: Vec<(f64, usize)> = rows
+        .iter()
+        .map(|r| (r[u].parse().unwrap(), r[inv].parse().unwrap()))
+        .collect();
+    assert_eq!(counts, vec![(10.0, 0), (1000.0, 2)]);
+    let _ = std::fs::remove_dir_all(&d);
+}
+
 #[test]
 fn plan_tasks_and_slurm_scripts() {
     let d = scratch("plan");

@@ -74,6 +74,21 @@ impl CellList {
         }
     }
 
+    /// Checks that a cell list read back from a checkpoint fits `n` grains.
+    pub(crate) fn check(&self, n: usize) -> Result<(), String> {
+        let cells = self.nx * self.ny;
+        if self.cell_of.len() != n
+            || self.sorted.len() != n
+            || self.start.len() != cells + 1
+            || self.cell_of.iter().any(|&c| c as usize >= cells)
+            || self.sorted.iter().any(|&i| i as usize >= n)
+            || self.start.iter().any(|&s| s as usize > n)
+        {
+            return Err("its cell list does not fit its grains".into());
+        }
+        Ok(())
+    }
+
     /// Number of cells along x and y.
     pub fn dims(&self) -> (usize, usize) {
         (self.nx, self.ny)

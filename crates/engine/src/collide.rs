@@ -89,6 +89,22 @@ pub fn head_on(c: &Collision) -> Result<CollisionResult, EngineError> {
             reason: "must be a finite number > 0",
         });
     }
+    if !(c.kappa.is_finite() && c.kappa > 0.0) {
+        return Err(EngineError::InvalidConfig {
+            field: "kappa",
+            value: c.kappa.to_string(),
+            reason: "must be a finite number > 0",
+        });
+    }
+    // Steps per contact: the run ends after the contact, whose length is about t_c.
+    let t_c = std::f64::consts::PI / (c.kappa / 0.5).sqrt();
+    if c.dt.is_finite() && c.dt > 0.0 && t_c / c.dt > 1e6 {
+        return Err(EngineError::InvalidConfig {
+            field: "dt",
+            value: c.dt.to_string(),
+            reason: "is so small that a contact would take more than 10^6 steps",
+        });
+    }
     let cfg = base_config(c);
     let m_eff = match c.target {
         Target::Disk => 0.5,
@@ -118,6 +134,19 @@ pub fn head_on(c: &Collision) -> Result<CollisionResult, EngineError> {
             contact_steps = steps;
         }
         values.push(e);
+    }
+    // An unresolved collision (the grain jumped through, or deep into, its partner within a
+    // step) gives a "restitution" outside [0, 1]: that is no result.
+    if let Some(bad) = values.iter().find(|e| !(0.0..=1.0 + 1e-9).contains(*e)) {
+        return Err(EngineError::InvalidConfig {
+            field: "speed",
+            value: c.speed.to_string(),
+            reason: if *bad < 0.0 {
+                "is too high to resolve: the grains passed through each other within a step (lower the speed or dt, or raise kappa)"
+            } else {
+                "is too high to resolve: the rebound came out faster than the approach (lower the speed or dt, or raise kappa)"
+            },
+        });
     }
     let mean = values.iter().sum::<f64>() / values.len() as f64;
     Ok(CollisionResult {

@@ -33,6 +33,7 @@
 //! | `run.skin` | Verlet-list skin (d); speed only | 0.5 |
 //! | `run.threads` | worker threads inside one run; bit-identical results for any value; pays only with `run.reorder = true` (1.2–1.5× with 2 threads on the 2-core machine for N = 10⁴; slower than 1 without it; docs/performance.md) | 1 |
 //! | `run.reorder` | sort grains by cell at each neighbour-list rebuild into one slab per thread (owner computes); changes results in the last bits (sum and reinsertion order), identically for any `run.threads`; same speed as false on one thread | false |
+//! | `run.checkpoint_every` | write `checkpoint.bin` (the whole state) every this many steps, and when stopped, so that `granlift run --resume` continues bit-identically; 0: only when stopped. The default is a checkpoint every ≈ 30 s of the paper's small system (N = 2500) and ≈ 2 min of the large one (N = 10⁴) on one core; each costs ≈ 45 ms for N = 10⁴ (3 MB, written and fsynced), < 0.1 % of the run | 1000000 |
 //! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
 //! | `output.fields_vti` | also write the fields as VTK image data (`fields.vti`) | true |
 //! | `output.snapshot` | write the final configuration (`snapshot.csv`, `snapshot.vtp`, `snapshot.xyz`) | false |
@@ -43,6 +44,13 @@
 
 use crate::EngineError;
 use serde::{Deserialize, Serialize};
+
+/// The largest `thermal_steps + measure_steps` (10¹⁵: beyond it a step count loses its
+/// exactness as a time `step · Δt`).
+pub const MAX_STEPS: u64 = 1_000_000_000_000_000;
+
+/// The memory a configuration may ask for ([`Config::memory_estimate`]): 8 GiB.
+pub const MAX_MEMORY: f64 = 8.0 * 1024.0 * 1024.0 * 1024.0;
 
 /// The whole configuration of one run.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
@@ -67,7 +75,7 @@ pub struct Config {
 #[serde(deny_unknown_fields, default)]
 pub struct SystemConfig {
     /// Number of grains N.
-    pub n: i64,
+    pub n: u64,
     /// Box length along the flow, L_X.
     pub lx: f64,
     /// Box length across the flow, L_Y.
@@ -206,27 +214,29 @@ pub struct RunConfig {
     /// Time step Δt.
     pub dt: f64,
     /// Steps before measurement starts.
-    pub thermal_steps: i64,
+    pub thermal_steps: u64,
     /// Measured steps.
-    pub measure_steps: i64,
+    pub measure_steps: u64,
     /// Steps per force block.
-    pub block: i64,
+    pub block: u64,
     /// Sampling interval of fields and upstream density.
-    pub field_every: i64,
+    pub field_every: u64,
     /// Number of α bins of the angular profiles.
-    pub profile_bins: i64,
+    pub profile_bins: u64,
     /// Random tries per reinsertion.
-    pub insert_tries: i64,
+    pub insert_tries: u64,
     /// Verlet-list skin (d): pairs closer than d + skin are listed; the list is rebuilt when a
     /// grain has moved skin/2. Changes speed only, not physics (up to summation order).
     pub skin: f64,
     /// Worker threads inside one run (1: serial). Results are bit-identical for any value.
-    pub threads: i64,
+    pub threads: u64,
     /// Sort the grains by cell at every neighbour-list rebuild and give each of the
     /// `threads` threads its own slab of them (owner computes; docs/performance.md). Changes
     /// the results (the order of pair sums and of reinsertions), identically for every thread
     /// count, so a 1-thread run with it is the reference for a many-thread run with it.
     pub reorder: bool,
+    /// Steps between checkpoints (0: only when the run is stopped).
+    pub checkpoint_every: u64,
 }
 
 impl Default for RunConfig {
@@ -242,6 +252,7 @@ impl Default for RunConfig {
             skin: 0.5,
             threads: 1,
             reorder: false,
+            checkpoint_every: 1_000_000,
         }
     }
 }
@@ -342,6 +353,17 @@ impl Config {
         serde_path_to_error::deserialize(v).map_err(path_error)
     }
 
+    /// The configuration with the defaults that depend on other keys filled in: `contact.gamma_n`
+    /// is set to its value in force when `contact.e` is not given (so that a summary says 10,
+    /// not null, for the default).
+    pub fn resolved(&self) -> Self {
+        let mut c = self.clone();
+        if c.contact.e.is_none() && c.contact.gamma_n.is_none() {
+            c.contact.gamma_n = Some(10.0);
+        }
+        c
+    }
+
     /// The damping rate γ_n in force: given directly, or from the grain–grain restitution `e`
     /// by the exact formula with `m_eff = m/2`; 10 when neither is given.
     pub fn gamma_n(&self) -> Result<f64, EngineError> {
@@ -394,8 +416,12 @@ impl Config {
             if !(o.k.is_finite() && o.k > 0.0 && o.k <= 1.0) {
                 return Err(invalid("obstacle.k", o.k, "must be in (0, 1]"));
             }
-            if !o.phi.is_finite() {
-                return Err(invalid("obstacle.phi", o.phi, "must be finite"));
+            if !(o.phi.is_finite() && o.phi.abs() <= 1000.0) {
+                return Err(invalid(
+                    "obstacle.phi",
+                    o.phi,
+                    "must be finite and within [-1000, 1000] rad (the problem is pi-periodic in phi: reduce it)",
+                ));
             }
             // The circumscribed circle plus a grain must fit inside the box.
             let r = o.a + 0.5;
@@ -437,8 +463,12 @@ impl Config {
         non_negative("contact.gamma_t", c.gamma_t)?;
         non_negative("contact.mu", c.mu)?;
         let f = &self.flow;
-        if !f.u.is_finite() {
-            return Err(invalid("flow.u", f.u, "must be finite"));
+        if !(f.u.is_finite() && f.u > 0.0) {
+            return Err(invalid(
+                "flow.u",
+                f.u,
+                "must be a finite number > 0 (the stream moves along +x, docs/conventions.md)",
+            ));
         }
         non_negative("flow.f", f.f)?;
         let r = &self.run;
@@ -449,13 +479,6 @@ impl Config {
         if r.dt > t_c / 4.0 {
             return Err(invalid("run.dt", r.dt, "is above a quarter of the grain-grain contact time pi/sqrt(2 kappa/m); contacts would be unresolved"));
         }
-        if r.thermal_steps < 0 {
-            return Err(invalid(
-                "run.thermal_steps",
-                r.thermal_steps,
-                "must be >= 0",
-            ));
-        }
         if r.measure_steps < 1 {
             return Err(invalid(
                 "run.measure_steps",
@@ -463,11 +486,35 @@ impl Config {
                 "must be >= 1",
             ));
         }
+        if r.thermal_steps
+            .checked_add(r.measure_steps)
+            .is_none_or(|t| t > MAX_STEPS)
+        {
+            return Err(invalid(
+                "run.measure_steps",
+                r.measure_steps,
+                "thermal_steps + measure_steps must be at most 10^15",
+            ));
+        }
         if r.block < 1 {
             return Err(invalid("run.block", r.block, "must be >= 1"));
         }
+        if r.block > r.measure_steps {
+            return Err(invalid(
+                "run.block",
+                r.block,
+                "is longer than run.measure_steps: no complete block would be measured",
+            ));
+        }
         if r.field_every < 1 {
             return Err(invalid("run.field_every", r.field_every, "must be >= 1"));
+        }
+        if r.field_every > r.measure_steps {
+            return Err(invalid(
+                "run.field_every",
+                r.field_every,
+                "is longer than run.measure_steps: no field or upstream sample would be taken",
+            ));
         }
         if !(1..=100_000).contains(&r.profile_bins) {
             return Err(invalid(
@@ -507,7 +554,29 @@ impl Config {
                 "too many grains to place without overlap (area fraction above 0.5)",
             ));
         }
+        let bytes = self.memory_estimate();
+        if bytes > MAX_MEMORY {
+            return Err(EngineError::InvalidConfig {
+                field: "system.lx",
+                value: format!("{} (with system.ly = {}, system.n = {})", s.lx, s.ly, s.n),
+                reason: "the run would need more than 8 GiB (cell lists and field bins grow with the box area): shrink the box",
+            });
+        }
         Ok(())
+    }
+
+    /// An upper estimate of the memory a run of this configuration needs, in bytes: the
+    /// grains' arrays and neighbour pairs, the two cell lists over the box and the field bins
+    /// (see [`MAX_MEMORY`]).
+    pub fn memory_estimate(&self) -> f64 {
+        let s = &self.system;
+        let n = s.n as f64;
+        let area = s.lx * s.ly;
+        let grains = n * (14.0 * 8.0 + 6.0 * 4.0 + 6.0 * 8.0);
+        let cells = 2.0 * 4.0 * (area + 2.0 * (s.lx + s.ly) + 1.0);
+        let bins = 3.0 * 8.0 * (s.lx.floor().max(1.0) * s.ly.floor().max(1.0));
+        let profiles = 7.0 * 8.0 * self.run.profile_bins as f64;
+        grains + cells + bins + profiles
     }
 }
 

@@ -24,6 +24,7 @@
 //! friction terms therefore lag by half a step.
 
 pub mod cells;
+mod checkpoint;
 pub mod collide;
 pub mod config;
 mod forces;
@@ -31,14 +32,15 @@ mod insert;
 pub mod measure;
 pub mod neighbors;
 pub mod particles;
+pub mod sanity;
 pub mod sim;
 mod slabs;
 pub mod stats;
 pub mod summary;
 
 pub use config::{BoundaryX, BoundaryY, Config};
-pub use particles::Particles;
-pub use sim::Simulation;
+pub use particles::{Particles, ParticlesMut};
+pub use sim::{Every, Simulation};
 pub use summary::Summary;
 
 /// Errors of the engine; each names what is wrong.
@@ -90,14 +92,18 @@ pub enum EngineError {
         /// Tries spent on the last grain.
         tries: usize,
     },
-    /// The state became non-finite (a time step too large, or a bug).
-    #[error(
-        "non-finite state of grain {particle} at step {step}: the time step is probably too large"
-    )]
+    /// A checkpoint could not be written or read back.
+    #[error("checkpoint: {0}")]
+    Checkpoint(String),
+    /// The state became non-finite.
+    #[error("non-finite state of grain {particle} at step {step}: {cause}")]
     NonFinite {
         /// Index of the first bad grain.
         particle: usize,
         /// Step at which it was found.
         step: u64,
+        /// The likely cause: the sanity checks of the configuration that failed
+        /// ([`sanity::before`]), or, where all pass, a state given non-finite from outside.
+        cause: String,
     },
 }

@@ -2,7 +2,7 @@
 //! accumulator of another run (ensembles), serialised, and reduced to means at the end.
 //!
 //! - [`ForceBlocks`]: the force on the obstacle (total, normal and tangential parts) averaged
-//!   over blocks of `run.block` steps.
+//!   over blocks of `run.block` steps, and its sum over every measured step.
 //! - [`Fields`]: grain counts and velocity sums on square bins of side ≈ d, sampled every
 //!   `run.field_every` steps.
 //! - [`Profiles`]: per α bin, grain–obstacle contacts, the contacting grains' velocity sums and
@@ -29,6 +29,12 @@ pub struct ForceBlocks {
     pub blocks: Vec<ForceSample>,
     /// Step count at the end of each completed block.
     pub end_steps: Vec<u64>,
+    /// Sum of the force over every step pushed (the last, incomplete block included).
+    #[serde(default)]
+    pub total: ForceSample,
+    /// Steps pushed.
+    #[serde(default)]
+    pub steps: u64,
 }
 
 impl ForceBlocks {
@@ -46,6 +52,10 @@ impl ForceBlocks {
         for (a, v) in self.acc.iter_mut().zip(f) {
             *a += v;
         }
+        for (a, v) in self.total.iter_mut().zip(f) {
+            *a += v;
+        }
+        self.steps += 1;
         self.in_block += 1;
         if self.in_block == self.block {
             let inv = 1.0 / self.block as f64;
@@ -59,6 +69,11 @@ impl ForceBlocks {
     /// One component of every completed block.
     pub fn component(&self, k: usize) -> Vec<f64> {
         self.blocks.iter().map(|b| b[k]).collect()
+    }
+
+    /// The time average of one component over every step pushed; `None` before the first.
+    pub fn mean(&self, k: usize) -> Option<f64> {
+        (self.steps > 0).then(|| self.total[k] / self.steps as f64)
     }
 }
 

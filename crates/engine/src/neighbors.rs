@@ -351,6 +351,44 @@ impl VerletList {
         self.rebuilds += 1;
     }
 
+    /// Checks that a list read back from a checkpoint fits `n` grains: every index in range,
+    /// the fresh flags matching the fresh list, the slab bounds increasing.
+    pub(crate) fn check(&self, n: usize) -> Result<(), String> {
+        let ok = |l: &[u32]| l.iter().all(|&i| (i as usize) < n);
+        let pairs_ok =
+            |l: &[(u32, u32)]| l.iter().all(|&(i, j)| (i as usize) < n && (j as usize) < n);
+        if self.fresh.len() != n || !ok(&self.fresh_list) {
+            return Err("its neighbour list does not fit its grains (fresh grains)".into());
+        }
+        if self.fresh_list.iter().any(|&i| !self.fresh[i as usize])
+            || self.fresh.iter().filter(|&&f| f).count() != self.fresh_list.len()
+        {
+            return Err("its fresh grains and their flags disagree".into());
+        }
+        if !(ok(&self.near_obstacle) && ok(&self.band) && ok(&self.edge) && pairs_ok(&self.pairs)) {
+            return Err("its neighbour list has a grain index out of range".into());
+        }
+        if !self.bounds.is_empty() {
+            let b = &self.bounds;
+            if b[0] != 0
+                || b[b.len() - 1] != n
+                || b.windows(2).any(|w| w[0] > w[1])
+                || self.slabs.len() + 1 != b.len()
+            {
+                return Err("its slab bounds do not fit its grains".into());
+            }
+            for sp in &self.slabs {
+                if !pairs_ok(&sp.own)
+                    || sp.cross.len() != self.slabs.len()
+                    || !sp.cross.iter().all(|c| pairs_ok(c))
+                {
+                    return Err("its slab pair lists have a grain index out of range".into());
+                }
+            }
+        }
+        self.cells.check(n)
+    }
+
     fn bands_usable(&self) -> bool {
         #[cfg(test)]
         if self.no_bands {

@@ -51,3 +51,32 @@ impl Particles {
         self.x.is_empty()
     }
 }
+
+/// The grains' positions and velocities, to change in place (their number cannot change):
+/// what [`crate::Simulation::particles_mut`] lends out. Forces and torques are the
+/// simulation's to recompute ([`crate::Simulation::refresh_forces`]).
+#[derive(Debug)]
+pub struct ParticlesMut<'a> {
+    /// x positions.
+    pub x: &'a mut [f64],
+    /// y positions.
+    pub y: &'a mut [f64],
+    /// x velocities.
+    pub vx: &'a mut [f64],
+    /// y velocities.
+    pub vy: &'a mut [f64],
+    /// Angular velocities (counter-clockwise positive).
+    pub omega: &'a mut [f64],
+}
+
+impl ParticlesMut<'_> {
+    /// Number of grains.
+    pub fn len(&self) -> usize {
+        self.x.len()
+    }
+
+    /// Whether there are no grains.
+    pub fn is_empty(&self) -> bool {
+        self.x.is_empty()
+    }
+}

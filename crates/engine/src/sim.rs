@@ -17,7 +17,7 @@ use crate::cells::CellList;
 use crate::config::{BoundaryX, BoundaryY, Config};
 use crate::measure::{Fields, ForceBlocks, Measurements, Profiles};
 use crate::neighbors::VerletList;
-use crate::particles::Particles;
+use crate::particles::{Particles, ParticlesMut};
 use crate::EngineError;
 use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
 use granlift_geom::{Ellipse, Point};
@@ -61,6 +61,9 @@ pub struct Simulation {
     pub(crate) rng: Pcg64,
     pub(crate) step: u64,
     pub(crate) measuring: bool,
+    /// Whether the last [`Simulation::run_until`] (or its variants) stopped before the end.
+    #[serde(default)]
+    pub(crate) stopped_early: bool,
     pub(crate) meas: Measurements,
     pub(crate) obstacle_force: [f64; 6],
     pub(crate) inlet: Vec<u32>,
@@ -114,16 +117,17 @@ impl Simulation {
             return Err(EngineError::NonFinite {
                 particle: i,
                 step: 0,
+                cause: "the state given has a non-finite position or velocity".into(),
             });
         }
-        config.system.n = n as i64;
+        config.system.n = n as u64;
         let mut sim = Self::build(config)?;
         sim.p = state;
         sim.compute_forces(false);
         Ok(sim)
     }
 
-    fn build(config: Config) -> Result<Self, EngineError> {
+    pub(crate) fn build(config: Config) -> Result<Self, EngineError> {
         config.validate()?;
         let c = &config.contact;
         let normal = NormalLaw::new(c.kappa, config.gamma_n()?, c.clip).map_err(|source| {
@@ -165,7 +169,7 @@ impl Simulation {
             (f64::INFINITY, f64::INFINITY)
         };
         let meas = Measurements {
-            forces: ForceBlocks::new(config.run.block as u64),
+            forces: ForceBlocks::new(config.run.block),
             fields: Fields::new(s.lx, s.ly),
             profiles: Profiles::new(config.run.profile_bins as usize),
             ..Default::default()
@@ -213,6 +217,7 @@ impl Simulation {
             cells,
             step: 0,
             measuring: false,
+            stopped_early: false,
             meas,
             obstacle_force: [0.0; 6],
             inlet: Vec::with_capacity(n),
@@ -239,12 +244,21 @@ impl Simulation {
     pub fn ids(&self) -> &[u32] {
         &self.ids
     }
-    /// The grains, mutably and in storage order (e.g. to set velocities before a run). Call
-    /// [`Simulation::refresh_forces`] after moving grains.
-    pub fn particles_mut(&mut self) -> &mut Particles {
+    /// The grains' positions and velocities (full-step), mutably and in storage order, e.g.
+    /// to set velocities before a run; their number is fixed. Call
+    /// [`Simulation::refresh_forces`] after changing them (the next step otherwise starts
+    /// from the forces of the old state).
+    pub fn particles_mut(&mut self) -> ParticlesMut<'_> {
         self.make_full_step();
         self.nlist.invalidate();
-        &mut self.p
+        let p = &mut self.p;
+        ParticlesMut {
+            x: &mut p.x,
+            y: &mut p.y,
+            vx: &mut p.vx,
+            vy: &mut p.vy,
+            omega: &mut p.omega,
+        }
     }
     /// Recomputes the forces for the current state.
     pub fn refresh_forces(&mut self) {
@@ -366,13 +380,14 @@ impl Simulation {
             return Err(EngineError::NonFinite {
                 particle,
                 step: self.step,
+                cause: likely_cause(&self.config),
             });
         }
         if self.measuring {
             self.meas.steps += 1;
             let f = self.obstacle_force;
             self.meas.forces.push(&f, self.step);
-            if self.meas.steps % self.config.run.field_every as u64 == 0 {
+            if self.meas.steps % self.config.run.field_every == 0 {
                 self.sample_fields();
             }
         }
@@ -461,60 +476,63 @@ impl Simulation {
     }
 
     /// Runs up to `steps` steps, calling `progress(k)` with the number of steps just taken
-    /// and asking `stop()` every 1000 steps; returns the number of steps taken (fewer than
-    /// `steps` when `stop` said so).
+    /// every 1000 steps and asking `stop()` after every step, so that a stop is honoured
+    /// within one step however long a step takes; returns the number of steps taken (fewer
+    /// than `steps` when `stop` said so).
     pub fn advance_until(
         &mut self,
         steps: u64,
         progress: &mut dyn FnMut(u64),
-        stop: &dyn Fn() -> bool,
+        stop: &(dyn Fn() -> bool + Sync),
     ) -> Result<u64, EngineError> {
-        self.advance_framed(
-            steps,
-            progress,
-            stop,
-            &mut Frames {
-                every: 0,
-                call: None,
-            },
-        )
+        self.advance_hooked(steps, progress, stop, &mut [])
     }
 
-    /// [`Simulation::advance_until`], also calling `frames` at every step count that is a
-    /// multiple of its interval (a frame callback that returns `false` stops the run too).
-    fn advance_framed(
+    /// [`Simulation::advance_until`], also calling each hook at every step count that is a
+    /// multiple of its interval (a hook that returns `false` stops the run too).
+    fn advance_hooked(
         &mut self,
         steps: u64,
         progress: &mut dyn FnMut(u64),
-        stop: &dyn Fn() -> bool,
-        frames: &mut Frames<'_>,
+        stop: &(dyn Fn() -> bool + Sync),
+        hooks: &mut [Every<'_>],
     ) -> Result<u64, EngineError> {
         let pool = self.pool.clone();
         let mut done = 0;
         while done < steps {
             let mut k = (steps - done).min(1000);
-            if frames.every > 0 {
-                k = k.min(frames.every - self.step % frames.every);
+            for h in hooks.iter().filter(|h| h.every > 0) {
+                k = k.min(h.every - self.step % h.every);
             }
-            match &pool {
-                Some(pool) if !self.nlist.bounds.is_empty() => {
-                    pool.install(|| crate::slabs::keeping_workers_awake(|| self.steps_here(k)))?
-                }
+            let taken = match &pool {
+                Some(pool) if !self.nlist.bounds.is_empty() => pool
+                    .install(|| crate::slabs::keeping_workers_awake(|| self.steps_here(k, stop)))?,
                 // Enter the pool once per 1000 steps: the hand-over between threads is not free.
-                Some(pool) => pool.install(|| self.steps_here(k))?,
-                None => self.steps_here(k)?,
+                Some(pool) => pool.install(|| self.steps_here(k, stop))?,
+                None => self.steps_here(k, stop)?,
+            };
+            done += taken;
+            progress(taken);
+            let mut go_on = true;
+            for h in hooks.iter_mut() {
+                go_on &= h.at(self);
             }
-            done += k;
-            progress(k);
-            if !frames.at(self) || (done < steps && stop()) {
+            if !go_on || taken < k || (done < steps && stop()) {
                 break;
             }
         }
         Ok(done)
     }
 
-    fn steps_here(&mut self, k: u64) -> Result<(), EngineError> {
-        (0..k).try_for_each(|_| self.step_here())
+    /// Up to `k` steps, fewer if `stop()` says so after one; the number taken.
+    fn steps_here(&mut self, k: u64, stop: &(dyn Fn() -> bool + Sync)) -> Result<u64, EngineError> {
+        for i in 0..k {
+            self.step_here()?;
+            if i + 1 < k && stop() {
+                return Ok(i + 1);
+            }
+        }
+        Ok(k)
     }
 
     /// The full run of the configuration: `run.thermal_steps` unmeasured, then
@@ -523,15 +541,15 @@ impl Simulation {
         self.run_until(progress, &|| false).map(|(wall, _)| wall)
     }
 
-    /// [`Simulation::run`], but `stop()` is asked every 1000 steps; returns the wall time and
+    /// [`Simulation::run`], but `stop()` is asked after every step; returns the wall time and
     /// whether the run was stopped early (its accumulators then hold what was measured so far,
     /// and [`Simulation::summary`] reduces those).
     pub fn run_until(
         &mut self,
         progress: &mut dyn FnMut(u64),
-        stop: &dyn Fn() -> bool,
+        stop: &(dyn Fn() -> bool + Sync),
     ) -> Result<(f64, bool), EngineError> {
-        self.run_with_frames(progress, stop, 0, &mut |_| true)
+        self.run_with(progress, stop, &mut [])
     }
 
     /// [`Simulation::run_until`], also calling `frame(self)` before the first step and then at
@@ -541,46 +559,77 @@ impl Simulation {
     pub fn run_with_frames(
         &mut self,
         progress: &mut dyn FnMut(u64),
-        stop: &dyn Fn() -> bool,
+        stop: &(dyn Fn() -> bool + Sync),
         every: u64,
         frame: &mut dyn FnMut(&Simulation) -> bool,
     ) -> Result<(f64, bool), EngineError> {
+        self.run_with(progress, stop, &mut [Every { every, call: frame }])
+    }
+
+    /// The run of the configuration from where this simulation stands: thermalisation while
+    /// fewer than `run.thermal_steps` steps are taken, then measurement up to
+    /// `run.measure_steps` measured steps, so that a simulation restored from a checkpoint
+    /// ([`Simulation::from_checkpoint`]) finishes the run it was part of. Each hook is called
+    /// at every step count that is a multiple of its interval, and before the first step of a
+    /// run that starts at step 0; a hook that returns `false` stops the run as `stop()` does.
+    /// Returns the wall time spent and whether the run stopped before its end.
+    pub fn run_with(
+        &mut self,
+        progress: &mut dyn FnMut(u64),
+        stop: &(dyn Fn() -> bool + Sync),
+        hooks: &mut [Every<'_>],
+    ) -> Result<(f64, bool), EngineError> {
         let start = std::time::Instant::now();
-        let (thermal, measure) = (
-            self.config.run.thermal_steps as u64,
-            self.config.run.measure_steps as u64,
-        );
-        let mut frames = Frames {
-            every,
-            call: Some(frame),
-        };
-        if !frames.at(self) {
-            return Ok((start.elapsed().as_secs_f64(), true));
+        let (thermal, measure) = (self.config.run.thermal_steps, self.config.run.measure_steps);
+        let thermal_left = thermal.saturating_sub(self.step);
+        let measure_left = measure.saturating_sub(self.meas.steps);
+        let mut stopped = false;
+        if self.step == 0 {
+            for h in hooks.iter_mut() {
+                stopped |= !h.at(self);
+            }
         }
-        self.set_measuring(false);
-        let mut stopped = self.advance_framed(thermal, progress, stop, &mut frames)? < thermal;
-        if !stopped {
+        if !stopped && thermal_left > 0 {
+            self.set_measuring(false);
+            stopped = self.advance_hooked(thermal_left, progress, stop, hooks)? < thermal_left;
+        }
+        if !stopped && measure_left > 0 {
             self.set_measuring(true);
-            stopped = self.advance_framed(measure, progress, stop, &mut frames)? < measure;
+            stopped = self.advance_hooked(measure_left, progress, stop, hooks)? < measure_left;
         }
         self.set_measuring(false);
+        self.stopped_early = stopped;
         Ok((start.elapsed().as_secs_f64(), stopped))
     }
 }
 
-/// A frame callback and its interval in steps (0: none).
-struct Frames<'a> {
-    every: u64,
-    call: Option<&'a mut dyn FnMut(&Simulation) -> bool>,
+/// A hook of [`Simulation::run_with`]: `call` at every step count that is a multiple of
+/// `every` (0: never).
+pub struct Every<'a> {
+    /// The interval in steps.
+    pub every: u64,
+    /// The callback; `false` stops the run.
+    pub call: &'a mut dyn FnMut(&Simulation) -> bool,
 }
 
-impl Frames<'_> {
-    /// Calls the callback if a frame is due at the current step; whether to go on.
+impl Every<'_> {
+    /// Calls the hook if it is due at the current step; whether to go on.
     fn at(&mut self, sim: &Simulation) -> bool {
-        match &mut self.call {
-            Some(f) if self.every > 0 && sim.step % self.every == 0 => f(sim),
-            _ => true,
+        if self.every > 0 && sim.step % self.every == 0 {
+            (self.call)(sim)
+        } else {
+            true
         }
+    }
+}
+
+/// Why a run of `cfg` may have blown up: its failed sanity checks, worst first.
+fn likely_cause(cfg: &Config) -> String {
+    let mut f = crate::sanity::before(cfg);
+    f.sort_by_key(|x| x.severity != crate::sanity::Severity::Error);
+    match f.first() {
+        Some(x) => format!("likely cause: {}", x.message),
+        None => "the configuration passes the sanity checks (docs/model.md); the forces grew without bound: report it with the configuration".into(),
     }
 }
 

@@ -15,8 +15,9 @@ pub const MIN_BLOCKS: usize = 8;
 /// Mean with its standard error.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Estimate {
-    /// Mean of the block averages.
-    pub mean: f64,
+    /// The mean: of the block averages ([`estimate`]), or the time average over every
+    /// measured step ([`estimate_with_mean`]); `None` without data.
+    pub mean: Option<f64>,
     /// Standard error corrected for block correlation; `None` with fewer than 2 blocks.
     pub sem: Option<f64>,
     /// Naive standard error `s/√n` of the block averages; `None` with fewer than 2 blocks.
@@ -40,16 +41,20 @@ fn naive(v: &[f64]) -> Option<f64> {
 /// ```
 /// use granlift_engine::stats::estimate;
 /// let e = estimate(&[1.0, 3.0, 1.0, 3.0]);
-/// assert_eq!(e.mean, 2.0);
+/// assert_eq!(e.mean, Some(2.0));
 /// assert_eq!(e.n_blocks, 4);
+/// assert_eq!(estimate(&[]).mean, None);
 /// ```
 pub fn estimate(values: &[f64]) -> Estimate {
     let n = values.len();
-    let mean = if n == 0 {
-        0.0
-    } else {
-        values.iter().sum::<f64>() / n as f64
-    };
+    let mean = (n > 0).then(|| values.iter().sum::<f64>() / n as f64);
+    estimate_with_mean(values, mean)
+}
+
+/// The errors from a series of block averages, beside a mean given separately (the time
+/// average over all measured steps, which also counts a last, incomplete block).
+pub fn estimate_with_mean(values: &[f64], mean: Option<f64>) -> Estimate {
+    let n = values.len();
     let sem_naive = naive(values);
     let mut best = sem_naive;
     let mut level: Vec<f64> = values.to_vec();

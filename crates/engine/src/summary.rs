@@ -1,7 +1,9 @@
 //! The reduced results of a run, as written to `summary.json`.
 //!
-//! Forces are on the obstacle with the signs of docs/conventions.md (lift +y, drag +x), as means of the block
-//! averages with their correlation-corrected standard errors ([`crate::stats`]). The theory
+//! Forces are on the obstacle with the signs of docs/conventions.md (lift +y, drag +x), as time
+//! averages over every measured step (a last, incomplete block included, as in the arcs,
+//! profiles and fields) with the correlation-corrected standard errors of the complete
+//! blocks ([`crate::stats`]); `null` without a measured step. The theory
 //! block evaluates the dilute-stream theory (docs/theory.md) for this obstacle at the *measured*
 //! upstream area fraction and the grain–obstacle restitution (`m_eff = m`) of the contact law,
 //! both for point grains (the paper's eq. `lift_AD`) and for the obstacle enlarged by d/2,
@@ -10,7 +12,7 @@
 use crate::config::Config;
 use crate::measure::{ArcSums, Diagnostics};
 use crate::sim::{Simulation, MASS, RADIUS};
-use crate::stats::{estimate, Estimate};
+use crate::stats::{estimate_with_mean, Estimate};
 use crate::EngineError;
 use granlift_contact::restitution::{restitution, RestitutionFormula};
 use granlift_theory::{dilute_force, Obstacle, Stream};
@@ -125,11 +127,12 @@ pub struct Summary {
     pub drag_normal: Estimate,
     /// Friction part of the drag.
     pub drag_tangential: Estimate,
-    /// Area fraction of the incoming stream (vx > 0, 0.1 L_X ≤ x ≤ 0.3 L_X).
-    pub upstream_area_fraction: f64,
+    /// Area fraction of the incoming stream (vx > 0, 0.1 L_X ≤ x ≤ 0.3 L_X); `None` before
+    /// the first sample.
+    pub upstream_area_fraction: Option<f64>,
     /// Restitution of the contact law.
     pub restitution: RestitutionReport,
-    /// Dilute-stream theory (absent without an obstacle).
+    /// Dilute-stream theory (absent without an obstacle or before the first sample of ν).
     pub theory: Option<TheoryReport>,
     /// Arc statistics.
     pub arcs: Arcs,
@@ -157,8 +160,18 @@ pub struct Summary {
     /// the figures then come from `measured_steps` steps only.
     #[serde(default)]
     pub interrupted: bool,
+    /// Whether the run passed every hard sanity limit ([`crate::sanity`]).
+    #[serde(default = "yes")]
+    pub valid: bool,
+    /// The sanity checks that did not pass, warnings and errors.
+    #[serde(default)]
+    pub warnings: Vec<crate::sanity::Finding>,
     /// The full configuration of the run.
     pub config: Config,
+}
+
+fn yes() -> bool {
+    true
 }
 
 fn ratio(a: f64, b: f64) -> Option<f64> {
@@ -181,7 +194,9 @@ impl Simulation {
     /// Reduces the accumulators to the summary; `wall_seconds` is the stepping time.
     pub fn summary(&self, wall_seconds: f64) -> Result<Summary, EngineError> {
         let m = &self.meas;
-        let comp = |k| estimate(&m.forces.component(k));
+        // The mean over every measured step (like the arcs, profiles and fields, which count
+        // every step too), the errors from the complete blocks.
+        let comp = |k| estimate_with_mean(&m.forces.component(k), m.forces.mean(k));
         let cfg = &self.config;
         let c = &cfg.contact;
         let g = self.law.normal.gamma_n();
@@ -204,12 +219,11 @@ impl Simulation {
             grain_grain: pair(0.5 * MASS)?,
             grain_obstacle: pair(MASS)?,
         };
-        let nu = if m.upstream_samples > 0 {
-            m.upstream_fraction_sum / m.upstream_samples as f64
-        } else {
-            0.0
-        };
-        let theory = if cfg.obstacle.enabled {
+        let nu =
+            (m.upstream_samples > 0).then(|| m.upstream_fraction_sum / m.upstream_samples as f64);
+        let mut warnings = crate::sanity::before(cfg);
+        warnings.extend(crate::sanity::after(&m.diagnostics));
+        let theory = if let (true, Some(nu)) = (cfg.obstacle.enabled, nu) {
             let o = Obstacle {
                 a: cfg.obstacle.a,
                 k: cfg.obstacle.k,
@@ -277,8 +291,10 @@ impl Simulation {
             },
             steps: self.step,
             measured_steps: m.steps,
-            interrupted: m.steps < cfg.run.measure_steps as u64,
-            config: cfg.clone(),
+            interrupted: self.stopped_early,
+            valid: crate::sanity::valid(&warnings),
+            warnings,
+            config: cfg.resolved(),
         })
     }
 }

@@ -66,10 +66,8 @@ impl Quantity {
 
     fn of_estimates<'a>(e: impl Iterator<Item = &'a Estimate>) -> Self {
         // A run without a complete block has no mean of its own.
-        let (values, within): (Vec<f64>, Vec<Option<f64>>) = e
-            .filter(|e| e.n_blocks > 0)
-            .map(|e| (e.mean, e.sem))
-            .unzip();
+        let (values, within): (Vec<f64>, Vec<Option<f64>>) =
+            e.filter_map(|e| e.mean.map(|m| (m, e.sem))).unzip();
         Self::of(&values, &within)
     }
 }
@@ -79,6 +77,9 @@ impl Quantity {
 pub struct PointStats {
     /// Runs that went into the point.
     pub n_runs: usize,
+    /// How many of them went past a hard sanity limit (`"valid": false`; their numbers are
+    /// in the statistics all the same).
+    pub n_invalid: usize,
     /// Lift (force on the obstacle along +y).
     pub lift: Quantity,
     /// Drag (along +x).
@@ -189,7 +190,7 @@ impl PointStats {
         let q = |f: fn(&Summary) -> &Estimate| Quantity::of_estimates(runs.iter().map(|s| f(s)));
         let nu_values: Vec<f64> = runs
             .iter()
-            .map(|s| s.upstream_area_fraction)
+            .filter_map(|s| s.upstream_area_fraction)
             .filter(|v| v.is_finite() && *v > 0.0)
             .collect();
         let nu = Quantity::of(&nu_values, &[]);
@@ -251,6 +252,7 @@ impl PointStats {
         };
         Ok(Self {
             n_runs: runs.len(),
+            n_invalid: runs.iter().filter(|r| !r.valid).count(),
             lift,
             drag,
             lift_normal: q(|s| &s.lift_normal),

@@ -27,12 +27,49 @@ use std::f64::consts::PI;
 /// The obstacle: major semi-axis `a`, aspect ratio `k = b/a`, tilt `phi` (radians).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct Obstacle {
-    /// Major semi-axis.
+    /// Major semi-axis, in `(0, 10⁶]`.
     pub a: f64,
     /// Aspect ratio `b/a ∈ (0, 1]`.
     pub k: f64,
-    /// Tilt of the major axis from `+x` (radians).
+    /// Tilt of the major axis from `+x` (radians), `|φ| ≤ 1000`.
     pub phi: f64,
+}
+
+/// The largest semi-axis the quadrature is evaluated for (its integrand has `a³` terms).
+pub const MAX_A: f64 = 1e6;
+/// The largest |φ|: beyond it the argument of sin and cos has lost the digits of φ mod 2π
+/// (an error of |φ|·10⁻¹⁶ rad); the force is π-periodic in φ, so reduce it first.
+pub const MAX_PHI: f64 = 1000.0;
+
+/// `Ok` when `value` is finite and `ok`; else the typed error naming the input and its range.
+fn in_range(
+    name: &'static str,
+    value: f64,
+    ok: bool,
+    expected: &'static str,
+) -> Result<(), TheoryError> {
+    if value.is_finite() && ok {
+        Ok(())
+    } else {
+        Err(TheoryError::OutOfRange {
+            name,
+            value,
+            expected,
+        })
+    }
+}
+
+impl Obstacle {
+    fn validate(&self) -> Result<(), TheoryError> {
+        in_range("a", self.a, self.a > 0.0 && self.a <= MAX_A, "in (0, 1e6]")?;
+        in_range("k", self.k, self.k > 0.0 && self.k <= 1.0, "in (0, 1]")?;
+        in_range(
+            "phi",
+            self.phi,
+            self.phi.abs() <= MAX_PHI,
+            "in [-1000, 1000] (the force is pi-periodic in phi: reduce it)",
+        )
+    }
 }
 
 /// The incoming stream and its collisions with the obstacle.
@@ -71,22 +108,16 @@ impl Stream {
     }
 
     fn validate(&self) -> Result<(), TheoryError> {
-        let check = |name, value: f64, ok: bool, expected| {
-            if value.is_finite() && ok {
-                Ok(())
-            } else {
-                Err(TheoryError::OutOfRange {
-                    name,
-                    value,
-                    expected,
-                })
-            }
-        };
-        check("nu", self.nu, self.nu >= 0.0, ">= 0")?;
-        check("u", self.u, true, "finite")?;
-        check("m", self.m, self.m > 0.0, "> 0")?;
-        check("d", self.d, self.d > 0.0, "> 0")?;
-        check("e", self.e, (0.0..=1.0).contains(&self.e), "in [0, 1]")
+        in_range(
+            "nu",
+            self.nu,
+            (0.0..1.0).contains(&self.nu),
+            "an area fraction in [0, 1)",
+        )?;
+        in_range("u", self.u, self.u > 0.0, "> 0: the stream moves along +x")?;
+        in_range("m", self.m, self.m > 0.0, "> 0")?;
+        in_range("d", self.d, self.d > 0.0, "> 0")?;
+        in_range("e", self.e, (0.0..=1.0).contains(&self.e), "in [0, 1]")
     }
 }
 
@@ -130,6 +161,7 @@ pub fn dilute_force(
     offset: f64,
 ) -> Result<DiluteForce, TheoryError> {
     stream.validate()?;
+    obstacle.validate()?;
     if !(offset.is_finite() && offset >= 0.0) {
         return Err(TheoryError::OutOfRange {
             name: "offset",
@@ -177,6 +209,7 @@ pub fn dilute_force_by_theta(
     offset: f64,
 ) -> Result<(f64, f64), TheoryError> {
     stream.validate()?;
+    obstacle.validate()?;
     let e = Ellipse::from_aspect(obstacle.a, obstacle.k, Point::origin(), obstacle.phi)?;
     let (a2, b2) = (e.a() * e.a(), e.b() * e.b());
     let f = |th: f64| {

@@ -28,8 +28,8 @@ pub enum TheoryError {
     /// The obstacle is not a valid ellipse.
     #[error("invalid obstacle")]
     Geom(#[from] granlift_geom::GeomError),
-    /// A stream parameter is out of range.
-    #[error("stream parameter `{name}` = {value} is out of range ({expected})")]
+    /// A parameter of the stream or the obstacle is out of range.
+    #[error("parameter `{name}` = {} is out of range ({expected})", number(*value))]
     OutOfRange {
         /// Parameter name.
         name: &'static str,
@@ -38,4 +38,13 @@ pub enum TheoryError {
         /// What was expected.
         expected: &'static str,
     },
+}
+
+/// A number for messages: plain, or in exponent form when very large or small.
+fn number(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
 }

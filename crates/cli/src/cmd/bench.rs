@@ -50,7 +50,7 @@ pub struct BenchArgs {
 struct Row {
     case: &'static str,
     gamma_n: f64,
-    n: i64,
+    n: u64,
     threads: usize,
     steps: u64,
     wall_seconds: f64,
@@ -80,11 +80,12 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
     }
     let rebuilds0 = sims[0].neighbor_rebuilds();
     let wall = advance_at_once(&mut sims, args.steps)?;
-    let n = sims[0].particles().len() as i64;
-    let ps = (n as u64 * args.steps * threads as u64) as f64;
+    let n = sims[0].particles().len() as u64;
+    let ps = (n * args.steps * threads as u64) as f64;
     Ok(Row {
         case: if large { "large" } else { "small" },
-        gamma_n,
+        // The γ_n the runs used, after any --set.
+        gamma_n: sims[0].law().normal.gamma_n(),
         n,
         threads,
         steps: args.steps,

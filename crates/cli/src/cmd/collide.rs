@@ -17,6 +17,7 @@ pub enum Against {
 
 /// Flags of `granlift collide`.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct CollideArgs {
     /// Normal damping rate γ_n (damping force γ_n m_eff v_n) [default: 10].
     #[arg(long, conflicts_with = "e")]

@@ -25,14 +25,23 @@ pub struct LammpsDataArgs {
     /// Override one key (repeatable), as for `granlift run`.
     #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
     set: Vec<String>,
-    /// Output data file.
+    /// Output data file (an existing one is kept unless --force).
     #[arg(long, value_name = "FILE")]
     out: PathBuf,
+    /// Replace an existing output file.
+    #[arg(long)]
+    force: bool,
 }
 
 /// Runs the subcommand.
 pub fn run(args: &LammpsDataArgs) -> anyhow::Result<ExitCode> {
     let cfg = load_config(args.config.as_deref(), &args.set)?;
+    if args.out.is_dir() {
+        bail!("{} is a directory; give a file name", args.out.display());
+    }
+    if args.out.exists() && !args.force {
+        bail!("{} exists (--force replaces it)", args.out.display());
+    }
     if cfg.obstacle.enabled && cfg.obstacle.k != 1.0 {
         bail!("LAMMPS has no ellipse: set obstacle.k=1 (a circle) or obstacle.enabled=false");
     }

@@ -205,6 +205,7 @@ pub fn run(args: &ReproduceArgs) -> anyhow::Result<ExitCode> {
             shard: args.shard,
             task: None,
             update: false,
+            allow_unphysical: false,
             quiet: args.quiet,
         },
     )?;

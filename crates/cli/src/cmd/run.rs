@@ -1,35 +1,84 @@
-//! `granlift run`: one simulation from a config (or the defaults), written to a directory.
+//! `granlift run`: one simulation from a config (or the defaults), written to a directory
+//! (docs/outputs.md).
 //!
-//! Everything is validated and the grains are placed before any file is written. Outputs are
-//! written into a temporary sibling directory that is renamed to the final name at the end,
-//! so a failed run leaves no half-written output directory. Ctrl-C (SIGINT) stops the run at
-//! the next 1000-step boundary and writes what was measured so far, flagged
-//! `"interrupted": true` in summary.json (exit status 130); a second Ctrl-C exits at once.
+//! Everything is validated, the physical sanity of the configuration checked
+//! (docs/model.md, "Sanity checks"), the output directory reserved and its partial sibling
+//! created before the first step, so that a bad input or an unwritable destination fails at
+//! once. The run writes into `.NAME.partial-PID/` — frames as it goes, a checkpoint every
+//! `run.checkpoint_every` steps — and the directory is renamed to its name at the end. A
+//! signal (Ctrl-C, SIGTERM, SIGHUP, SIGUSR1) stops the run after the current step; it writes a
+//! checkpoint and what was measured so far, flagged `"interrupted": true`, and exits with
+//! 128 + the signal's number; `granlift run --resume DIR` continues it, or one that was killed
+//! outright, from its last checkpoint, to the results the uninterrupted run would have given.
+//!
+//! Exit status: 0, 2 for bad input, 3 for a run past a hard sanity limit (refused before it
+//! starts, or flagged `"valid": false` after; `--allow-unphysical` runs it and exits 0), 128 +
+//! the signal's number when stopped.
 
+use crate::interrupt::Stop;
+use crate::rundir::{read_checkpoint, run_into, Resumed, CHECKPOINT};
 use anyhow::{bail, Context};
 use clap::Args;
 use granlift_engine::config::apply_override;
-use granlift_engine::{Config, Simulation};
+use granlift_engine::sanity::{Finding, Severity};
+use granlift_engine::{Config, Simulation, Summary};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Flags of `granlift run`.
 #[derive(Debug, Args)]
 pub struct RunArgs {
-    /// Configuration file, TOML (`.toml`) or JSON (`.json`); absent: all defaults (the paper's
-    /// a = 10, k = 0.8, γ_n = 10, φ = −π/4 case, N = 2500, L = 100, short run lengths).
-    #[arg(long, value_name = "FILE")]
+    /// Configuration file, TOML, or JSON by the extension `.json` (any case); absent: all
+    /// defaults (the paper's a = 10, k = 0.8, γ_n = 10, φ = −π/4 case, N = 2500, L = 100,
+    /// short run lengths).
+    #[arg(long, value_name = "FILE", conflicts_with = "resume")]
     pub config: Option<PathBuf>,
     /// Override one key, e.g. `--set obstacle.phi=-0.5 --set flow.boundary_y=walls`
     /// (repeatable; applied after the file).
-    #[arg(long = "set", value_name = "SECTION.KEY=VALUE")]
+    #[arg(
+        long = "set",
+        value_name = "SECTION.KEY=VALUE",
+        conflicts_with = "resume"
+    )]
     pub set: Vec<String>,
     /// Output directory [default: runs/<UTC timestamp>]; must not exist or be empty.
-    #[arg(long, value_name = "DIR")]
+    #[arg(long, value_name = "DIR", conflicts_with = "resume")]
     pub out: Option<PathBuf>,
+    /// Continue the run of DIR (as given to --out) from its last checkpoint: one stopped by a
+    /// signal, or one killed outright.
+    #[arg(long, value_name = "DIR")]
+    pub resume: Option<PathBuf>,
+    /// Run even past the hard sanity limits (docs/model.md); the results are still flagged
+    /// `"valid": false`.
+    #[arg(long)]
+    pub allow_unphysical: bool,
     /// No progress bar.
     #[arg(long)]
     pub quiet: bool,
+}
+
+/// Finds the non-finite numbers of a TOML document (TOML has `nan` and `inf`, JSON does not):
+/// their dotted keys.
+fn non_finite(v: &toml::Value, path: &str, out: &mut Vec<String>) {
+    match v {
+        toml::Value::Float(f) if !f.is_finite() => out.push(format!("`{path}` = {f}")),
+        toml::Value::Table(t) => {
+            for (k, v) in t {
+                let p = if path.is_empty() {
+                    k.clone()
+                } else {
+                    format!("{path}.{k}")
+                };
+                non_finite(v, &p, out);
+            }
+        }
+        toml::Value::Array(a) => {
+            for (i, v) in a.iter().enumerate() {
+                non_finite(v, &format!("{path}[{i}]"), out);
+            }
+        }
+        _ => {}
+    }
 }
 
 /// Reads a config file (or none) and applies overrides.
@@ -39,13 +88,24 @@ pub fn load_config(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Confi
         Some(p) => {
             let text = std::fs::read_to_string(p)
                 .with_context(|| format!("cannot read config {}", p.display()))?;
-            let is_json = p.extension().is_some_and(|e| e == "json");
+            let is_json = p
+                .extension()
+                .is_some_and(|e| e.eq_ignore_ascii_case("json"));
             if is_json {
                 serde_json::from_str(&text)
                     .with_context(|| format!("config {} is not valid JSON", p.display()))?
             } else {
-                toml::from_str(&text)
-                    .with_context(|| format!("config {} is not valid TOML", p.display()))?
+                let t: toml::Value = toml::from_str(&text)
+                    .with_context(|| format!("config {} is not valid TOML", p.display()))?;
+                let mut bad = Vec::new();
+                non_finite(&t, "", &mut bad);
+                if !bad.is_empty() {
+                    bail!(
+                        "invalid config: {}: must be a finite number",
+                        bad.join(", ")
+                    );
+                }
+                serde_json::to_value(t).context("config conversion")?
             }
         }
     };
@@ -117,46 +177,157 @@ fn reserve_output(out: Option<&Path>) -> anyhow::Result<(PathBuf, bool)> {
     bail!("no free output directory name runs/{stamp}-K")
 }
 
+/// Prints the findings of the sanity checks on standard error.
+fn tell(findings: &[Finding]) {
+    for f in findings {
+        let what = match f.severity {
+            Severity::Warning => "warning",
+            Severity::Error => "unphysical",
+        };
+        eprintln!("granlift: {what} ({}): {}", f.code, f.message);
+    }
+}
+
+/// Where to resume the run of `dir`: its own directory when a stopped run published partial
+/// results there, else the newest partial sibling with a checkpoint whose process is gone.
+fn resume_source(dir: &Path) -> anyhow::Result<PathBuf> {
+    if dir.join(CHECKPOINT).exists() {
+        return Ok(dir.to_path_buf());
+    }
+    let name = dir
+        .file_name()
+        .with_context(|| format!("{} has no name", dir.display()))?
+        .to_string_lossy()
+        .into_owned();
+    let prefix = format!(".{name}.partial-");
+    let parent = crate::files::parent_of(dir);
+    let mut found: Vec<(std::time::SystemTime, PathBuf)> = Vec::new();
+    for e in
+        std::fs::read_dir(parent).with_context(|| format!("cannot read {}", parent.display()))?
+    {
+        let e = e?;
+        let f = e.file_name().to_string_lossy().into_owned();
+        let Some(pid) = f.strip_prefix(&prefix) else {
+            continue;
+        };
+        let ck = e.path().join(CHECKPOINT);
+        if !ck.exists() {
+            continue;
+        }
+        if pid
+            .parse::<u32>()
+            .is_ok_and(|p| p != std::process::id() && Path::new(&format!("/proc/{p}")).exists())
+        {
+            bail!("{} is being run by process {pid}", dir.display());
+        }
+        let t = std::fs::metadata(&ck)
+            .and_then(|m| m.modified())
+            .unwrap_or(std::time::UNIX_EPOCH);
+        found.push((t, e.path()));
+    }
+    found.sort();
+    found.pop().map(|(_, p)| p).with_context(|| {
+        format!("nothing to resume in {}: no checkpoint there or in a partial .{name}.partial-* beside it", dir.display())
+    })
+}
+
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
-    let cfg = load_config(args.config.as_deref(), &args.set)?;
-    // The output is reserved and its partial directory created before the first step, so
-    // that an unwritable destination fails now and not after the run.
-    let (out, created) = reserve_output(args.out.as_deref())?;
-    let partial = crate::files::partial_sibling(&out)?;
-    let _ = std::fs::remove_dir_all(&partial);
-    let made = std::fs::create_dir(&partial)
-        .with_context(|| format!("cannot create {}", partial.display()))
-        .and_then(|()| {
-            let probe = partial.join(".write-test");
-            crate::files::write_file_durable(&probe, b"granlift\n")?;
-            std::fs::remove_file(&probe)
-                .with_context(|| format!("cannot remove {}", probe.display()))
-        });
-    let give_up = || {
-        let _ = std::fs::remove_dir_all(&partial);
-        if created {
-            let _ = std::fs::remove_dir(&out);
-        }
+    let stop = crate::interrupt::stop_signals();
+    let (out, partial, created, start): (PathBuf, PathBuf, bool, Result<Simulation, Resumed>) =
+        match &args.resume {
+            Some(dir) => {
+                let src = resume_source(dir)?;
+                let partial = crate::files::partial_sibling(dir)?;
+                if src != partial {
+                    let _ = std::fs::remove_dir_all(&partial);
+                    std::fs::rename(&src, &partial).with_context(|| {
+                        format!("cannot move {} to {}", src.display(), partial.display())
+                    })?;
+                }
+                // The published partial results, if any, are about to be replaced.
+                let created = !dir.exists();
+                if created {
+                    std::fs::create_dir_all(dir)
+                        .with_context(|| format!("cannot create {}", dir.display()))?;
+                }
+                let resumed = read_checkpoint(&partial)?
+                    .with_context(|| format!("no checkpoint in {}", partial.display()))?;
+                eprintln!(
+                    "granlift: resuming {} at step {} of {}",
+                    dir.display(),
+                    resumed.sim.steps(),
+                    resumed.sim.config().run.thermal_steps + resumed.sim.config().run.measure_steps
+                );
+                (dir.clone(), partial, created, Err(resumed))
+            }
+            None => {
+                let cfg = load_config(args.config.as_deref(), &args.set)?;
+                let before = granlift_engine::sanity::before(&cfg);
+                tell(&before);
+                if !granlift_engine::sanity::valid(&before) && !args.allow_unphysical {
+                    eprintln!("granlift: error: the configuration is past a hard sanity limit (docs/model.md, \"Sanity checks\"); --allow-unphysical runs it anyway");
+                    return Ok(ExitCode::from(3));
+                }
+                // The output is reserved and its partial directory created before the first
+                // step, so that an unwritable destination fails now and not after the run.
+                let (out, created) = reserve_output(args.out.as_deref())?;
+                let partial = crate::files::partial_sibling(&out)?;
+                let _ = std::fs::remove_dir_all(&partial);
+                let made = std::fs::create_dir(&partial)
+                    .with_context(|| format!("cannot create {}", partial.display()))
+                    .and_then(|()| {
+                        let probe = partial.join(".write-test");
+                        crate::files::write_file_durable(&probe, b"granlift\n")?;
+                        std::fs::remove_file(&probe)
+                            .with_context(|| format!("cannot remove {}", probe.display()))
+                    });
+                if let Err(e) = made {
+                    let _ = std::fs::remove_dir_all(&partial);
+                    if created {
+                        let _ = std::fs::remove_dir(&out);
+                    }
+                    return Err(e);
+                }
+                let sim = match Simulation::new(cfg) {
+                    Ok(s) => s,
+                    Err(e) => {
+                        let _ = std::fs::remove_dir_all(&partial);
+                        if created {
+                            let _ = std::fs::remove_dir(&out);
+                        }
+                        return Err(e.into());
+                    }
+                };
+                (out, partial, created, Ok(sim))
+            }
+        };
+    let total = match &start {
+        Ok(s) => s.config().run.thermal_steps + s.config().run.measure_steps,
+        Err(r) => r.sim.config().run.thermal_steps + r.sim.config().run.measure_steps,
     };
-    if let Err(e) = made {
-        give_up();
-        return Err(e);
-    }
-    let result = (|| -> anyhow::Result<(granlift_engine::Summary, bool)> {
-        // Ctrl-C stops the run at the next 1000-step boundary and the results so far are
-        // written (summary.json says `"interrupted": true`); a second Ctrl-C exits at once.
-        let stop = crate::interrupt::stop_flag();
-        let mut sim = Simulation::new(cfg.clone())?;
-        let total = (cfg.run.thermal_steps + cfg.run.measure_steps) as u64;
+    let done = match &start {
+        Ok(_) => 0,
+        Err(r) => r.sim.steps(),
+    };
+    let mut told: Vec<Finding> = Vec::new();
+    let result = (|| -> anyhow::Result<(Summary, bool)> {
         let bar = crate::progress::bar(
             total,
             "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta} left)",
             args.quiet,
         );
-        let r = crate::rundir::run_into(&mut sim, &partial, &mut |k| bar.inc(k), &|| {
-            stop.load(std::sync::atomic::Ordering::SeqCst)
-        })?;
+        bar.set_position(done);
+        let r = run_into(
+            start,
+            &partial,
+            &mut |k| bar.inc(k),
+            &|| stop.requested(),
+            &mut |f| {
+                bar.suspend(|| tell(std::slice::from_ref(f)));
+                told.push(f.clone());
+            },
+        )?;
         bar.finish_and_clear();
         crate::files::publish_dir(&partial, &out)?;
         Ok(r)
@@ -164,32 +335,77 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let (summary, interrupted) = match result {
         Ok(r) => r,
         Err(e) => {
-            give_up();
+            // A run that could not write keeps its checkpoint, if it has one, for --resume
+            // once the disk has room; one whose physics failed (deterministically: it would
+            // fail again) leaves nothing.
+            let physics = e.chain().any(|c| c.is::<granlift_engine::EngineError>());
+            if partial.join(CHECKPOINT).exists() && !physics {
+                eprintln!(
+                    "granlift: the last checkpoint is kept in {} (granlift run --resume {})",
+                    partial.display(),
+                    out.display()
+                );
+            } else {
+                let _ = std::fs::remove_dir_all(&partial);
+                if created {
+                    let _ = std::fs::remove_dir(&out);
+                }
+            }
             return Err(e);
         }
     };
+    report(args, &out, &summary, interrupted, &stop, total, &told)
+}
+
+/// Prints the outcome and chooses the exit status.
+fn report(
+    args: &RunArgs,
+    out: &Path,
+    summary: &Summary,
+    interrupted: bool,
+    stop: &Stop,
+    total: u64,
+    told: &[Finding],
+) -> anyhow::Result<ExitCode> {
+    // What the checks before the run and those during it have not said yet.
+    let said = |w: &Finding| {
+        granlift_engine::sanity::before(&summary.config).contains(w)
+            || told
+                .iter()
+                .any(|t| t.code == w.code && t.severity == w.severity)
+    };
+    let fresh: Vec<Finding> = summary
+        .warnings
+        .iter()
+        .filter(|w| !said(w))
+        .cloned()
+        .collect();
+    tell(&fresh);
     if interrupted {
         eprintln!(
-            "granlift: interrupted after {} of {} steps; partial results written to {}",
+            "granlift: stopped by {} after {} of {total} steps; partial results and a checkpoint written to {} (granlift run --resume {} continues)",
+            stop.name(),
             summary.steps,
-            cfg.run.thermal_steps + cfg.run.measure_steps,
+            out.display(),
             out.display()
         );
-        return Ok(ExitCode::from(130));
+        return Ok(ExitCode::from(stop.exit_code().unwrap_or(130)));
     }
     if !args.quiet {
-        let sem = |s: Option<f64>| s.map_or("n/a".to_string(), |v| format!("{v:.3}"));
+        let est = |e: &granlift_engine::stats::Estimate| match (e.mean, e.sem) {
+            (None, _) => "n/a (no measured step)".to_string(),
+            (Some(m), Some(s)) => format!("{m:.3} ± {s:.3}"),
+            (Some(m), None) => format!("{m:.3} ± n/a (fewer than 2 complete blocks)"),
+        };
         println!("wrote {}", out.display());
         println!(
-            "lift = {:.3} ± {}   drag = {:.3} ± {}",
-            summary.lift.mean,
-            sem(summary.lift.sem),
-            summary.drag.mean,
-            sem(summary.drag.sem)
+            "lift = {}   drag = {}",
+            est(&summary.lift),
+            est(&summary.drag)
         );
         if let Some(t) = &summary.theory {
             println!(
-                "theory at nu = {:.4}, e = {:.4}: lift = {:.3}, drag = {:.3} (enlarged by d/2: drag = {:.3})",
+                "theory at nu = {:.4}, e = {:.4}: lift = {:.3}, drag = {:.3} (enlarged by d/2: drag = {:.3}); expect about half the theory's lift at a = 10, a quarter at a = 40 (the shock, docs/reproduction.md)",
                 t.nu, t.e, t.lift, t.drag, t.drag_enlarged
             );
         }
@@ -197,6 +413,15 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
             "{:.2} ns per particle-step",
             summary.perf.ns_per_particle_step
         );
+    }
+    if !summary.valid {
+        eprintln!(
+            "granlift: the run went past a hard sanity limit: its results are flagged \"valid\": false in {}/summary.json",
+            out.display()
+        );
+        if !args.allow_unphysical {
+            return Ok(ExitCode::from(3));
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

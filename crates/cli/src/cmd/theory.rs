@@ -15,12 +15,13 @@ use std::process::ExitCode;
 
 /// Flags of `granlift theory`.
 #[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
 pub struct TheoryArgs {
     /// Major semi-axis a of the ellipse (unit: d).
     #[arg(long, default_value_t = 10.0)]
     a: f64,
     /// Aspect ratio k = b/a in (0, 1]; repeat or comma-separate for several curves
-    /// [default: 0.8,0.5,0.2].
+    /// [default: 0.8,0.5,0.2; with --phi, 0.8].
     #[arg(long, value_delimiter = ',')]
     k: Vec<f64>,
     /// Tilt φ of the major axis from +x, radians, counter-clockwise positive. Given: evaluate
@@ -79,12 +80,23 @@ fn point_json(args: &TheoryArgs, r: &Row) -> serde_json::Value {
     })
 }
 
+/// A number for messages: plain, or in exponent form when very large or small.
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
 /// Runs the subcommand.
 pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
-    let ks = if args.k.is_empty() {
-        vec![0.8, 0.5, 0.2]
-    } else {
-        args.k.clone()
+    // One point (--phi) is at k = 0.8 unless --k says otherwise; the table has the paper's
+    // three k.
+    let ks = match (args.k.is_empty(), args.phi.is_some()) {
+        (false, _) => args.k.clone(),
+        (true, true) => vec![0.8],
+        (true, false) => vec![0.8, 0.5, 0.2],
     };
     let phis: Vec<f64> = match args.phi {
         Some(p) => vec![p],
@@ -107,12 +119,18 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
     let mut rows = Vec::new();
     for &k in &ks {
         for &phi in &phis {
-            let f = dilute_force(&Obstacle { a: args.a, k, phi }, &stream, offset)
-                .with_context(|| format!("theory at a = {}, k = {k}, phi = {phi}", args.a))?;
+            let f = dilute_force(&Obstacle { a: args.a, k, phi }, &stream, offset).with_context(
+                || format!("theory at --a {} --k {k} --phi {}", num(args.a), num(phi)),
+            )?;
             rows.push(Row { k, phi, f });
         }
     }
 
+    for path in args.csv.iter().chain(&args.plot) {
+        if path.is_dir() {
+            bail!("{} is a directory; give a file name", path.display());
+        }
+    }
     if let Some(path) = &args.csv {
         if path.exists() && !args.force {
             bail!("{} exists (--force replaces it)", path.display());

@@ -5,13 +5,15 @@
 //! (rerunning resumes an interrupted sweep), and a finished task whose configuration differs
 //! from the sweep's is an error that stops the command before it starts. Each task is then
 //! claimed when a worker takes it (its partial directory created atomically, so two processes
-//! never run the same task), run, and published by renaming the directory. Ctrl-C stops every
-//! run at its next 1000-step boundary; the interrupted tasks leave nothing, and the next
-//! `sweep run` runs them again. A second Ctrl-C exits at once (their partial directories are
-//! then stale and are taken over by the next run).
+//! never run the same task), run, and published by renaming the directory. A signal (Ctrl-C,
+//! SIGTERM, SIGHUP, SIGUSR1) stops every run after its current step; each stopped task keeps
+//! its checkpoint in its partial directory, and the next `sweep run` resumes it from there, as
+//! it resumes a task whose process was killed outright (from its last periodic checkpoint). A
+//! second Ctrl-C exits at once.
 //!
 //! Exit status: 0 when every selected task is done (or running in another process), 1 when
-//! some failed (their errors are in `DIR/failed/`), 130 when interrupted, 2 on bad input.
+//! some failed (their errors are in `DIR/failed/`), 128 + the signal's number when stopped, 2
+//! on bad input.
 
 use super::layout::{now_s, Claim, Failure, Layout, Owner, State, TaskRecord};
 use super::{load_sweep, particle_steps, select};
@@ -22,7 +24,7 @@ use granlift_sweep::{Shard, Sweep, Task};
 use indicatif::ProgressBar;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
 /// Flags of `granlift sweep run`.
@@ -53,6 +55,10 @@ pub struct ExecOptions {
     /// where their configurations match; a finished task that differs is still an error).
     #[arg(long)]
     pub update: bool,
+    /// Run even the grid points past a hard sanity limit (docs/model.md, "Sanity checks");
+    /// their runs are flagged `"valid": false` and counted in the table's `n_invalid`.
+    #[arg(long)]
+    pub allow_unphysical: bool,
     /// No progress bar and no line per task.
     #[arg(long)]
     pub quiet: bool,
@@ -71,7 +77,7 @@ enum Outcome {
 struct Ctx<'a> {
     layout: &'a Layout,
     owner: Owner,
-    stop: &'a AtomicBool,
+    stop: &'a crate::interrupt::Stop,
     bar: &'a ProgressBar,
     /// Print a line per task on stderr (the bar is hidden: not a terminal).
     lines: bool,
@@ -117,29 +123,50 @@ impl Ctx<'_> {
             Ok(None) => return Outcome::Elsewhere,
             Err(e) => return self.fail(task, format!("{e:#}")),
         };
-        let mut sim = match Simulation::new(task.config.clone()) {
-            Ok(s) => s,
+        // A task taken over from a process that was stopped or killed resumes from its
+        // checkpoint.
+        let dir = claim.dir().to_path_buf();
+        let start = match crate::rundir::read_checkpoint(&dir) {
+            Ok(Some(r)) if r.sim.config() == &task.config => Err(r),
+            Ok(_) => match Simulation::new(task.config.clone()) {
+                Ok(s) => Ok(s),
+                Err(e) => {
+                    claim.abandon();
+                    return self.fail(task, format!("{:#}", anyhow::Error::from(e)));
+                }
+            },
             Err(e) => {
                 claim.abandon();
-                return self.fail(task, format!("{:#}", anyhow::Error::from(e)));
+                return self.fail(task, format!("{e:#}"));
             }
         };
-        let n = task.config.system.n as u64;
-        let dir = claim.dir().to_path_buf();
+        let n = task.config.system.n;
         let result = crate::rundir::run_into(
-            &mut sim,
+            start,
             &dir,
             &mut |k| {
                 self.bar.inc(k * n);
                 claim.heartbeat();
             },
-            &|| self.stop.load(Ordering::SeqCst),
+            &|| self.stop.requested(),
+            &mut |f| {
+                self.say(format!(
+                    "task {} {}: {} ({}): {}",
+                    task.id,
+                    task.name,
+                    match f.severity {
+                        granlift_engine::sanity::Severity::Warning => "warning",
+                        granlift_engine::sanity::Severity::Error => "unphysical",
+                    },
+                    f.code,
+                    f.message
+                ))
+            },
         );
         let summary = match result {
-            Ok((_, true)) => {
-                claim.abandon();
-                return Outcome::Interrupted;
-            }
+            // Stopped: the partial directory keeps the checkpoint; the next `sweep run` takes
+            // the task over and resumes it.
+            Ok((_, true)) => return Outcome::Interrupted,
             Ok((s, false)) => s,
             Err(e) => {
                 claim.abandon();
@@ -173,9 +200,30 @@ impl Ctx<'_> {
                 self.layout.clear_failure(&task.name);
                 let k = self.finished.fetch_add(1, Ordering::SeqCst) + 1;
                 self.bar.set_message(format!("{k}/{} tasks", self.todo));
+                let mean = |e: &granlift_engine::stats::Estimate| {
+                    e.mean.map_or("n/a".to_string(), |m| format!("{m:.3}"))
+                };
                 self.say(format!(
-                    "task {} {}: done in {:.1} s, lift = {:.3}, drag = {:.3}",
-                    task.id, task.name, wall, s.lift.mean, s.drag.mean
+                    "task {} {}: done in {:.1} s, lift = {}, drag = {}{}",
+                    task.id,
+                    task.name,
+                    wall,
+                    mean(&s.lift),
+                    mean(&s.drag),
+                    if s.valid {
+                        String::new()
+                    } else {
+                        let codes: Vec<&str> = s
+                            .warnings
+                            .iter()
+                            .filter(|w| w.severity == granlift_engine::sanity::Severity::Error)
+                            .map(|w| w.code.as_str())
+                            .collect();
+                        format!(
+                            "; NOT VALID, past a hard sanity limit ({})",
+                            codes.join(", ")
+                        )
+                    }
                 ));
                 Outcome::Done
             }
@@ -193,6 +241,40 @@ pub fn run(args: &ExecArgs) -> anyhow::Result<ExitCode> {
 pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
     let jobs = super::jobs(args.jobs)?;
     let selected = select(sweep, args.shard, args.task)?;
+    // The sanity checks that need only the configuration, once per grid point (the members
+    // of a point differ only in their seed): warnings are printed, errors stop the sweep
+    // before anything runs, as they stop `granlift run`.
+    let mut unphysical = Vec::new();
+    let mut seen = std::collections::BTreeSet::new();
+    for t in &selected {
+        if !seen.insert(t.point_name.clone()) {
+            continue;
+        }
+        for f in granlift_engine::sanity::before(&t.config) {
+            let error = f.severity == granlift_engine::sanity::Severity::Error;
+            if error {
+                unphysical.push(t.point_name.clone());
+            }
+            if !args.quiet || error {
+                eprintln!(
+                    "granlift sweep: {} at point {}: {} ({})",
+                    if error { "error" } else { "warning" },
+                    t.point_name,
+                    f.message,
+                    f.code
+                );
+            }
+        }
+    }
+    if !unphysical.is_empty() && !args.allow_unphysical {
+        unphysical.dedup();
+        eprintln!(
+            "granlift sweep: error: {} grid point(s) past a hard sanity limit (docs/model.md, \"Sanity checks\"): {}; nothing was run (--allow-unphysical runs them anyway)",
+            unphysical.len(),
+            unphysical.join(", ")
+        );
+        return Ok(ExitCode::from(3));
+    }
     let layout = Layout::new(&args.out);
     layout.prepare(sweep, args.update)?;
     let (mut todo, mut conflicts, mut done, mut elsewhere) = (Vec::new(), Vec::new(), 0, 0);
@@ -213,7 +295,7 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
             conflicts.join("\n  ")
         );
     }
-    let stop = crate::interrupt::stop_flag();
+    let stop = crate::interrupt::stop_signals();
     let total: u64 = todo.iter().map(|t| particle_steps(t)).sum();
     let bar = crate::progress::bar(
         total,
@@ -243,7 +325,7 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
     std::thread::scope(|s| {
         for _ in 0..jobs.min(todo.len()) {
             s.spawn(|| loop {
-                if stop.load(Ordering::SeqCst) {
+                if stop.requested() {
                     break;
                 }
                 let i = next.fetch_add(1, Ordering::SeqCst);
@@ -261,7 +343,7 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
         count(|o| matches!(o, Outcome::Failed)),
         count(|o| matches!(o, Outcome::Elsewhere)),
     );
-    let interrupted = stop.load(Ordering::SeqCst);
+    let interrupted = stop.requested();
     let not_started = todo.len() - outcomes.len();
     if !args.quiet {
         let stopped = count(|o| matches!(o, Outcome::Interrupted)) + not_started;
@@ -275,7 +357,7 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
         );
     }
     Ok(if interrupted {
-        ExitCode::from(130)
+        ExitCode::from(stop.exit_code().unwrap_or(130))
     } else if failed > 0 {
         ExitCode::from(1)
     } else {

@@ -13,8 +13,9 @@
 //! partial name and renamed when complete, so it exists complete or not at all. A partial
 //! directory is *running* while its owner is alive — the heartbeat (rewritten at most every
 //! 10 s while the run steps) is younger than [`STALE_AFTER_S`] and, on the owner's own host,
-//! its process exists — and *stale* otherwise (killed, or its machine lost); a later
-//! `sweep run` takes a stale task over and starts it again.
+//! its process exists — and *stale* otherwise (stopped, killed, or its machine lost); a later
+//! `sweep run` takes a stale task over and resumes it from its checkpoint
+//! (`run.checkpoint_every`), or starts it again if it has none.
 
 use crate::files::{publish_dir, write_atomic, write_file_durable};
 use anyhow::{bail, Context};
@@ -257,7 +258,8 @@ impl Layout {
     /// Whether a finished run's summary holds the configuration of `task`; the difference if
     /// not.
     pub fn config_difference(task: &Task, summary: &serde_json::Value) -> Option<String> {
-        let want = serde_json::to_value(&task.config).unwrap_or_default();
+        // A summary holds the resolved configuration (γ_n filled in).
+        let want = serde_json::to_value(task.config.resolved()).unwrap_or_default();
         let got = summary.get("config").cloned().unwrap_or_default();
         first_difference(&got, &want, "config")
     }
@@ -298,9 +300,11 @@ impl Layout {
     }
 
     /// Takes `task` for this process: `None` when a live owner holds it already. A stale
-    /// partial directory is moved away and removed first.
+    /// partial directory is moved away, its checkpoint and frames carried into the new one
+    /// (so that the task resumes where it stopped), and the rest removed.
     pub fn claim(&self, task: &Task, owner: &Owner) -> anyhow::Result<Option<Claim>> {
         let partial = self.partial(&task.name);
+        let mut stale = None;
         if partial.exists() {
             match self.state(task)? {
                 State::Stale(..) => {
@@ -316,8 +320,7 @@ impl Layout {
                     if std::fs::rename(&partial, &away).is_err() {
                         return Ok(None);
                     }
-                    std::fs::remove_dir_all(&away)
-                        .with_context(|| format!("cannot remove {}", away.display()))?;
+                    stale = Some(away);
                 }
                 _ => return Ok(None),
             }
@@ -328,6 +331,24 @@ impl Layout {
             Err(e) => {
                 return Err(e).with_context(|| format!("cannot create {}", partial.display()))
             }
+        }
+        // What the stale owner got done — its checkpoint and frames — carries over; the rest
+        // of its directory goes.
+        if let Some(away) = stale {
+            for f in [
+                crate::rundir::CHECKPOINT,
+                "frames",
+                "frames.xyz",
+                "frames.pvd",
+                "obstacle.vtp",
+            ] {
+                if away.join(f).exists() {
+                    std::fs::rename(away.join(f), partial.join(f))
+                        .with_context(|| format!("cannot take over {}", away.join(f).display()))?;
+                }
+            }
+            std::fs::remove_dir_all(&away)
+                .with_context(|| format!("cannot remove {}", away.display()))?;
         }
         let claim = Claim {
             dir: partial,

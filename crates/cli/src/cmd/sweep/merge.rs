@@ -64,6 +64,7 @@ fn header(grids: bool, axes: &[&str]) -> Vec<String> {
     let mut h: Vec<String> = grids.then(|| "grid".to_string()).into_iter().collect();
     h.extend(axes.iter().map(|s| s.to_string()));
     h.push("n_runs".into());
+    h.push("n_invalid".into());
     for q in QUANTITIES {
         for s in ["mean", "sem", "sem_within"] {
             h.push(format!("{q}_{s}"));
@@ -101,6 +102,7 @@ fn row(grid: Option<&str>, values: &[Value], name: &str, s: &PointStats) -> Vec<
     let mut r: Vec<String> = grid.map(text_cell).into_iter().collect();
     r.extend(values.iter().map(value_cell));
     r.push(s.n_runs.to_string());
+    r.push(s.n_invalid.to_string());
     let qs: [&Quantity; 6] = [
         &s.lift,
         &s.drag,

@@ -99,7 +99,7 @@ pub fn jobs(given: Option<usize>) -> anyhow::Result<usize> {
 /// Particle-steps of a task.
 pub fn particle_steps(t: &Task) -> u64 {
     let r = &t.config.run;
-    t.config.system.n as u64 * (r.thermal_steps as u64 + r.measure_steps as u64)
+    t.config.system.n * (r.thermal_steps + r.measure_steps)
 }
 
 /// Runs the subcommand.

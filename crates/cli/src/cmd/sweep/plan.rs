@@ -34,7 +34,7 @@ pub struct PlanArgs {
 
 /// The measured speed for one system size.
 struct Speed {
-    n: i64,
+    n: u64,
     lx: f64,
     ly: f64,
     tasks: usize,
@@ -45,7 +45,7 @@ struct Speed {
 
 /// Steps of warm-up and of timing for a system of `n` grains: about 5·10⁷ particle-steps
 /// each, between 500 and 5000 steps.
-fn calibration_steps(n: i64) -> u64 {
+fn calibration_steps(n: u64) -> u64 {
     (5e7 / n.max(1) as f64).clamp(500.0, 5000.0) as u64
 }
 
@@ -62,7 +62,7 @@ fn measure(cfg: &Config, jobs: usize) -> anyhow::Result<f64> {
         })
         .collect::<anyhow::Result<Vec<_>>>()?;
     let wall = crate::cmd::bench::advance_at_once(&mut sims, steps)?;
-    let ps = (cfg.system.n as u64 * steps * jobs as u64) as f64;
+    let ps = (cfg.system.n * steps * jobs as u64) as f64;
     Ok(wall * 1e9 / ps)
 }
 

@@ -1,0 +1,99 @@
+//! Checkpoints: the whole state of a simulation as bytes and back, so that a run killed at any
+//! moment continues from its last checkpoint to bit-identical results (docs/outputs.md,
+//! "Checkpoints").
+//!
+//! The state is everything a step reads: the grains (storage order) and their identities, the
+//! generator, the step counter, the neighbour list with its pair order, fresh grains and bands
+//! (its order fixes the order of the force sums), the measurement accumulators and the
+//! configuration. Scratch buffers and the thread pool are not state: they are rebuilt on
+//! restore. Format: the 8 bytes `GRANLIFT`, a little-endian `u32` version ([`VERSION`]), and
+//! the state in postcard (serde's compact binary format; f64 stored bit for bit). A restored
+//! checkpoint is validated — its configuration as a new run's, its arrays against each other
+//! — before it is used.
+
+use crate::{EngineError, Simulation};
+
+/// The format version written; a checkpoint of another version is refused.
+pub const VERSION: u32 = 1;
+const MAGIC: &[u8; 8] = b"GRANLIFT";
+
+fn bad(reason: impl Into<String>) -> EngineError {
+    EngineError::Checkpoint(reason.into())
+}
+
+impl Simulation {
+    /// The whole state as a versioned checkpoint.
+    ///
+    /// ```
+    /// use granlift_engine::{Config, Simulation};
+    /// let mut cfg = Config::default();
+    /// (cfg.system.n, cfg.system.lx, cfg.system.ly, cfg.obstacle.a) = (100, 30.0, 30.0, 3.0);
+    /// let mut a = Simulation::new(cfg).unwrap();
+    /// a.advance(50, &mut |_| {}).unwrap();
+    /// let mut b = Simulation::from_checkpoint(&a.checkpoint().unwrap()).unwrap();
+    /// a.advance(50, &mut |_| {}).unwrap();
+    /// b.advance(50, &mut |_| {}).unwrap();
+    /// assert_eq!(a.particles(), b.particles());
+    /// ```
+    pub fn checkpoint(&self) -> Result<Vec<u8>, EngineError> {
+        let mut out = Vec::with_capacity(64 + 100 * self.p.len());
+        out.extend_from_slice(MAGIC);
+        out.extend_from_slice(&VERSION.to_le_bytes());
+        let body = postcard::to_allocvec(self).map_err(|e| bad(format!("cannot encode: {e}")))?;
+        out.extend_from_slice(&body);
+        Ok(out)
+    }
+
+    /// A simulation from a checkpoint of [`Simulation::checkpoint`], validated, with its
+    /// scratch buffers and thread pool rebuilt; it steps on exactly as the one saved would.
+    pub fn from_checkpoint(bytes: &[u8]) -> Result<Self, EngineError> {
+        if bytes.len() < 12 || &bytes[..8] != MAGIC {
+            return Err(bad("not a granlift checkpoint"));
+        }
+        let version = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]);
+        if version != VERSION {
+            return Err(bad(format!(
+                "checkpoint format version {version}; this granlift reads version {VERSION}"
+            )));
+        }
+        let mut sim: Simulation = postcard::from_bytes(&bytes[12..])
+            .map_err(|e| bad(format!("damaged or truncated: {e}")))?;
+        sim.config.validate()?;
+        // What a new simulation of this configuration would build must be what was saved.
+        let fresh = Simulation::build(sim.config.clone())?;
+        if fresh.law != sim.law || fresh.ellipse != sim.ellipse || fresh.guard != sim.guard {
+            return Err(bad(
+                "its contact law or obstacle does not follow from its configuration",
+            ));
+        }
+        let n = sim.config.system.n as usize;
+        let p = &sim.p;
+        let lens = [
+            p.x.len(),
+            p.y.len(),
+            p.vx.len(),
+            p.vy.len(),
+            p.omega.len(),
+            p.fx.len(),
+            p.fy.len(),
+            p.torque.len(),
+            sim.ids.len(),
+        ];
+        if lens.iter().any(|&l| l != n) {
+            return Err(bad(format!("arrays of lengths {lens:?} for {n} grains")));
+        }
+        let mut seen = vec![false; n];
+        for &id in &sim.ids {
+            match seen.get_mut(id as usize) {
+                Some(s) if !*s => *s = true,
+                _ => return Err(bad("grain identities are not a permutation")),
+            }
+        }
+        sim.nlist.check(n).map_err(bad)?;
+        sim.cells.check(n).map_err(bad)?;
+        // Rebuilt, not stored.
+        sim.pool = fresh.pool;
+        sim.vfull = fresh.vfull;
+        Ok(sim)
+    }
+}

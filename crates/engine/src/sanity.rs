@@ -1,0 +1,226 @@
+//! Physical sanity of a run, before it starts and after it ends (docs/model.md, "Sanity
+//! checks").
+//!
+//! A configuration can pass every range check of [`crate::Config::validate`] and still not
+//! describe the paper's physics: a stream so fast that grains jump through each other in one
+//! step, a spring so soft that they pass through the obstacle. These checks catch what the
+//! time step and the contact law cannot resolve, each as a [`Finding`] with the likely cause:
+//! a warning past a soft limit, an error past a hard one. The thresholds, with the paper's
+//! values for scale (κ = 50000, U = 10, Δt = 0.001, f = 0.1):
+//!
+//! | code | quantity | warning above | error above | paper |
+//! |---|---|---|---|---|
+//! | `drift_per_step` | fastest grain's travel per step, U(1 + f)Δt, over d | 0.05 | 0.2 | 0.011 |
+//! | `impact_overlap` | overlap of a head-on impact at U on the obstacle, U√(m/κ), over d | 0.1 | 0.3 | 0.045 |
+//! | `contact_steps` | steps per grain–grain contact, π/√(2κ/m)/Δt (below) | 8 | — | 9.9 |
+//! | `inflow_spread` | f, the reinsertion's vertical spread over U | 0.5 | 1 | 0.1 |
+//! | `grain_overlap` | largest grain–grain overlap seen, over d | 0.1 | 0.3 | ≈ 0.03 |
+//! | `obstacle_overlap` | largest grain–obstacle or wall overlap seen, over d | 0.1 | 0.3 | ≈ 0.05 |
+//! | `insertion_overlap` | largest overlap a reinsertion created, over d | 0.1 | 0.3 | 0 |
+//! | `inside_obstacle` | contact-steps with a grain centre inside the ellipse, over all | 0 | 10⁻³ | 0 |
+//! | `failed_insertions` | reinsertions without a free place, over all | 0 | 0.01 | 0 |
+//! | `upstream_exits` | grains leaving upstream, over those leaving downstream | 0 | 0.01 | 0 |
+//!
+//! A run with an error finding is not *valid* (`summary.json`: `"valid": false`).
+
+use crate::config::Config;
+use crate::measure::Diagnostics;
+use serde::{Deserialize, Serialize};
+
+/// How serious a finding is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Severity {
+    /// Past the soft limit: the run goes on, the user is told.
+    Warning,
+    /// Past the hard limit: the physics is not resolved; the run is flagged invalid.
+    Error,
+}
+
+/// One check that did not pass.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Finding {
+    /// Which check (the table of the module doc).
+    pub code: String,
+    /// Warning or error.
+    pub severity: Severity,
+    /// The quantity measured or estimated.
+    pub value: f64,
+    /// The limit it passed.
+    pub limit: f64,
+    /// What it means and the likely cause.
+    pub message: String,
+}
+
+/// A number for messages: three decimals, or the exponent form when very large or small.
+fn num(v: f64) -> String {
+    if v != 0.0 && v.is_finite() && !(1e-3..1e6).contains(&v.abs()) {
+        format!("{v:.3e}")
+    } else {
+        format!("{v:.3}")
+    }
+}
+
+fn check(
+    out: &mut Vec<Finding>,
+    code: &str,
+    value: f64,
+    (warn, error): (f64, f64),
+    message: impl Fn(Severity) -> String,
+) {
+    let (severity, limit) = if value > error {
+        (Severity::Error, error)
+    } else if value > warn {
+        (Severity::Warning, warn)
+    } else {
+        return;
+    };
+    out.push(Finding {
+        code: code.into(),
+        severity,
+        value,
+        limit,
+        message: message(severity),
+    });
+}
+
+/// The checks that need only the configuration (validated).
+pub fn before(cfg: &Config) -> Vec<Finding> {
+    let mut out = Vec::new();
+    let (u, f, dt, kappa) = (cfg.flow.u, cfg.flow.f, cfg.run.dt, cfg.contact.kappa);
+    let drift = u * (1.0 + f) * dt;
+    check(&mut out, "drift_per_step", drift, (0.05, 0.2), |_| {
+        format!("the fastest grain moves {} d per step (U(1 + f)Δt): contacts start too deep and grains can pass through each other; lower run.dt or flow.u", num(drift))
+    });
+    if cfg.obstacle.enabled || cfg.flow.grain_grain {
+        let depth = u * (1.0 / kappa).sqrt();
+        check(&mut out, "impact_overlap", depth, (0.1, 0.3), |_| {
+            format!("an impact at U = {} on the obstacle overlaps it by about {} d (U√(m/κ)): the spring is too soft for the stream; raise contact.kappa or lower flow.u", num(u), num(depth))
+        });
+    }
+    // Fewer steps per contact is worse: checked the other way round.
+    let steps = std::f64::consts::PI / (2.0 * kappa).sqrt() / dt;
+    if steps < 8.0 {
+        out.push(Finding {
+            code: "contact_steps".into(),
+            severity: Severity::Warning,
+            value: steps,
+            limit: 8.0,
+            message: format!("a grain–grain contact lasts only {steps:.1} steps: the collision and its restitution are coarsely resolved; lower run.dt"),
+        });
+    }
+    check(&mut out, "inflow_spread", f, (0.5, 1.0), |_| {
+        format!("reinserted grains get vertical speeds up to {}·U, comparable to the stream: the inflow is no longer a stream along +x; lower flow.f", num(f))
+    });
+    out
+}
+
+/// The checks of a finished (or stopped) run, from its diagnostics.
+pub fn after(d: &Diagnostics) -> Vec<Finding> {
+    let mut out = Vec::new();
+    check(
+        &mut out,
+        "grain_overlap",
+        d.max_overlap_grain,
+        (0.1, 0.3),
+        |_| {
+            format!("two grains overlapped by {:.3} d: contacts are not resolved (time step too large for the speeds, or κ too small)", d.max_overlap_grain)
+        },
+    );
+    check(
+        &mut out,
+        "obstacle_overlap",
+        d.max_overlap_obstacle,
+        (0.1, 0.3),
+        |_| {
+            format!("a grain overlapped the obstacle or a wall by {:.3} d: the impact is not resolved (U·Δt or U√(m/κ) too large)", d.max_overlap_obstacle)
+        },
+    );
+    check(
+        &mut out,
+        "insertion_overlap",
+        d.max_insertion_overlap,
+        (0.1, 0.3),
+        |_| {
+            format!("a reinsertion placed a grain {:.3} d into another: the inlet is too crowded (system.n, flow.f or run.insert_tries)", d.max_insertion_overlap)
+        },
+    );
+    let contacts = d.obstacle_contacts.max(1) as f64;
+    check(
+        &mut out,
+        "inside_obstacle",
+        d.inside_contacts as f64 / contacts,
+        (0.0, 1e-3),
+        |_| {
+            format!("{} contact-steps had a grain centre inside the obstacle: grains pass through it (U·Δt or U√(m/κ) too large)", d.inside_contacts)
+        },
+    );
+    let exits = (d.downstream_exits + d.lateral_exits + d.upstream_exits).max(1) as f64;
+    check(
+        &mut out,
+        "failed_insertions",
+        d.failed_insertions as f64 / exits,
+        (0.0, 0.01),
+        |_| {
+            format!("{} reinsertions found no free place at the inlet and overlap a grain: lower system.n or raise run.insert_tries", d.failed_insertions)
+        },
+    );
+    let down = d.downstream_exits.max(1) as f64;
+    check(
+        &mut out,
+        "upstream_exits",
+        d.upstream_exits as f64 / down,
+        (0.0, 0.01),
+        |_| {
+            format!("{} grains left upstream: the shock in front of the obstacle reached the inlet; enlarge system.lx or shrink the obstacle", d.upstream_exits)
+        },
+    );
+    out
+}
+
+/// Whether no finding is an error.
+pub fn valid(findings: &[Finding]) -> bool {
+    findings.iter().all(|f| f.severity != Severity::Error)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The paper's run passes every check; the failures of the bad-input report each trip
+    /// theirs.
+    #[test]
+    fn the_paper_passes_and_unresolved_runs_do_not() {
+        assert_eq!(before(&Config::default()), vec![]);
+        assert_eq!(after(&Diagnostics::default()), vec![]);
+        let code = |cfg: &Config| -> Vec<(String, Severity)> {
+            before(cfg)
+                .into_iter()
+                .map(|f| (f.code, f.severity))
+                .collect()
+        };
+        let mut c = Config::default();
+        c.flow.u = 300.0;
+        assert!(code(&c).contains(&("drift_per_step".into(), Severity::Error)));
+        assert!(code(&c).contains(&("impact_overlap".into(), Severity::Error)));
+        let mut c = Config::default();
+        c.contact.kappa = 1e-9;
+        c.run.dt = 1e-3;
+        assert!(code(&c).contains(&("impact_overlap".into(), Severity::Error)));
+        let mut c = Config::default();
+        c.flow.f = 5.0;
+        assert!(code(&c).contains(&("inflow_spread".into(), Severity::Error)));
+        let mut c = Config::default();
+        c.run.dt = 0.0022;
+        assert_eq!(code(&c), [("contact_steps".into(), Severity::Warning)]);
+        let d = Diagnostics {
+            max_overlap_grain: 0.5,
+            upstream_exits: 3,
+            downstream_exits: 100,
+            ..Default::default()
+        };
+        let f = after(&d);
+        assert!(!valid(&f));
+        assert_eq!(f.len(), 2);
+    }
+}
