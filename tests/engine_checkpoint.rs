@@ -6,7 +6,9 @@
 
 use granlift::engine::{Config, EngineError, Simulation};
 
-fn config(threads: u64, reorder: bool) -> Config {
+/// A small stream past the obstacle, short enough for many runs (also used by
+/// `engine_observers`).
+pub(crate) fn config(threads: u64, reorder: bool) -> Config {
     let mut cfg = Config::default();
     cfg.system.n = 1200;
     cfg.system.lx = 70.0;

@@ -11,6 +11,7 @@ mod engine_conservation;
 mod engine_golden;
 mod engine_ideal_stream;
 mod engine_neighbors;
+mod engine_observers;
 mod engine_placement;
 mod engine_restitution;
 mod engine_single_impact;

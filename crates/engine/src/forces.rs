@@ -7,6 +7,7 @@
 
 use crate::config::BoundaryY;
 use crate::neighbors::min_image;
+use crate::observe::ObstacleContact;
 use crate::sim::{Simulation, RADIUS};
 use granlift_contact::{contact_force, BodyVelocity, ContactGeometry, Vector};
 use granlift_geom::{Ellipse, Point};
@@ -413,7 +414,12 @@ pub(crate) struct ObstacleKernel {
     law: granlift_contact::ContactLaw,
     guard: f64,
     reach2: f64,
+    /// Whether the contacts feed the measurements.
     measuring: bool,
+    /// Whether an observer is attached: each contact is then logged.
+    observing: bool,
+    /// Whether α and the arc are wanted (measuring, or an observer attached).
+    detail: bool,
 }
 
 /// One grain's contact with the obstacle: the force and torque on the grain, and what the
@@ -426,9 +432,11 @@ pub(crate) struct ObstacleHit {
     /// Force on the obstacle (the reaction): total, normal and tangential parts.
     on: [f64; 6],
     overlap: f64,
+    /// The contact's unit normal, out of the obstacle.
+    outward: [f64; 2],
     inside: bool,
     sliding: bool,
-    /// The rest only when measuring.
+    /// The rest only with [`ObstacleKernel::detail`].
     alpha: f64,
     arc: granlift_geom::ArcLabel,
     vx: f64,
@@ -438,7 +446,13 @@ pub(crate) struct ObstacleHit {
 }
 
 impl ObstacleKernel {
-    fn new(e: Ellipse, law: granlift_contact::ContactLaw, guard: f64, measuring: bool) -> Self {
+    fn new(
+        e: Ellipse,
+        law: granlift_contact::ContactLaw,
+        guard: f64,
+        measuring: bool,
+        observing: bool,
+    ) -> Self {
         let reach = e.circumradius() + RADIUS;
         Self {
             e,
@@ -446,6 +460,8 @@ impl ObstacleKernel {
             guard,
             reach2: reach * reach,
             measuring,
+            observing,
+            detail: measuring || observing,
         }
     }
 
@@ -473,7 +489,7 @@ impl ObstacleKernel {
             omega: om,
         };
         let f = contact_force(&self.law, &g, &vi, &BodyVelocity::FIXED);
-        let (alpha, arc) = if self.measuring {
+        let (alpha, arc) = if self.detail {
             (
                 e.alpha_of_point(cp.point),
                 Ellipse::arc_of_normal(cp.normal),
@@ -493,6 +509,7 @@ impl ObstacleKernel {
                 -f.tangential.y,
             ],
             overlap: g.overlap,
+            outward: [g.normal.x, g.normal.y],
             inside: cp.distance < 0.0,
             sliding: f.sliding,
             alpha,
@@ -513,6 +530,7 @@ fn apply_hit(
     i: usize,
     meas: &mut crate::measure::Measurements,
     total: &mut [f64; 6],
+    log: &mut Vec<ObstacleContact>,
 ) {
     if let Some(h) = ob.hit(p.x[i], p.y[i], || [p.vx[i], p.vy[i], p.omega[i]]) {
         p.fx[i] += h.grain[0];
@@ -522,19 +540,39 @@ fn apply_hit(
             index: i as u32,
             ..h
         };
-        record_hit(meas, total, &h, ob);
+        record_hit(meas, total, &h, ob, log);
     }
 }
 
 /// Adds one obstacle contact to the force on the obstacle and, when measuring, to the
-/// diagnostics, the angular profiles and the arc statistics.
+/// diagnostics, the angular profiles and the arc statistics; to `log` when an observer
+/// watches (the grain named by its storage index, the step left for the caller to set).
 #[inline]
 fn record_hit(
     meas: &mut crate::measure::Measurements,
     total: &mut [f64; 6],
     h: &ObstacleHit,
     ob: &ObstacleKernel,
+    log: &mut Vec<ObstacleContact>,
 ) {
+    if ob.observing {
+        log.push(ObstacleContact {
+            step: 0,
+            grain: h.index,
+            alpha: h.alpha,
+            arc: h.arc,
+            nx: h.outward[0],
+            ny: h.outward[1],
+            vx: h.vx,
+            vy: h.vy,
+            normal_force: h.normal,
+            tangential_force: h.tangential,
+            fx: h.on[0],
+            fy: h.on[1],
+            overlap: h.overlap,
+            sliding: h.sliding,
+        });
+    }
     for (t, on) in total.iter_mut().zip(h.on) {
         *t += on;
     }
@@ -614,6 +652,7 @@ impl Simulation {
                         self.law,
                         self.guard.1,
                         self.measuring,
+                        self.observing,
                     ))
                 }
                 _ => None,
@@ -651,23 +690,30 @@ impl Simulation {
     /// fresh grains. `by_slab`: those of the listed grains were found and applied in the slab
     /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
     fn obstacle_contacts(&mut self, e: &Ellipse, by_slab: bool) {
-        let ob = ObstacleKernel::new(*e, self.law, self.guard.1, self.measuring);
+        let ob = ObstacleKernel::new(*e, self.law, self.guard.1, self.measuring, self.observing);
         let p = &mut self.p;
         let mut total = [0.0; 6];
         let nl = &self.nlist;
+        // Filled only while an observer is attached ([`crate::observe`]).
+        let log = &mut self.contact_log;
         if by_slab {
             for buf in &self.obstacle_hits {
                 for h in buf {
-                    record_hit(&mut self.meas, &mut total, h, &ob);
+                    record_hit(&mut self.meas, &mut total, h, &ob, log);
                 }
             }
         } else {
             for &i in nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]) {
-                apply_hit(&ob, p, i as usize, &mut self.meas, &mut total);
+                apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, log);
             }
         }
         for &i in &nl.fresh_list {
-            apply_hit(&ob, p, i as usize, &mut self.meas, &mut total);
+            apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, log);
+        }
+        if ob.observing {
+            for c in log.iter_mut() {
+                c.grain = self.ids.get(c.grain as usize).copied().unwrap_or(c.grain);
+            }
         }
         if self.measuring {
             // Storage indices to identities, then this step's contacts against the last's.

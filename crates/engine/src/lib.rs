@@ -16,6 +16,15 @@
 //! skin; no allocation per step. There is no global state and nothing
 //! here prints.
 //!
+//! # Watching and extending a run
+//! An [`Observer`] ([`observe`]) sees every grain–obstacle contact, every closed force block
+//! and every step of [`Simulation::run_observed`] or [`Simulation::advance_observed`], without
+//! changing a bit of the run. The facade's examples show the engine in use:
+//! `examples/phi_sweep.rs` (a sweep over φ in code), `examples/impact_histogram.rs` (a custom
+//! observer: the impact speeds on the obstacle) and `examples/save_restore.rs` (checkpoint,
+//! restore, continue bit for bit); `cargo run --release --example NAME`. docs/architecture.md
+//! maps the modules, one step's data flow, and where each kind of change goes.
+//!
 //! # Integration
 //! Kick–drift–kick velocity Verlet with rotation, stored as the equivalent leapfrog (the
 //! half-step velocities are kept between steps, so the two half kicks are one pass). Forces at
@@ -31,6 +40,7 @@ mod forces;
 mod insert;
 pub mod measure;
 pub mod neighbors;
+pub mod observe;
 pub mod particles;
 pub mod sanity;
 pub mod sim;
@@ -39,6 +49,7 @@ pub mod stats;
 pub mod summary;
 
 pub use config::{BoundaryX, BoundaryY, Config};
+pub use observe::{BlockEnd, Observer, ObstacleContact, ObstacleForce};
 pub use particles::{Particles, ParticlesMut};
 pub use sim::{Every, Simulation};
 pub use summary::Summary;

@@ -17,6 +17,7 @@ use crate::cells::CellList;
 use crate::config::{BoundaryX, BoundaryY, Config};
 use crate::measure::{Fields, ForceBlocks, Measurements, Profiles};
 use crate::neighbors::VerletList;
+use crate::observe::{Observer, ObstacleContact, ObstacleForce};
 use crate::particles::{Particles, ParticlesMut};
 use crate::EngineError;
 use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
@@ -79,6 +80,13 @@ pub struct Simulation {
     pub(crate) exits: Vec<u32>,
     /// `m_t/Δt` for grain–grain and grain–fixed contacts (∞ when the guard is off).
     pub(crate) guard: (f64, f64),
+    /// Whether an observer is attached ([`crate::observe`]): the step then records its
+    /// obstacle contacts in `contact_log`.
+    #[serde(skip)]
+    pub(crate) observing: bool,
+    /// This step's obstacle contacts, while observing.
+    #[serde(skip)]
+    pub(crate) contact_log: Vec<ObstacleContact>,
 }
 
 impl Simulation {
@@ -225,6 +233,8 @@ impl Simulation {
             sort_scratch: Default::default(),
             exits: Vec::new(),
             guard,
+            observing: false,
+            contact_log: Vec::new(),
             config,
         })
     }
@@ -288,6 +298,14 @@ impl Simulation {
     /// Force on the obstacle at the last force evaluation: `[fx, fy, fx_n, fy_n, fx_t, fy_t]`.
     pub fn obstacle_force(&self) -> [f64; 6] {
         self.obstacle_force
+    }
+    /// [`Simulation::obstacle_force`] with its components named.
+    pub fn obstacle_forces(&self) -> ObstacleForce {
+        self.obstacle_force.into()
+    }
+    /// Whether the steps are measured (the measurement phase of a run).
+    pub fn is_measuring(&self) -> bool {
+        self.measuring
     }
 
     /// Switches measurement on or off (the thermalization phase runs with it off).
@@ -485,17 +503,63 @@ impl Simulation {
         progress: &mut dyn FnMut(u64),
         stop: &(dyn Fn() -> bool + Sync),
     ) -> Result<u64, EngineError> {
-        self.advance_hooked(steps, progress, stop, &mut [])
+        self.advance_hooked(steps, progress, stop, &mut [], &mut [])
+    }
+
+    /// Runs `steps` steps with `observers` watching each ([`crate::observe`]: its obstacle
+    /// contacts, the blocks it closes, the step); measured or not as
+    /// [`Simulation::set_measuring`] says.
+    ///
+    /// ```
+    /// use granlift_engine::{observe::Observer, Config, Simulation};
+    /// struct Steps(u64);
+    /// impl Observer for Steps {
+    ///     fn on_step(&mut self, _: &Simulation) {
+    ///         self.0 += 1;
+    ///     }
+    /// }
+    /// let mut cfg = Config::default();
+    /// (cfg.system.n, cfg.system.lx, cfg.system.ly, cfg.obstacle.a) = (200, 30.0, 30.0, 3.0);
+    /// let mut sim = Simulation::new(cfg)?;
+    /// let mut count = Steps(0);
+    /// sim.advance_observed(50, &mut [&mut count])?;
+    /// assert_eq!((count.0, sim.steps()), (50, 50));
+    /// # Ok::<(), granlift_engine::EngineError>(())
+    /// ```
+    pub fn advance_observed(
+        &mut self,
+        steps: u64,
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<(), EngineError> {
+        self.advance_hooked(steps, &mut |_| {}, &|| false, &mut [], observers)
+            .map(|_| ())
     }
 
     /// [`Simulation::advance_until`], also calling each hook at every step count that is a
-    /// multiple of its interval (a hook that returns `false` stops the run too).
+    /// multiple of its interval (a hook that returns `false` stops the run too) and the
+    /// observers after every step.
     fn advance_hooked(
         &mut self,
         steps: u64,
         progress: &mut dyn FnMut(u64),
         stop: &(dyn Fn() -> bool + Sync),
         hooks: &mut [Every<'_>],
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<u64, EngineError> {
+        self.observing = !observers.is_empty();
+        self.contact_log.clear();
+        let r = self.advance_hooked_inner(steps, progress, stop, hooks, observers);
+        self.observing = false;
+        r
+    }
+
+    fn advance_hooked_inner(
+        &mut self,
+        steps: u64,
+        progress: &mut dyn FnMut(u64),
+        stop: &(dyn Fn() -> bool + Sync),
+        hooks: &mut [Every<'_>],
+        observers: &mut [&mut dyn Observer],
     ) -> Result<u64, EngineError> {
         let pool = self.pool.clone();
         let mut done = 0;
@@ -505,11 +569,12 @@ impl Simulation {
                 k = k.min(h.every - self.step % h.every);
             }
             let taken = match &pool {
-                Some(pool) if !self.nlist.bounds.is_empty() => pool
-                    .install(|| crate::slabs::keeping_workers_awake(|| self.steps_here(k, stop)))?,
+                Some(pool) if !self.nlist.bounds.is_empty() => pool.install(|| {
+                    crate::slabs::keeping_workers_awake(|| self.steps_here(k, stop, observers))
+                })?,
                 // Enter the pool once per 1000 steps: the hand-over between threads is not free.
-                Some(pool) => pool.install(|| self.steps_here(k, stop))?,
-                None => self.steps_here(k, stop)?,
+                Some(pool) => pool.install(|| self.steps_here(k, stop, observers))?,
+                None => self.steps_here(k, stop, observers)?,
             };
             done += taken;
             progress(taken);
@@ -525,9 +590,24 @@ impl Simulation {
     }
 
     /// Up to `k` steps, fewer if `stop()` says so after one; the number taken.
-    fn steps_here(&mut self, k: u64, stop: &(dyn Fn() -> bool + Sync)) -> Result<u64, EngineError> {
+    fn steps_here(
+        &mut self,
+        k: u64,
+        stop: &(dyn Fn() -> bool + Sync),
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<u64, EngineError> {
         for i in 0..k {
+            let blocks = self.meas.forces.blocks.len();
             self.step_here()?;
+            if !observers.is_empty() {
+                let mut log = std::mem::take(&mut self.contact_log);
+                for c in &mut log {
+                    c.step = self.step;
+                }
+                crate::observe::notify(self, observers, &log, blocks);
+                log.clear();
+                self.contact_log = log;
+            }
             if i + 1 < k && stop() {
                 return Ok(i + 1);
             }
@@ -579,6 +659,17 @@ impl Simulation {
         stop: &(dyn Fn() -> bool + Sync),
         hooks: &mut [Every<'_>],
     ) -> Result<(f64, bool), EngineError> {
+        self.run_observed(progress, stop, hooks, &mut [])
+    }
+
+    /// [`Simulation::run_with`] with `observers` watching every step ([`crate::observe`]).
+    pub fn run_observed(
+        &mut self,
+        progress: &mut dyn FnMut(u64),
+        stop: &(dyn Fn() -> bool + Sync),
+        hooks: &mut [Every<'_>],
+        observers: &mut [&mut dyn Observer],
+    ) -> Result<(f64, bool), EngineError> {
         let start = std::time::Instant::now();
         let (thermal, measure) = (self.config.run.thermal_steps, self.config.run.measure_steps);
         let thermal_left = thermal.saturating_sub(self.step);
@@ -591,11 +682,13 @@ impl Simulation {
         }
         if !stopped && thermal_left > 0 {
             self.set_measuring(false);
-            stopped = self.advance_hooked(thermal_left, progress, stop, hooks)? < thermal_left;
+            stopped =
+                self.advance_hooked(thermal_left, progress, stop, hooks, observers)? < thermal_left;
         }
         if !stopped && measure_left > 0 {
             self.set_measuring(true);
-            stopped = self.advance_hooked(measure_left, progress, stop, hooks)? < measure_left;
+            stopped =
+                self.advance_hooked(measure_left, progress, stop, hooks, observers)? < measure_left;
         }
         self.set_measuring(false);
         self.stopped_early = stopped;

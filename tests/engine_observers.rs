@@ -1,0 +1,116 @@
+//! Observers see the run as the built-in measurements do, and only read it: an observer's
+//! obstacle contacts are every contact of the step, in the order the force on the obstacle is
+//! summed (their forces add up to it bit for bit); the contacts that begin are the engine's
+//! contact events; the blocks it is told of are the force blocks; and a run with observers
+//! attached gives the same bits as one without, on one thread and on two with slabs.
+
+use granlift::engine::{BlockEnd, Observer, ObstacleContact, Simulation};
+use std::collections::BTreeSet;
+
+use crate::engine_checkpoint::config;
+
+#[derive(Default)]
+struct Watch {
+    steps: u64,
+    measured_steps: u64,
+    contact_steps: u64,
+    /// This step's contacts so far (reset at each `on_step`).
+    fy: f64,
+    fx: f64,
+    here: BTreeSet<u32>,
+    before: BTreeSet<u32>,
+    begun: u64,
+    blocks: Vec<BlockEnd>,
+    /// Steps whose contacts did not sum to the force on the obstacle.
+    mismatches: u64,
+    last_step: u64,
+}
+
+impl Observer for Watch {
+    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+        self.fx += c.fx;
+        self.fy += c.fy;
+        self.here.insert(c.grain);
+        self.last_step = c.step;
+        assert!(c.overlap > 0.0 && c.alpha.is_finite());
+    }
+    fn on_block(&mut self, b: &BlockEnd) {
+        self.blocks.push(*b);
+    }
+    fn on_step(&mut self, sim: &Simulation) {
+        self.steps += 1;
+        let f = sim.obstacle_forces();
+        if (self.fx, self.fy) != (f.fx, f.fy) {
+            self.mismatches += 1;
+        }
+        if !self.here.is_empty() {
+            assert_eq!(self.last_step, sim.steps(), "contacts carry their step");
+        }
+        if sim.is_measuring() {
+            self.measured_steps += 1;
+            self.contact_steps += self.here.len() as u64;
+            self.begun += self.here.difference(&self.before).count() as u64;
+        }
+        // The engine counts contact events from the first measured step on.
+        self.before = std::mem::take(&mut self.here);
+        if !sim.is_measuring() {
+            self.before.clear();
+        }
+        (self.fx, self.fy) = (0.0, 0.0);
+    }
+}
+
+fn observed(threads: u64, reorder: bool) -> (Simulation, Watch) {
+    let mut sim = Simulation::new(config(threads, reorder)).unwrap();
+    let mut w = Watch::default();
+    let (_, stopped) = sim
+        .run_observed(&mut |_| {}, &|| false, &mut [], &mut [&mut w])
+        .unwrap();
+    assert!(!stopped);
+    (sim, w)
+}
+
+#[test]
+fn observers_see_every_obstacle_contact_block_and_step() {
+    for (threads, reorder) in [(1, false), (2, true)] {
+        let (sim, w) = observed(threads, reorder);
+        let m = sim.measurements();
+        let cfg = sim.config();
+        assert_eq!(w.steps, cfg.run.thermal_steps + cfg.run.measure_steps);
+        assert_eq!(w.measured_steps, m.steps);
+        assert_eq!(w.mismatches, 0, "contacts must sum to the obstacle force");
+        assert!(
+            m.diagnostics.obstacle_contacts > 500,
+            "too few contacts to test"
+        );
+        assert_eq!(w.contact_steps, m.diagnostics.obstacle_contacts);
+        assert_eq!(w.begun, m.events.contacts, "{threads} thread(s)");
+        assert_eq!(w.blocks.len(), m.forces.blocks.len());
+        for (k, b) in w.blocks.iter().enumerate() {
+            assert_eq!(b.index, k);
+            assert_eq!(b.end_step, m.forces.end_steps[k]);
+            let want = m.forces.blocks[k];
+            assert_eq!(
+                [b.mean.fx, b.mean.fy, b.mean.fx_tangential],
+                [want[0], want[1], want[4]]
+            );
+        }
+    }
+}
+
+#[test]
+fn observers_do_not_change_the_run() {
+    for (threads, reorder) in [(1, false), (2, true)] {
+        let (watched, _) = observed(threads, reorder);
+        let mut plain = Simulation::new(config(threads, reorder)).unwrap();
+        plain.run(&mut |_| {}).unwrap();
+        assert_eq!(
+            crate::engine_threads::state_bits(&watched),
+            crate::engine_threads::state_bits(&plain)
+        );
+        assert_eq!(
+            serde_json::to_string(watched.measurements()).unwrap(),
+            serde_json::to_string(plain.measurements()).unwrap()
+        );
+    }
+}
