@@ -47,6 +47,26 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
     sync_dir(dir)
 }
 
+/// Removes what [`write_atomic`] leaves behind when the process is killed outright (SIGKILL,
+/// power loss) mid-write: its temporary files `.NAME.XXXXXX.tmp` in `dir` and in the
+/// directories below it. For directories this program owns (a run's partial directory).
+pub fn remove_stale_temps(dir: &Path) -> anyhow::Result<()> {
+    let entries =
+        std::fs::read_dir(dir).with_context(|| format!("cannot read {}", dir.display()))?;
+    for e in entries {
+        let e = e.with_context(|| format!("cannot read {}", dir.display()))?;
+        let name = e.file_name().to_string_lossy().into_owned();
+        let path = e.path();
+        if e.file_type().is_ok_and(|t| t.is_dir()) {
+            remove_stale_temps(&path)?;
+        } else if name.starts_with('.') && name.ends_with(".tmp") {
+            std::fs::remove_file(&path)
+                .with_context(|| format!("cannot remove the stale {}", path.display()))?;
+        }
+    }
+    Ok(())
+}
+
 /// Writes one file inside a directory being built, flushed to disk.
 pub fn write_file_durable(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
     let mut f = File::create(path).with_context(|| format!("cannot create {}", path.display()))?;

@@ -40,6 +40,8 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     if !path.exists() {
         return Ok(None);
     }
+    // A kill -9 during an atomic write (a frame, the checkpoint) leaves its temporary file.
+    crate::files::remove_stale_temps(dir)?;
     let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
     let ck: RunCheckpoint = postcard::from_bytes(&bytes)
         .with_context(|| format!("{} is damaged or truncated", path.display()))?;

@@ -90,6 +90,34 @@ fn results(dir: &Path) -> Vec<(String, Vec<u8>)> {
     out
 }
 
+/// Asserts that two sets of result files are the same, naming those that differ (and, for
+/// text, the first line that does).
+fn assert_same(want: &[(String, Vec<u8>)], got: &[(String, Vec<u8>)], what: &str) {
+    let names = |v: &[(String, Vec<u8>)]| v.iter().map(|f| f.0.clone()).collect::<Vec<_>>();
+    let (a, b) = (names(want), names(got));
+    assert!(
+        a == b,
+        "{what}: different files: only in the uninterrupted run {:?}, only in the resumed one {:?}",
+        a.iter().filter(|n| !b.contains(n)).collect::<Vec<_>>(),
+        b.iter().filter(|n| !a.contains(n)).collect::<Vec<_>>()
+    );
+    let mut diffs = Vec::new();
+    for ((name, a), (_, b)) in want.iter().zip(got) {
+        if a != b {
+            let (a, b) = (String::from_utf8_lossy(a), String::from_utf8_lossy(b));
+            let line = a
+                .lines()
+                .zip(b.lines())
+                .enumerate()
+                .find(|(_, (x, y))| x != y)
+                .map(|(k, (x, y))| format!("line {}: {x:?} vs {y:?}", k + 1))
+                .unwrap_or_else(|| "lengths differ".into());
+            diffs.push(format!("{name} ({line})"));
+        }
+    }
+    assert!(diffs.is_empty(), "{what}: differ: {}", diffs.join("; "));
+}
+
 fn wait(mut c: Child) -> Option<i32> {
     c.wait().unwrap().code()
 }
@@ -152,10 +180,10 @@ fn killed_runs_resume_to_the_uninterrupted_results() {
             "only {kills} kills landed: the run is too quick for the test"
         );
         assert!(resumes >= 2, "only {resumes} resumes");
-        assert_eq!(
-            want,
-            results(&dir),
-            "{threads} thread(s): {kills} kills, {resumes} resumes"
+        assert_same(
+            &want,
+            &results(&dir),
+            &format!("{threads} thread(s): {kills} kills, {resumes} resumes"),
         );
     }
     let _ = std::fs::remove_dir_all(&d);
@@ -229,7 +257,7 @@ fn signals_stop_with_a_checkpoint_and_the_resumed_run_ends_the_same() {
             .output()
             .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-        assert_eq!(want, results(&dir), "SIG{name}");
+        assert_same(&want, &results(&dir), &format!("SIG{name}"));
     }
     let _ = std::fs::remove_dir_all(&d);
 }
