@@ -23,14 +23,16 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         cfg.obstacle.phi = phi;
         let mut sim = Simulation::new(cfg)?;
         let wall = sim.run(&mut |_| {})?;
-        let s = sim.summary(wall)?;
+        // The summary with the theory at the measured ν beside it, as summary.json has it.
+        let r = granlift::report::RunReport::of(sim.summary(wall)?)?;
+        let s = &r.summary;
         let show = |v: Option<f64>| v.map_or("n/a".to_string(), |v| format!("{v:.3}"));
-        let theory = s.theory.as_ref().map(|t| t.lift);
+        let theory = r.theory.as_ref().map(|t| t.lift);
         // At φ = 0 and −π/2 the ellipse is symmetric about the stream and the theory's lift is
         // zero up to rounding: no ratio there.
         let ratio = match (s.lift.mean, theory) {
             (Some(l), Some(t))
-                if t.abs() > 1e-9 * s.theory.as_ref().map_or(1.0, |t| t.drag.abs()) =>
+                if t.abs() > 1e-9 * r.theory.as_ref().map_or(1.0, |t| t.drag.abs()) =>
             {
                 Some(l / t)
             }

@@ -2,9 +2,9 @@
 //!
 //! This facade re-exports the workspace crates so that downstream code (and the root `tests/` and
 //! `benches/`) can depend on one package. The dependencies between them: [`geom`] and
-//! [`contact`] depend on no other granlift crate; [`engine`] on both (and on [`theory`], only
-//! to put the theory beside the measurement in a run's summary); [`theory`] on [`geom`] only,
-//! so that it stays the engine's independent oracle; [`sweep`] (grids, ensembles, their
+//! [`contact`] depend on no other granlift crate; [`engine`] on both; [`theory`] on [`geom`]
+//! only, so that it stays the engine's independent oracle ([`report`] puts it beside a run's
+//! measurement, as `summary.json` has it); [`sweep`] (grids, ensembles, their
 //! statistics) on [`engine`] and [`theory`]. Only the `granlift` binary (crate `granlift-cli`)
 //! prints, exits or touches files.
 
@@ -13,3 +13,5 @@ pub use granlift_engine as engine;
 pub use granlift_geom as geom;
 pub use granlift_sweep as sweep;
 pub use granlift_theory as theory;
+
+pub mod report;

@@ -60,7 +60,7 @@ fn finite(s: &Summary) -> Result<(), String> {
     nums.push(("upstream_area_fraction", s.upstream_area_fraction));
     nums.push(("coulomb_fraction", s.coulomb_fraction));
     nums.push(("coulomb_fraction_contacts", s.coulomb_fraction_contacts));
-    if let Some(t) = &s.theory {
+    if let Ok(Some(t)) = granlift::report::theory_beside(s) {
         nums.extend([
             ("theory.lift", Some(t.lift)),
             ("theory.drag", Some(t.drag)),

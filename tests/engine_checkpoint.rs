@@ -127,3 +127,39 @@ fn damaged_or_foreign_checkpoints_are_refused() {
         }
     }
 }
+
+/// The parts a checkpoint holds are validated on the way in, as their constructors validate
+/// them: an ellipse with b > a or a NaN, a law with κ ≤ 0 or μ < 0 is an error, not a value.
+#[test]
+fn deserialised_parts_are_validated() {
+    use granlift::contact::{NormalLaw, TangentialLaw};
+    use granlift::geom::{Ellipse, Point};
+    let e = Ellipse::new(10.0, 8.0, Point::new(50.0, 40.0), -0.7).unwrap();
+    let json = serde_json::to_string(&e).unwrap();
+    assert_eq!(serde_json::from_str::<Ellipse>(&json).unwrap(), e);
+    let bad = json.replace("\"b\":8.0", "\"b\":12.0");
+    assert_ne!(bad, json);
+    assert!(serde_json::from_str::<Ellipse>(&bad).is_err(), "b > a");
+    let bad = json.replace("\"a\":10.0", "\"a\":-10.0");
+    assert!(serde_json::from_str::<Ellipse>(&bad).is_err(), "a < 0");
+
+    let n = NormalLaw::new(5e4, 10.0, false).unwrap();
+    let json = serde_json::to_string(&n).unwrap();
+    assert_eq!(serde_json::from_str::<NormalLaw>(&json).unwrap(), n);
+    let bad = json.replace("50000.0", "-1.0");
+    assert_ne!(bad, json);
+    assert!(
+        serde_json::from_str::<NormalLaw>(&bad).is_err(),
+        "kappa < 0"
+    );
+
+    let t = TangentialLaw::new(0.1, 1.0).unwrap();
+    let json = serde_json::to_string(&t).unwrap();
+    assert_eq!(serde_json::from_str::<TangentialLaw>(&json).unwrap(), t);
+    let bad = json.replace("\"mu\":1.0", "\"mu\":-1.0");
+    assert_ne!(bad, json);
+    assert!(
+        serde_json::from_str::<TangentialLaw>(&bad).is_err(),
+        "mu < 0"
+    );
+}

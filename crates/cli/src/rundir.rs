@@ -178,9 +178,19 @@ pub fn run_into(
 /// (the frames aside).
 pub fn run_files(sim: &Simulation, summary: &Summary) -> anyhow::Result<Vec<(String, String)>> {
     let cfg = sim.config();
+    // summary.json: the summary with the theory beside it (docs/outputs.md).
+    // A theory that cannot be evaluated must not cost the run its files: `null`, and say why.
+    let theory = granlift::report::theory_beside(summary).unwrap_or_else(|e| {
+        eprintln!("granlift: warning: summary.json has no theory block: {e}");
+        None
+    });
+    let report = granlift::report::RunReport {
+        summary: summary.clone(),
+        theory,
+    };
     let mut files = vec![(
         "summary.json".to_string(),
-        serde_json::to_string_pretty(summary)? + "\n",
+        serde_json::to_string_pretty(&report)? + "\n",
     )];
     if cfg.output.forces {
         files.push(("forces.csv".into(), forces_csv(sim)));

@@ -10,10 +10,26 @@ use serde::{Deserialize, Serialize};
 
 /// Spring–dashpot normal law with the damping convention `−γ_n m_eff v_n`.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "NormalFields")]
 pub struct NormalLaw {
     kappa: f64,
     gamma_n: f64,
     clip: bool,
+}
+
+/// The serialised form of [`NormalLaw`], checked by [`NormalLaw::new`] on the way in.
+#[derive(Deserialize)]
+struct NormalFields {
+    kappa: f64,
+    gamma_n: f64,
+    clip: bool,
+}
+
+impl TryFrom<NormalFields> for NormalLaw {
+    type Error = ContactError;
+    fn try_from(f: NormalFields) -> Result<Self, ContactError> {
+        NormalLaw::new(f.kappa, f.gamma_n, f.clip)
+    }
 }
 
 impl NormalLaw {
@@ -71,9 +87,24 @@ impl NormalLaw {
 
 /// Coulomb-capped viscous tangential law.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "TangentialFields")]
 pub struct TangentialLaw {
     gamma_t: f64,
     mu: f64,
+}
+
+/// The serialised form of [`TangentialLaw`], checked by [`TangentialLaw::new`] on the way in.
+#[derive(Deserialize)]
+struct TangentialFields {
+    gamma_t: f64,
+    mu: f64,
+}
+
+impl TryFrom<TangentialFields> for TangentialLaw {
+    type Error = ContactError;
+    fn try_from(f: TangentialFields) -> Result<Self, ContactError> {
+        TangentialLaw::new(f.gamma_t, f.mu)
+    }
 }
 
 impl TangentialLaw {

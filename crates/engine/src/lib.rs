@@ -90,9 +90,6 @@ pub enum EngineError {
     /// The obstacle geometry is rejected.
     #[error("invalid config: obstacle")]
     Geom(#[from] granlift_geom::GeomError),
-    /// The theory could not be evaluated for this run.
-    #[error("theory for this run")]
-    Theory(#[from] granlift_theory::TheoryError),
     /// Random placement could not fit all grains.
     #[error("could not place grain {placed} of {n} without overlap after {tries} tries: lower system.n or enlarge the box")]
     Placement {

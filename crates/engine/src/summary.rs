@@ -3,19 +3,17 @@
 //! Forces are on the obstacle with the signs of docs/conventions.md (lift +y, drag +x), as time
 //! averages over every measured step (a last, incomplete block included, as in the arcs,
 //! profiles and fields) with the correlation-corrected standard errors of the complete
-//! blocks ([`crate::stats`]); `null` without a measured step. The theory
-//! block evaluates the dilute-stream theory (docs/theory.md) for this obstacle at the *measured*
-//! upstream area fraction and the grain–obstacle restitution (`m_eff = m`) of the contact law,
-//! both for point grains (the paper's eq. `lift_AD`) and for the obstacle enlarged by d/2,
-//! the curve that grain centres actually hit.
+//! blocks ([`crate::stats`]); `null` without a measured step. The dilute-stream theory beside
+//! the measurement (`summary.json`'s `theory` block) is not the engine's business: the facade
+//! (`granlift::report`) evaluates it from this summary, so that the theory stays the engine's
+//! independent oracle.
 
 use crate::config::Config;
 use crate::measure::{ArcSums, Diagnostics};
-use crate::sim::{Simulation, MASS, RADIUS};
+use crate::sim::{Simulation, MASS};
 use crate::stats::{estimate_with_mean, Estimate};
 use crate::EngineError;
 use granlift_contact::restitution::{restitution, RestitutionFormula};
-use granlift_theory::{dilute_force, Obstacle, Stream};
 use serde::{Deserialize, Serialize};
 
 /// Restitution of one kind of contact.
@@ -40,27 +38,6 @@ pub struct RestitutionReport {
     pub grain_grain: PairRestitution,
     /// Grain–obstacle and grain–wall (`m_eff = m`).
     pub grain_obstacle: PairRestitution,
-}
-
-/// The dilute-stream theory beside the measurement.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct TheoryReport {
-    /// Area fraction used (the measured upstream one).
-    pub nu: f64,
-    /// Restitution used (grain–obstacle, exact).
-    pub e: f64,
-    /// Lift, point grains.
-    pub lift: f64,
-    /// Drag, point grains.
-    pub drag: f64,
-    /// Lift, obstacle enlarged by d/2 (equal to `lift` by the parallel-curve theorem).
-    pub lift_enlarged: f64,
-    /// Drag, obstacle enlarged by d/2.
-    pub drag_enlarged: f64,
-    /// Arc AD's lift contribution, point grains.
-    pub lift_ad: f64,
-    /// Arc AC's lift contribution, point grains.
-    pub lift_ac: f64,
 }
 
 /// Statistics of one arc.
@@ -132,8 +109,6 @@ pub struct Summary {
     pub upstream_area_fraction: Option<f64>,
     /// Restitution of the contact law.
     pub restitution: RestitutionReport,
-    /// Dilute-stream theory (absent without an obstacle or before the first sample of ν).
-    pub theory: Option<TheoryReport>,
     /// Arc statistics.
     pub arcs: Arcs,
     /// Fraction of grain–obstacle contact-steps at the Coulomb limit.
@@ -223,34 +198,6 @@ impl Simulation {
             (m.upstream_samples > 0).then(|| m.upstream_fraction_sum / m.upstream_samples as f64);
         let mut warnings = crate::sanity::before(cfg);
         warnings.extend(crate::sanity::after(&m.diagnostics));
-        let theory = if let (true, Some(nu)) = (cfg.obstacle.enabled, nu) {
-            let o = Obstacle {
-                a: cfg.obstacle.a,
-                k: cfg.obstacle.k,
-                phi: cfg.obstacle.phi,
-            };
-            let s = Stream {
-                nu,
-                u: cfg.flow.u,
-                m: MASS,
-                d: 2.0 * RADIUS,
-                e: rest.grain_obstacle.exact,
-            };
-            let p = dilute_force(&o, &s, 0.0)?;
-            let q = dilute_force(&o, &s, RADIUS)?;
-            Some(TheoryReport {
-                nu,
-                e: s.e,
-                lift: p.lift,
-                drag: p.drag,
-                lift_enlarged: q.lift,
-                drag_enlarged: q.drag,
-                lift_ad: p.lift_ad,
-                lift_ac: p.lift_ac,
-            })
-        } else {
-            None
-        };
         let ad = arc_report(&m.arcs.ad, m.steps);
         let ac = arc_report(&m.arcs.ac, m.steps);
         let opt_ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).and_then(|(a, b)| ratio(a, b));
@@ -265,7 +212,6 @@ impl Simulation {
             drag_tangential: comp(4),
             upstream_area_fraction: nu,
             restitution: rest,
-            theory,
             arcs: Arcs {
                 AD: ad,
                 AC: ac,

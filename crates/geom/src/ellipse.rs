@@ -44,6 +44,7 @@ pub enum GeomError {
 /// assert!(Ellipse::new(8.0, 10.0, Point::origin(), 0.0).is_err());
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(try_from = "EllipseFields")]
 pub struct Ellipse {
     a: f64,
     b: f64,
@@ -51,6 +52,28 @@ pub struct Ellipse {
     phi: f64,
     cos_phi: f64,
     sin_phi: f64,
+}
+
+/// The serialised form of [`Ellipse`] (its fields, in order), checked by [`Ellipse::new`] on
+/// the way in: a deserialised ellipse is as valid as a constructed one, and its cached
+/// `cos φ`, `sin φ` are recomputed from φ rather than trusted.
+#[derive(Deserialize)]
+struct EllipseFields {
+    a: f64,
+    b: f64,
+    centre: Point,
+    phi: f64,
+    #[allow(dead_code)]
+    cos_phi: f64,
+    #[allow(dead_code)]
+    sin_phi: f64,
+}
+
+impl TryFrom<EllipseFields> for Ellipse {
+    type Error = GeomError;
+    fn try_from(f: EllipseFields) -> Result<Self, GeomError> {
+        Ellipse::new(f.a, f.b, f.centre, f.phi)
+    }
 }
 
 impl Ellipse {

@@ -403,7 +403,7 @@ fn report(
             est(&summary.lift),
             est(&summary.drag)
         );
-        if let Some(t) = &summary.theory {
+        if let Ok(Some(t)) = granlift::report::theory_beside(summary) {
             println!(
                 "theory at nu = {:.4}, e = {:.4}: lift = {:.3}, drag = {:.3} (enlarged by d/2: drag = {:.3}); expect about half the theory's lift at a = 10, a quarter at a = 40 (the shock, docs/reproduction.md)",
                 t.nu, t.e, t.lift, t.drag, t.drag_enlarged

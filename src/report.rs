@@ -1,0 +1,86 @@
+//! A run's report as `summary.json` holds it: the engine's [`Summary`] with the dilute-stream
+//! theory beside it.
+//!
+//! The theory (docs/theory.md) is evaluated for the run's obstacle at the *measured* upstream
+//! area fraction ν and at the grain–obstacle restitution (`m_eff = m`, exact formula) of the
+//! run's contact law, for point grains (the paper's lift, eq. `lift_AD`) and for the obstacle
+//! enlarged by d/2, the curve that grain centres actually hit. It is assembled here, outside
+//! the engine, so that the engine does not depend on its own oracle.
+
+use granlift_engine::sim::{MASS, RADIUS};
+use granlift_engine::Summary;
+use granlift_theory::{dilute_force, Obstacle, Stream, TheoryError};
+use serde::{Deserialize, Serialize};
+
+/// The dilute-stream theory beside the measurement.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct TheoryReport {
+    /// Area fraction used (the measured upstream one).
+    pub nu: f64,
+    /// Restitution used (grain–obstacle, exact).
+    pub e: f64,
+    /// Lift, point grains.
+    pub lift: f64,
+    /// Drag, point grains.
+    pub drag: f64,
+    /// Lift, obstacle enlarged by d/2 (equal to `lift` by the parallel-curve theorem).
+    pub lift_enlarged: f64,
+    /// Drag, obstacle enlarged by d/2.
+    pub drag_enlarged: f64,
+    /// Arc AD's lift contribution, point grains.
+    pub lift_ad: f64,
+    /// Arc AC's lift contribution, point grains.
+    pub lift_ac: f64,
+}
+
+/// Everything `summary.json` holds: the summary's keys, then `theory`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct RunReport {
+    /// The engine's reduction of the run.
+    #[serde(flatten)]
+    pub summary: Summary,
+    /// The theory at the measured ν; `None` without an obstacle or before the first sample
+    /// of ν.
+    pub theory: Option<TheoryReport>,
+}
+
+impl RunReport {
+    /// The summary with its theory.
+    pub fn of(summary: Summary) -> Result<Self, TheoryError> {
+        let theory = theory_beside(&summary)?;
+        Ok(Self { summary, theory })
+    }
+}
+
+/// The theory for the run `s` summarises, at its measured ν; `None` without an obstacle or
+/// without a sample of ν.
+pub fn theory_beside(s: &Summary) -> Result<Option<TheoryReport>, TheoryError> {
+    let cfg = &s.config;
+    let (true, Some(nu)) = (cfg.obstacle.enabled, s.upstream_area_fraction) else {
+        return Ok(None);
+    };
+    let o = Obstacle {
+        a: cfg.obstacle.a,
+        k: cfg.obstacle.k,
+        phi: cfg.obstacle.phi,
+    };
+    let stream = Stream {
+        nu,
+        u: cfg.flow.u,
+        m: MASS,
+        d: 2.0 * RADIUS,
+        e: s.restitution.grain_obstacle.exact,
+    };
+    let p = dilute_force(&o, &stream, 0.0)?;
+    let q = dilute_force(&o, &stream, RADIUS)?;
+    Ok(Some(TheoryReport {
+        nu,
+        e: stream.e,
+        lift: p.lift,
+        drag: p.drag,
+        lift_enlarged: q.lift,
+        drag_enlarged: q.drag,
+        lift_ad: p.lift_ad,
+        lift_ac: p.lift_ac,
+    }))
+}
