@@ -7,6 +7,7 @@
 //! enlarged by d/2, the curve that grain centres actually hit. It is assembled here, outside
 //! the engine, so that the engine does not depend on its own oracle.
 
+use granlift_engine::config::ObstacleShape;
 use granlift_engine::sim::{MASS, RADIUS};
 use granlift_engine::Summary;
 use granlift_theory::{dilute_force, Obstacle, Stream, TheoryError};
@@ -39,24 +40,50 @@ pub struct RunReport {
     /// The engine's reduction of the run.
     #[serde(flatten)]
     pub summary: Summary,
-    /// The theory at the measured ν; `None` without an obstacle or before the first sample
-    /// of ν.
+    /// The theory at the measured ν; `None` without an obstacle, before the first sample of
+    /// ν, or for an obstacle other than the ellipse.
     pub theory: Option<TheoryReport>,
+    /// Why there is no theory when the obstacle is not the ellipse; absent otherwise.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub theory_note: Option<String>,
 }
 
 impl RunReport {
     /// The summary with its theory.
     pub fn of(summary: Summary) -> Result<Self, TheoryError> {
         let theory = theory_beside(&summary)?;
-        Ok(Self { summary, theory })
+        let theory_note = theory_note(&summary);
+        Ok(Self {
+            summary,
+            theory,
+            theory_note,
+        })
     }
 }
 
-/// The theory for the run `s` summarises, at its measured ν; `None` without an obstacle or
-/// without a sample of ν.
+/// Why the run `s` has no theory beside it, when its obstacle is not the ellipse.
+pub fn theory_note(s: &Summary) -> Option<String> {
+    let o = &s.config.obstacle;
+    (o.enabled && o.shape != ObstacleShape::Ellipse).then(|| {
+        format!(
+            "no dilute-stream theory: it is derived for the ellipse, the obstacle is a {}; the arcs AD/AC are the upstream faces split by the sign of the normal's y component (docs/outputs.md)",
+            serde_json::to_value(o.shape)
+                .ok()
+                .and_then(|v| v.as_str().map(str::to_string))
+                .unwrap_or_default()
+        )
+    })
+}
+
+/// The theory for the run `s` summarises, at its measured ν; `None` without an obstacle,
+/// without a sample of ν, or for an obstacle other than the ellipse.
 pub fn theory_beside(s: &Summary) -> Result<Option<TheoryReport>, TheoryError> {
     let cfg = &s.config;
-    let (true, Some(nu)) = (cfg.obstacle.enabled, s.upstream_area_fraction) else {
+    let (true, ObstacleShape::Ellipse, Some(nu)) = (
+        cfg.obstacle.enabled,
+        cfg.obstacle.shape,
+        s.upstream_area_fraction,
+    ) else {
         return Ok(None);
     };
     let o = Obstacle {

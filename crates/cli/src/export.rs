@@ -22,7 +22,7 @@ use granlift_engine::config::{BoundaryX, BoundaryY};
 use granlift_engine::measure::Fields;
 use granlift_engine::sim::RADIUS;
 use granlift_engine::{Particles, Simulation};
-use granlift_geom::Ellipse;
+use granlift_geom::{Obstacle as _, Shape};
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::{Path, PathBuf};
@@ -71,12 +71,13 @@ pub fn particles_vtp(p: &Particles) -> String {
 }
 
 /// The obstacle's outline as a closed VTK polyline.
-pub fn outline_vtp(e: &Ellipse) -> String {
-    let m = OUTLINE_POINTS;
+pub fn outline_vtp(e: &Shape) -> String {
+    let points = outline(e, OUTLINE_POINTS);
+    let m = points.len();
     let mut s = format!(
         "<?xml version=\"1.0\"?>\n<VTKFile type=\"PolyData\" version=\"1.0\" byte_order=\"LittleEndian\" header_type=\"UInt64\">\n<PolyData>\n<Piece NumberOfPoints=\"{m}\" NumberOfVerts=\"0\" NumberOfLines=\"1\" NumberOfStrips=\"0\" NumberOfPolys=\"0\">\n<Points>\n<DataArray type=\"Float64\" Name=\"position\" NumberOfComponents=\"3\" format=\"ascii\">\n"
     );
-    for (x, y) in outline(e, m) {
+    for (x, y) in points {
         let _ = writeln!(s, "{x} {y} 0");
     }
     s += "</DataArray>\n</Points>\n<Lines>\n<DataArray type=\"Int64\" Name=\"connectivity\" format=\"ascii\">\n";
@@ -89,14 +90,10 @@ pub fn outline_vtp(e: &Ellipse) -> String {
     s
 }
 
-/// `m` points around the ellipse, counter-clockwise from the end of its major axis.
-pub fn outline(e: &Ellipse, m: usize) -> Vec<(f64, f64)> {
-    (0..m)
-        .map(|k| {
-            let p = e.point_at(std::f64::consts::TAU * k as f64 / m as f64);
-            (p.x, p.y)
-        })
-        .collect()
+/// `m` points around the obstacle, counter-clockwise (for the ellipse, from the end of its
+/// major axis).
+pub fn outline(e: &Shape, m: usize) -> Vec<(f64, f64)> {
+    e.outline(m).into_iter().map(|p| (p.x, p.y)).collect()
 }
 
 /// A ParaView collection of `(time, file)` entries.
@@ -197,7 +194,7 @@ impl FrameWriter {
     pub fn new(dir: &Path, sim: &Simulation) -> anyhow::Result<Self> {
         std::fs::create_dir_all(dir.join("frames"))
             .with_context(|| format!("cannot create {}", dir.join("frames").display()))?;
-        if let Some(e) = sim.obstacle() {
+        if let Some(e) = sim.obstacle_shape() {
             write_atomic(&dir.join("obstacle.vtp"), outline_vtp(e).as_bytes())?;
         }
         let xyz = std::fs::File::create(dir.join("frames.xyz"))
@@ -286,8 +283,9 @@ mod tests {
 
     #[test]
     fn outline_lies_on_the_ellipse_and_files_are_well_formed() {
-        let e = Ellipse::from_aspect(10.0, 0.5, Point::new(50.0, 40.0), -0.7).unwrap();
-        for (x, y) in outline(&e, 50) {
+        let e =
+            granlift_geom::Ellipse::from_aspect(10.0, 0.5, Point::new(50.0, 40.0), -0.7).unwrap();
+        for (x, y) in outline(&Shape::Ellipse(e), 50) {
             let d = e.closest_point(Point::new(x, y)).distance;
             assert!(d.abs() < 1e-9, "{d}");
         }

@@ -187,6 +187,7 @@ pub fn run_files(sim: &Simulation, summary: &Summary) -> anyhow::Result<Vec<(Str
     let report = granlift::report::RunReport {
         summary: summary.clone(),
         theory,
+        theory_note: granlift::report::theory_note(summary),
     };
     let mut files = vec![(
         "summary.json".to_string(),
@@ -209,7 +210,7 @@ pub fn run_files(sim: &Simulation, summary: &Summary) -> anyhow::Result<Vec<(Str
         files.push(("snapshot.csv".into(), snapshot_csv(&p)));
         files.push(("snapshot.vtp".into(), particles_vtp(&p)));
         files.push(("snapshot.xyz".into(), xyz_frame(sim, &p)));
-        if let Some(e) = sim.obstacle() {
+        if let Some(e) = sim.obstacle_shape() {
             files.push(("obstacle.vtp".into(), crate::export::outline_vtp(e)));
         }
     }

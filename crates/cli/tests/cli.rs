@@ -119,6 +119,62 @@ fn small_run_writes_all_files() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// A rectangle obstacle through the CLI: it runs, summary.json says plainly that the theory does
+/// not apply, the ellipse's theory is there for the ellipse, and the snapshot's outline is the
+/// rectangle's (its points lie on it: corners at distance √(a² + b²) from the centre).
+#[test]
+fn rectangle_obstacle_runs_without_the_ellipse_s_theory() {
+    for shape in ["rectangle", "ellipse"] {
+        let out = tmp(shape);
+        let o = bin()
+            .args(["run", "--quiet", "--set", "run.thermal_steps=200"])
+            .args([
+                "--set",
+                "run.measure_steps=1000",
+                "--set",
+                "output.snapshot=true",
+            ])
+            .args(["--set", &format!("obstacle.shape={shape}")])
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        assert!(s["lift"]["mean"].is_f64());
+        assert_eq!(s["config"]["obstacle"]["shape"], shape);
+        if shape == "rectangle" {
+            assert!(s["theory"].is_null());
+            assert!(s["theory_note"].as_str().unwrap().contains("ellipse"));
+        } else {
+            assert!(s["theory"]["lift"].is_f64());
+            assert!(s.get("theory_note").is_none());
+        }
+        // obstacle.vtp: the farthest outline point from the centre (50, 50) is a corner of
+        // the default a = 10, k = 0.8 rectangle, or the ellipse's vertex at a.
+        let vtp = std::fs::read_to_string(out.join("obstacle.vtp")).unwrap();
+        let far = vtp
+            .lines()
+            .filter_map(|l| {
+                let v: Vec<f64> = l.split(' ').filter_map(|t| t.parse().ok()).collect();
+                (v.len() == 3).then(|| (v[0] - 50.0).hypot(v[1] - 50.0))
+            })
+            .fold(0.0, f64::max);
+        let want = if shape == "rectangle" {
+            10.0f64.hypot(8.0)
+        } else {
+            10.0
+        };
+        assert!(
+            (far - want).abs() < 0.05,
+            "{shape}: farthest outline point {far}"
+        );
+        let _ = std::fs::remove_dir_all(&out);
+    }
+}
+
 #[test]
 fn theory_and_collide_json_contracts() {
     let o = bin()

@@ -14,7 +14,7 @@
 use crate::{EngineError, Simulation};
 
 /// The format version written; a checkpoint of another version is refused.
-pub const VERSION: u32 = 1;
+pub const VERSION: u32 = 2;
 const MAGIC: &[u8; 8] = b"GRANLIFT";
 
 fn bad(reason: impl Into<String>) -> EngineError {
@@ -61,7 +61,7 @@ impl Simulation {
         sim.config.validate()?;
         // What a new simulation of this configuration would build must be what was saved.
         let fresh = Simulation::build(sim.config.clone())?;
-        if fresh.law != sim.law || fresh.ellipse != sim.ellipse || fresh.guard != sim.guard {
+        if fresh.law != sim.law || fresh.obstacle != sim.obstacle || fresh.guard != sim.guard {
             return Err(bad(
                 "its contact law or obstacle does not follow from its configuration",
             ));

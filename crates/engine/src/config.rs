@@ -7,8 +7,9 @@
 //! | `system.n` | number of grains N | 2500 |
 //! | `system.lx`, `system.ly` | box size L_X, L_Y (d) | 100, 100 |
 //! | `system.seed` | seed of the portable generator (PCG64) | 1 |
-//! | `obstacle.enabled` | whether the ellipse is present | true |
-//! | `obstacle.a` | major semi-axis a (d) | 10 |
+//! | `obstacle.enabled` | whether the obstacle is present | true |
+//! | `obstacle.shape` | `"ellipse"` (the paper's) or `"rectangle"`: a tilted rectangle with half-sides a and b = k·a, the flat-plate limit. For the rectangle summary.json has no dilute-stream theory (`theory: null`, with `theory_note` saying why), plots draw no A/B/C/D, and the arcs AD/AC are its upstream faces split by the sign of the normal's y component | `"ellipse"` |
+//! | `obstacle.a` | major semi-axis a (d); the rectangle's long half-side | 10 |
 //! | `obstacle.k` | aspect ratio k = b/a ∈ (0, 1] | 0.8 |
 //! | `obstacle.phi` | tilt φ (rad) of the major axis from +x | −π/4 |
 //! | `contact.kappa` | spring constant κ | 50000 |
@@ -58,7 +59,7 @@ pub const MAX_MEMORY: f64 = 8.0 * 1024.0 * 1024.0 * 1024.0;
 pub struct Config {
     /// Box, grain count and seed.
     pub system: SystemConfig,
-    /// The ellipse.
+    /// The obstacle.
     pub obstacle: ObstacleConfig,
     /// The contact law.
     pub contact: ContactConfig,
@@ -101,6 +102,8 @@ impl Default for SystemConfig {
 pub struct ObstacleConfig {
     /// Whether the obstacle is present.
     pub enabled: bool,
+    /// Its shape.
+    pub shape: ObstacleShape,
     /// Major semi-axis a.
     pub a: f64,
     /// Aspect ratio k = b/a.
@@ -113,11 +116,23 @@ impl Default for ObstacleConfig {
     fn default() -> Self {
         Self {
             enabled: true,
+            shape: ObstacleShape::Ellipse,
             a: 10.0,
             k: 0.8,
             phi: -std::f64::consts::FRAC_PI_4,
         }
     }
+}
+
+/// `obstacle.shape`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "lowercase")]
+pub enum ObstacleShape {
+    /// The paper's tilted ellipse, semi-axes a and b = k·a.
+    #[default]
+    Ellipse,
+    /// A tilted rectangle, half-sides a and b = k·a.
+    Rectangle,
 }
 
 /// `[contact]`.
@@ -423,20 +438,24 @@ impl Config {
                     "must be finite and within [-1000, 1000] rad (the problem is pi-periodic in phi: reduce it)",
                 ));
             }
-            // The circumscribed circle plus a grain must fit inside the box.
-            let r = o.a + 0.5;
+            // The circumscribed circle plus a grain must fit inside the box: radius a for the
+            // ellipse, a·√(1 + k²) for the rectangle.
+            let r = match o.shape {
+                ObstacleShape::Ellipse => o.a,
+                ObstacleShape::Rectangle => o.a * (1.0 + o.k * o.k).sqrt(),
+            } + 0.5;
             if 2.0 * r >= s.lx {
                 return Err(invalid(
                     "obstacle.a",
                     o.a,
-                    "the obstacle does not fit in the box along x (2a + d >= lx)",
+                    "the obstacle does not fit in the box along x (its circumscribed circle plus d, 2a + d for the ellipse, must be below lx)",
                 ));
             }
             if 2.0 * r >= s.ly {
                 return Err(invalid(
                     "obstacle.a",
                     o.a,
-                    "the obstacle does not fit in the box along y (2a + d >= ly)",
+                    "the obstacle does not fit in the box along y (its circumscribed circle plus d, 2a + d for the ellipse, must be below ly)",
                 ));
             }
         }

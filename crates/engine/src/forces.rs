@@ -10,7 +10,7 @@ use crate::neighbors::min_image;
 use crate::observe::ObstacleContact;
 use crate::sim::{Simulation, RADIUS};
 use granlift_contact::{contact_force, BodyVelocity, ContactGeometry, Vector};
-use granlift_geom::{Ellipse, Point};
+use granlift_geom::{Obstacle as _, Point, Shape};
 use rayon::prelude::*;
 
 /// Pairs per parallel task in the grain–grain force loop (fixed, so the chunking does not
@@ -410,7 +410,7 @@ fn grain_forces<const PX: bool, const PY: bool>(
 /// What the grain–obstacle contact needs besides the grain (docs/model.md: broad phase by the
 /// circumscribed circle, narrow phase by the closest point on the ellipse).
 pub(crate) struct ObstacleKernel {
-    e: Ellipse,
+    e: Shape,
     law: granlift_contact::ContactLaw,
     guard: f64,
     reach2: f64,
@@ -447,7 +447,7 @@ pub(crate) struct ObstacleHit {
 
 impl ObstacleKernel {
     fn new(
-        e: Ellipse,
+        e: Shape,
         law: granlift_contact::ContactLaw,
         guard: f64,
         measuring: bool,
@@ -490,10 +490,8 @@ impl ObstacleKernel {
         };
         let f = contact_force(&self.law, &g, &vi, &BodyVelocity::FIXED);
         let (alpha, arc) = if self.detail {
-            (
-                e.alpha_of_point(cp.point),
-                Ellipse::arc_of_normal(cp.normal),
-            )
+            let v = cp.point - c;
+            (v.y.atan2(v.x), e.arc_of_normal(cp.normal))
         } else {
             (0.0, granlift_geom::ArcLabel::Back)
         };
@@ -644,7 +642,7 @@ impl Simulation {
             if self.obstacle_hits.len() != slabs {
                 self.obstacle_hits.resize_with(slabs, Vec::new);
             }
-            let ob = match self.ellipse {
+            let ob = match self.obstacle {
                 Some(e) if slabs > 0 => {
                     by_slab = true;
                     Some(ObstacleKernel::new(
@@ -678,7 +676,7 @@ impl Simulation {
             self.meas.diagnostics.max_overlap_grain = max_overlap;
         }
         self.obstacle_force = [0.0; 6];
-        if let Some(e) = self.ellipse {
+        if let Some(e) = self.obstacle {
             self.obstacle_contacts(&e, by_slab);
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
@@ -689,7 +687,7 @@ impl Simulation {
     /// The grain–obstacle contacts, in the order of the near-obstacle list and then of the
     /// fresh grains. `by_slab`: those of the listed grains were found and applied in the slab
     /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
-    fn obstacle_contacts(&mut self, e: &Ellipse, by_slab: bool) {
+    fn obstacle_contacts(&mut self, e: &Shape, by_slab: bool) {
         let ob = ObstacleKernel::new(*e, self.law, self.guard.1, self.measuring, self.observing);
         let p = &mut self.p;
         let mut total = [0.0; 6];
@@ -771,7 +769,7 @@ impl Simulation {
                 });
         }
         for i in 0..self.p.len() {
-            if let Some(el) = self.ellipse {
+            if let Some(el) = self.obstacle {
                 let cp = el.closest_point(Point::new(self.p.x[i], self.p.y[i]));
                 if cp.distance < RADIUS {
                     e += 0.5 * kappa * (RADIUS - cp.distance).powi(2);

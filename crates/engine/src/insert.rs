@@ -16,6 +16,7 @@
 use crate::config::{BoundaryX, BoundaryY};
 use crate::sim::{Simulation, RADIUS};
 use crate::EngineError;
+use granlift_geom::Obstacle as _;
 use rand::Rng;
 
 /// Tries per grain during initial placement.
@@ -55,7 +56,7 @@ impl Simulation {
         let (wx, wy) = (s.lx / gx as f64, s.ly / gy as f64);
         let mut grid: Vec<Vec<u32>> = vec![Vec::new(); gx * gy];
         let excl = self
-            .ellipse
+            .obstacle
             .map(|e| (e.centre(), e.circumradius() + RADIUS));
         let u = self.config.flow.u;
         for i in 0..n {

@@ -14,14 +14,14 @@
 //! stored velocities are the half-step ones; [`Simulation::full_step_state`] forms `v(n)`.
 
 use crate::cells::CellList;
-use crate::config::{BoundaryX, BoundaryY, Config};
+use crate::config::{BoundaryX, BoundaryY, Config, ObstacleShape};
 use crate::measure::{Fields, ForceBlocks, Measurements, Profiles};
 use crate::neighbors::VerletList;
 use crate::observe::{Observer, ObstacleContact, ObstacleForce};
 use crate::particles::{Particles, ParticlesMut};
 use crate::EngineError;
 use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
-use granlift_geom::{Ellipse, Point};
+use granlift_geom::{Ellipse, Obstacle as _, Point, Rectangle, Shape};
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
 use serde::{Deserialize, Serialize};
@@ -39,7 +39,7 @@ pub const INERTIA: f64 = 0.125;
 pub struct Simulation {
     pub(crate) config: Config,
     pub(crate) law: ContactLaw,
-    pub(crate) ellipse: Option<Ellipse>,
+    pub(crate) obstacle: Option<Shape>,
     pub(crate) p: Particles,
     pub(crate) cells: CellList,
     pub(crate) nlist: VerletList,
@@ -150,13 +150,14 @@ impl Simulation {
                 source,
             })?;
         let s = &config.system;
-        let ellipse = if config.obstacle.enabled {
-            Some(Ellipse::from_aspect(
-                config.obstacle.a,
-                config.obstacle.k,
-                Point::new(0.5 * s.lx, 0.5 * s.ly),
-                config.obstacle.phi,
-            )?)
+        let obstacle = if config.obstacle.enabled {
+            let (o, c) = (&config.obstacle, Point::new(0.5 * s.lx, 0.5 * s.ly));
+            Some(match o.shape {
+                ObstacleShape::Ellipse => Shape::Ellipse(Ellipse::from_aspect(o.a, o.k, c, o.phi)?),
+                ObstacleShape::Rectangle => {
+                    Shape::Rectangle(Rectangle::from_aspect(o.a, o.k, c, o.phi)?)
+                }
+            })
         } else {
             None
         };
@@ -191,7 +192,7 @@ impl Simulation {
             config.flow.boundary_x == BoundaryX::Periodic,
             config.flow.boundary_y == BoundaryY::Periodic,
             config.flow.grain_grain,
-            ellipse.map(|e| (e.centre().x, e.centre().y, e.circumradius() + RADIUS)),
+            obstacle.map(|e| (e.centre().x, e.centre().y, e.circumradius() + RADIUS)),
         );
         if config.run.reorder {
             nlist = nlist.with_slabs(n, config.run.threads as usize);
@@ -220,7 +221,7 @@ impl Simulation {
             nlist,
             rng: Pcg64::seed_from_u64(s.seed),
             law: ContactLaw { normal, tangential },
-            ellipse,
+            obstacle,
             p: Particles::zeroed(n),
             cells,
             step: 0,
@@ -275,9 +276,13 @@ impl Simulation {
         self.nlist.invalidate();
         self.compute_forces(false);
     }
-    /// The obstacle, if present.
+    /// The obstacle's shape, if there is an obstacle (`obstacle.shape`).
+    pub fn obstacle_shape(&self) -> Option<&Shape> {
+        self.obstacle.as_ref()
+    }
+    /// The obstacle if it is the ellipse (`obstacle.shape = "ellipse"`, the default).
     pub fn obstacle(&self) -> Option<&Ellipse> {
-        self.ellipse.as_ref()
+        self.obstacle.as_ref().and_then(Shape::as_ellipse)
     }
     /// The contact law in force.
     pub fn law(&self) -> &ContactLaw {

@@ -15,7 +15,9 @@
 //!   upstream arcs AD and AC;
 //! - [`angles`]: the θ–α mapping (paper eq. `theta_alpha_rel`);
 //! - [`closest`]: the closest point on the ellipse to any point, with the signed distance and
-//!   the outward normal.
+//!   the outward normal;
+//! - [`rectangle`]: the tilted rectangle (the flat-plate limit), with its closest point;
+//! - [`shape`]: the [`Obstacle`] trait, all the engine asks of a shape, and [`Shape`].
 //!
 //! Functions prefixed `local_` work in the ellipse's own frame (centre at the origin, major axis
 //! along `x'`); the unprefixed ones take global coordinates and forward.
@@ -27,11 +29,15 @@ pub mod angles;
 pub mod closest;
 pub mod ellipse;
 pub mod extremal;
+pub mod rectangle;
+pub mod shape;
 
 pub use angles::{alpha_of_theta, theta_of_alpha};
 pub use closest::ClosestPoint;
 pub use ellipse::{Ellipse, GeomError};
 pub use extremal::{Arc, ArcLabel, ExtremalPoints};
+pub use rectangle::Rectangle;
+pub use shape::{Obstacle, Shape};
 
 /// 2D point in `f64`, the type of every position in granlift.
 pub type Point = nalgebra::Point2<f64>;

@@ -14,8 +14,9 @@ use crate::plot::map::{Layer, Map};
 use crate::plot::{save, save_both};
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
+use granlift_engine::config::ObstacleShape;
 use granlift_engine::Config;
-use granlift_geom::{Ellipse, Point};
+use granlift_geom::{Ellipse, Point, Rectangle, Shape};
 use granlift_sweep::ensemble::Table;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -177,13 +178,16 @@ pub fn config_of(dir: &Path) -> anyhow::Result<Config> {
 }
 
 /// The obstacle of a configuration, if there is one.
-pub fn obstacle_of(cfg: &Config) -> anyhow::Result<Option<Ellipse>> {
+pub fn obstacle_of(cfg: &Config) -> anyhow::Result<Option<Shape>> {
     if !cfg.obstacle.enabled {
         return Ok(None);
     }
     let o = &cfg.obstacle;
     let c = Point::new(0.5 * cfg.system.lx, 0.5 * cfg.system.ly);
-    Ok(Some(Ellipse::from_aspect(o.a, o.k, c, o.phi)?))
+    Ok(Some(match o.shape {
+        ObstacleShape::Ellipse => Shape::Ellipse(Ellipse::from_aspect(o.a, o.k, c, o.phi)?),
+        ObstacleShape::Rectangle => Shape::Rectangle(Rectangle::from_aspect(o.a, o.k, c, o.phi)?),
+    }))
 }
 
 /// A window of the box: `box`, `obstacle` or `X0,X1,Y0,Y1`.
@@ -226,16 +230,21 @@ fn column(t: &Table, name: &str, file: &Path) -> anyhow::Result<usize> {
 /// An outline (closed polyline) and labelled points.
 type Decorations = (Vec<(f64, f64)>, Vec<(String, f64, f64)>);
 
-/// The obstacle's outline and its labelled points A, B, C, D.
+/// The obstacle's outline and, for the ellipse, its labelled points A, B, C, D.
 fn decorations(cfg: &Config) -> anyhow::Result<Decorations> {
     Ok(match obstacle_of(cfg)? {
-        Some(e) => {
-            let p = e.extremal_points();
-            let pts = [("A", p.a), ("B", p.b), ("C", p.c), ("D", p.d)]
-                .into_iter()
-                .map(|(n, q)| (n.to_string(), q.x, q.y))
-                .collect();
-            (outline(&e, 360), pts)
+        Some(s) => {
+            let pts = match s.as_ellipse() {
+                Some(e) => {
+                    let p = e.extremal_points();
+                    [("A", p.a), ("B", p.b), ("C", p.c), ("D", p.d)]
+                        .into_iter()
+                        .map(|(n, q)| (n.to_string(), q.x, q.y))
+                        .collect()
+                }
+                None => Vec::new(),
+            };
+            (outline(&s, 360), pts)
         }
         None => (Vec::new(), Vec::new()),
     })

@@ -1,0 +1,141 @@
+//! What the engine asks of an obstacle, as a trait, and the shapes it can be.
+//!
+//! [`Obstacle`] is the whole contract between the engine and an obstacle shape: the centre and
+//! circumscribed radius (the broad phase), a conservative pre-test, the closest point with the
+//! signed distance and outward normal (the narrow phase and the contact), the outline (plots
+//! and exports), and whether the paper's arcs AD/AC and its dilute-stream theory, both derived
+//! for the ellipse, apply. [`Shape`] is the closed set the engine runs, dispatched by `match`
+//! (no virtual call in the contact loop). A new shape is one module implementing [`Obstacle`]
+//! plus its variant here and its name in the engine's `obstacle.shape` key.
+
+use crate::{ArcLabel, ClosestPoint, Ellipse, Point, Rectangle, Vector};
+use serde::{Deserialize, Serialize};
+
+/// An obstacle shape, in global coordinates.
+pub trait Obstacle {
+    /// Its centre (the origin of the polar angle α).
+    fn centre(&self) -> Point;
+    /// The radius of the circle about [`Obstacle::centre`] that contains it.
+    fn circumradius(&self) -> f64;
+    /// `false` only if a disk of radius `r` at `p` certainly does not touch it.
+    fn may_touch(&self, p: Point, r: f64) -> bool;
+    /// The closest boundary point to `p`, the signed distance (negative inside), the outward
+    /// unit normal.
+    fn closest_point(&self, p: Point) -> ClosestPoint;
+    /// `m` points around the boundary, counter-clockwise, for a closed outline.
+    fn outline(&self, m: usize) -> Vec<Point>;
+    /// Whether the paper's arcs and its dilute-stream theory (both for the ellipse) apply.
+    fn is_ellipse(&self) -> bool;
+    /// The arc of a contact with outward normal `n`: the upstream faces (`n_x < 0`) split by
+    /// the sign of `n_y` (AD above, AC below), the rest `Back`. For the ellipse these are its
+    /// arcs between the extremal points A, D and A, C; for another convex shape the same
+    /// classification by the normal.
+    fn arc_of_normal(&self, n: Vector) -> ArcLabel {
+        Ellipse::arc_of_normal(n)
+    }
+}
+
+impl Obstacle for Ellipse {
+    fn centre(&self) -> Point {
+        Ellipse::centre(self)
+    }
+    fn circumradius(&self) -> f64 {
+        Ellipse::circumradius(self)
+    }
+    #[inline]
+    fn may_touch(&self, p: Point, r: f64) -> bool {
+        Ellipse::may_touch(self, p, r)
+    }
+    #[inline]
+    fn closest_point(&self, p: Point) -> ClosestPoint {
+        Ellipse::closest_point(self, p)
+    }
+    fn outline(&self, m: usize) -> Vec<Point> {
+        (0..m)
+            .map(|k| self.point_at(std::f64::consts::TAU * k as f64 / m as f64))
+            .collect()
+    }
+    fn is_ellipse(&self) -> bool {
+        true
+    }
+}
+
+impl Obstacle for Rectangle {
+    fn centre(&self) -> Point {
+        Rectangle::centre(self)
+    }
+    fn circumradius(&self) -> f64 {
+        Rectangle::circumradius(self)
+    }
+    #[inline]
+    fn may_touch(&self, p: Point, r: f64) -> bool {
+        Rectangle::may_touch(self, p, r)
+    }
+    #[inline]
+    fn closest_point(&self, p: Point) -> ClosestPoint {
+        Rectangle::closest_point(self, p)
+    }
+    fn outline(&self, m: usize) -> Vec<Point> {
+        Rectangle::outline(self, m)
+    }
+    fn is_ellipse(&self) -> bool {
+        false
+    }
+}
+
+/// The obstacle shapes the engine runs.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Shape {
+    /// The paper's tilted ellipse.
+    Ellipse(Ellipse),
+    /// A tilted rectangle (the flat-plate limit).
+    Rectangle(Rectangle),
+}
+
+impl Shape {
+    /// The ellipse, if it is one.
+    pub fn as_ellipse(&self) -> Option<&Ellipse> {
+        match self {
+            Shape::Ellipse(e) => Some(e),
+            Shape::Rectangle(_) => None,
+        }
+    }
+}
+
+impl Obstacle for Shape {
+    fn centre(&self) -> Point {
+        match self {
+            Shape::Ellipse(s) => s.centre(),
+            Shape::Rectangle(s) => s.centre(),
+        }
+    }
+    fn circumradius(&self) -> f64 {
+        match self {
+            Shape::Ellipse(s) => s.circumradius(),
+            Shape::Rectangle(s) => s.circumradius(),
+        }
+    }
+    #[inline]
+    fn may_touch(&self, p: Point, r: f64) -> bool {
+        match self {
+            Shape::Ellipse(s) => s.may_touch(p, r),
+            Shape::Rectangle(s) => s.may_touch(p, r),
+        }
+    }
+    #[inline]
+    fn closest_point(&self, p: Point) -> ClosestPoint {
+        match self {
+            Shape::Ellipse(s) => s.closest_point(p),
+            Shape::Rectangle(s) => s.closest_point(p),
+        }
+    }
+    fn outline(&self, m: usize) -> Vec<Point> {
+        match self {
+            Shape::Ellipse(s) => Obstacle::outline(s, m),
+            Shape::Rectangle(s) => s.outline(m),
+        }
+    }
+    fn is_ellipse(&self) -> bool {
+        matches!(self, Shape::Ellipse(_))
+    }
+}
