@@ -9,6 +9,13 @@
 //! the corners), so the integral runs over that rounded outline. At φ = π/2 the long side faces
 //! the stream: drag = (1 + e) ρ U² (2a + 4r/3), r = d/2, and no lift; tilted, both upstream
 //! faces and the corner between them contribute and there is a lift.
+//!
+//! The stream test uses tilted plates, which send the grains they hit sideways, out of the
+//! open y boundary. A plate square to the stream (φ = π/2) sends them straight back to the
+//! inlet, where they block the reinsertion of new grains in the band the plate faces: the
+//! stream that reaches it is then thinner than the measured ν (0.17 against 0.25 grains per
+//! d² in a snapshot) and the drag 30 % below the balance, a property of that set-up, not of
+//! the contact (`flat_plate_limit` checks the balance's closed form there instead).
 
 use granlift::contact::restitution::{restitution, RestitutionFormula};
 use granlift::engine::config::ObstacleShape;

@@ -122,12 +122,13 @@ pub fn run_into(
     };
     let ck_every = sim.config().run.checkpoint_every;
     // A resumed run's findings so far were told before it stopped.
-    let mut told: Vec<(String, Severity)> = sanity::after(&sim.measurements().diagnostics)
-        .into_iter()
-        .map(|f| (f.code, f.severity))
-        .collect();
+    let mut told: Vec<(String, Severity)> =
+        sanity::after(sim.config(), &sim.measurements().diagnostics)
+            .into_iter()
+            .map(|f| (f.code, f.severity))
+            .collect();
     let mut watch = |s: &Simulation| {
-        for f in sanity::after(&s.measurements().diagnostics) {
+        for f in sanity::after(s.config(), &s.measurements().diagnostics) {
             let key = (f.code.clone(), f.severity);
             if !told.contains(&key) {
                 warn(&f);

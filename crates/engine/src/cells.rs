@@ -366,6 +366,7 @@ pub fn brute_force_pairs(
     let mut out = Vec::new();
     for i in 0..x.len() {
         for j in i + 1..x.len() {
+            // Written out, not `neighbors::min_image`: this is the tests' independent reference.
             let mut dx = x[i] - x[j];
             let mut dy = y[i] - y[j];
             if periodic_x {

@@ -33,12 +33,11 @@ impl Simulation {
 
     #[inline]
     fn min_image_dy(&self, dy: f64) -> f64 {
-        if self.config.flow.boundary_y == BoundaryY::Periodic {
-            let ly = self.config.system.ly;
-            dy - ly * (dy / ly).round()
-        } else {
-            dy
-        }
+        crate::neighbors::min_image(
+            dy,
+            self.config.system.ly,
+            self.config.flow.boundary_y == BoundaryY::Periodic,
+        )
     }
 
     pub(crate) fn place_initial(&mut self) -> Result<(), EngineError> {
@@ -90,10 +89,7 @@ impl Simulation {
                         }
                         for &j in &grid[ny as usize * gx + nx as usize] {
                             let j = j as usize;
-                            let mut dx = x - self.p.x[j];
-                            if periodic_x {
-                                dx -= s.lx * (dx / s.lx).round();
-                            }
+                            let dx = crate::neighbors::min_image(x - self.p.x[j], s.lx, periodic_x);
                             let dy = self.min_image_dy(y - self.p.y[j]);
                             if dx * dx + dy * dy < 4.0 * RADIUS * RADIUS {
                                 free = false;

@@ -19,7 +19,7 @@
 //! | `insertion_overlap` | largest overlap a reinsertion created, over d | 0.1 | 0.3 | 0 |
 //! | `inside_obstacle` | contact-steps with a grain centre inside the ellipse, over all | 0 | 10⁻³ | 0 |
 //! | `failed_insertions` | reinsertions without a free place, over all | 0 | 0.01 | 0 |
-//! | `upstream_exits` | grains leaving upstream, over those leaving downstream | 0 | 0.01 | 0 |
+//! | `upstream_exits` | grains leaving upstream, over those leaving downstream (with grain–grain contacts on; in the ideal stream they leave upstream by design) | 0 | 0.01 | 0 |
 //!
 //! A run with an error finding is not *valid* (`summary.json`: `"valid": false`).
 
@@ -115,8 +115,8 @@ pub fn before(cfg: &Config) -> Vec<Finding> {
     out
 }
 
-/// The checks of a finished (or stopped) run, from its diagnostics.
-pub fn after(d: &Diagnostics) -> Vec<Finding> {
+/// The checks of a finished (or stopped) run of `cfg`, from its diagnostics.
+pub fn after(cfg: &Config, d: &Diagnostics) -> Vec<Finding> {
     let mut out = Vec::new();
     check(
         &mut out,
@@ -165,16 +165,20 @@ pub fn after(d: &Diagnostics) -> Vec<Finding> {
             format!("{} reinsertions found no free place at the inlet and overlap a grain: lower system.n or raise run.insert_tries", d.failed_insertions)
         },
     );
-    let down = d.downstream_exits.max(1) as f64;
-    check(
-        &mut out,
-        "upstream_exits",
-        d.upstream_exits as f64 / down,
-        (0.0, 0.01),
-        |_| {
-            format!("{} grains left upstream: the shock in front of the obstacle reached the inlet; enlarge system.lx or shrink the obstacle", d.upstream_exits)
-        },
-    );
+    // Without grain–grain contacts (the ideal stream) the grains that the obstacle sends back
+    // leave upstream by design: there is no shock to reach the inlet.
+    if cfg.flow.grain_grain {
+        let down = d.downstream_exits.max(1) as f64;
+        check(
+            &mut out,
+            "upstream_exits",
+            d.upstream_exits as f64 / down,
+            (0.0, 0.01),
+            |_| {
+                format!("{} grains left upstream: the shock in front of the obstacle reached the inlet; enlarge system.lx or shrink the obstacle", d.upstream_exits)
+            },
+        );
+    }
     out
 }
 
@@ -192,7 +196,7 @@ mod tests {
     #[test]
     fn the_paper_passes_and_unresolved_runs_do_not() {
         assert_eq!(before(&Config::default()), vec![]);
-        assert_eq!(after(&Diagnostics::default()), vec![]);
+        assert_eq!(after(&Config::default(), &Diagnostics::default()), vec![]);
         let code = |cfg: &Config| -> Vec<(String, Severity)> {
             before(cfg)
                 .into_iter()
@@ -219,8 +223,12 @@ mod tests {
             downstream_exits: 100,
             ..Default::default()
         };
-        let f = after(&d);
+        let f = after(&Config::default(), &d);
         assert!(!valid(&f));
         assert_eq!(f.len(), 2);
+        // The ideal stream sends grains back upstream by design.
+        let mut ideal = Config::default();
+        ideal.flow.grain_grain = false;
+        assert_eq!(after(&ideal, &d).len(), 1);
     }
 }

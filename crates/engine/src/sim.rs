@@ -91,7 +91,17 @@ pub struct Simulation {
 
 impl Simulation {
     /// Validates the configuration, places the grains (docs/model.md initial state) and computes
-    /// the initial forces.
+    /// the initial forces. A configuration that fails validation is an error naming the key:
+    ///
+    /// ```
+    /// use granlift_engine::{Config, EngineError, Simulation};
+    /// let mut cfg = Config::default();
+    /// cfg.obstacle.k = 1.5;
+    /// match Simulation::new(cfg) {
+    ///     Err(EngineError::InvalidConfig { field, .. }) => assert_eq!(field, "obstacle.k"),
+    ///     other => panic!("{other:?}"),
+    /// }
+    /// ```
     pub fn new(config: Config) -> Result<Self, EngineError> {
         let mut sim = Self::build(config)?;
         sim.place_initial()?;
@@ -622,6 +632,19 @@ impl Simulation {
 
     /// The full run of the configuration: `run.thermal_steps` unmeasured, then
     /// `run.measure_steps` measured. Returns the wall time spent stepping, in seconds.
+    ///
+    /// ```
+    /// use granlift_engine::{Config, Simulation};
+    /// let mut cfg = Config::default();
+    /// (cfg.system.n, cfg.system.lx, cfg.system.ly, cfg.obstacle.a) = (300, 36.0, 30.0, 4.0);
+    /// (cfg.run.thermal_steps, cfg.run.measure_steps, cfg.run.block) = (200, 1_000, 250);
+    /// let mut sim = Simulation::new(cfg)?;
+    /// let wall = sim.run(&mut |_| {})?;
+    /// let s = sim.summary(wall)?;
+    /// assert_eq!((s.steps, s.measured_steps, s.lift.n_blocks), (1_200, 1_000, 4));
+    /// assert!(s.lift.mean.is_some() && s.valid);
+    /// # Ok::<(), granlift_engine::EngineError>(())
+    /// ```
     pub fn run(&mut self, progress: &mut dyn FnMut(u64)) -> Result<f64, EngineError> {
         self.run_until(progress, &|| false).map(|(wall, _)| wall)
     }

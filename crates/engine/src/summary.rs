@@ -197,7 +197,7 @@ impl Simulation {
         let nu =
             (m.upstream_samples > 0).then(|| m.upstream_fraction_sum / m.upstream_samples as f64);
         let mut warnings = crate::sanity::before(cfg);
-        warnings.extend(crate::sanity::after(&m.diagnostics));
+        warnings.extend(crate::sanity::after(cfg, &m.diagnostics));
         let ad = arc_report(&m.arcs.ad, m.steps);
         let ac = arc_report(&m.arcs.ac, m.steps);
         let opt_ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).and_then(|(a, b)| ratio(a, b));

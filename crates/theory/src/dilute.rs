@@ -37,6 +37,11 @@ pub struct Obstacle {
 
 /// The largest semi-axis the quadrature is evaluated for (its integrand has `a³` terms).
 pub const MAX_A: f64 = 1e6;
+/// The paper's grid of tilts, φ = −π/2 + jπ/20 for j = 0, …, 10 (its Fig. 2 and its study).
+pub fn paper_phis() -> Vec<f64> {
+    (0..=10).map(|i| -PI / 2.0 + i as f64 * PI / 20.0).collect()
+}
+
 /// The largest |φ|: beyond it the argument of sin and cos has lost the digits of φ mod 2π
 /// (an error of |φ|·10⁻¹⁶ rad); the force is π-periodic in φ, so reduce it first.
 pub const MAX_PHI: f64 = 1000.0;
@@ -230,7 +235,7 @@ mod tests {
     const S: Stream = Stream::PAPER_FIG2;
 
     fn grid() -> impl Iterator<Item = f64> {
-        (0..=10).map(|i| -PI / 2.0 + i as f64 * PI / 20.0)
+        paper_phis().into_iter()
     }
 
     #[test]

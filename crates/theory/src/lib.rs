@@ -20,7 +20,7 @@
 pub mod dilute;
 pub mod quadrature;
 
-pub use dilute::{dilute_force, DiluteForce, Obstacle, Stream};
+pub use dilute::{dilute_force, paper_phis, DiluteForce, Obstacle, Stream};
 
 /// Errors from the theory.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -100,7 +100,7 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
     };
     let phis: Vec<f64> = match args.phi {
         Some(p) => vec![p],
-        None => (0..=10).map(|i| -PI / 2.0 + i as f64 * PI / 20.0).collect(),
+        None => granlift_theory::paper_phis(),
     };
     if args.phi.is_some() && ks.len() != 1 {
         bail!(
