@@ -1,7 +1,7 @@
 //! The library API cannot be made to panic or to report a NaN: random configurations (valid,
 //! out of range, non-finite) and random sequences of calls — stepping, stopping, editing the
-//! grains, checkpointing, summarising — give errors as values or results whose numbers are all
-//! finite (or absent).
+//! grains, checkpointing, summarising, watching with an observer — give errors as values or
+//! results whose numbers are all finite (or absent), for the ellipse and the rectangle.
 
 use granlift::engine::summary::Summary;
 use granlift::engine::{Config, Simulation};
@@ -29,6 +29,34 @@ enum Op {
     Checkpoint,
     Summary,
     Refresh,
+    Observe(u64),
+}
+
+/// Counts the obstacle contacts and steps it is shown with a non-finite number in them.
+#[derive(Default)]
+struct Finite {
+    bad: u64,
+}
+
+impl granlift::engine::Observer for Finite {
+    fn on_obstacle_contact(&mut self, c: &granlift::engine::ObstacleContact) {
+        let v = [
+            c.alpha,
+            c.nx,
+            c.ny,
+            c.vx,
+            c.vy,
+            c.normal_force,
+            c.tangential_force,
+            c.fx,
+            c.fy,
+            c.overlap,
+        ];
+        self.bad += !v.iter().all(|x| x.is_finite()) as u64;
+    }
+    fn on_block(&mut self, b: &granlift::engine::BlockEnd) {
+        self.bad += !(b.mean.fx.is_finite() && b.mean.fy.is_finite()) as u64;
+    }
 }
 
 fn op() -> impl Strategy<Value = Op> {
@@ -41,6 +69,7 @@ fn op() -> impl Strategy<Value = Op> {
         1 => Just(Op::Checkpoint),
         1 => Just(Op::Summary),
         1 => Just(Op::Refresh),
+        1 => (1u64..150).prop_map(Op::Observe),
     ]
 }
 
@@ -106,7 +135,12 @@ fn the_api_returns_errors_not_panics_and_no_nan() {
         wild(12.0, 60.0),
         wild(12.0, 60.0),
     );
-    let obstacle = (wild(0.5, 5.0), wild(0.05, 1.0), wild(-7.0, 7.0));
+    let obstacle = (
+        wild(0.5, 5.0),
+        wild(0.05, 1.0),
+        wild(-7.0, 7.0),
+        any::<bool>(),
+    );
     let flow = (wild(0.1, 30.0), wild(0.0, 2.0), 0usize..3, any::<bool>());
     let run = (wild(1e-5, 2e-3), wild(0.0, 400.0), any::<bool>(), 1u64..3);
     let ops = prop::collection::vec(op(), 0..10);
@@ -116,7 +150,7 @@ fn the_api_returns_errors_not_panics_and_no_nan() {
             &(system, obstacle, flow, run, ops),
             |(
                 (n, lx, ly),
-                (a, k, phi),
+                (a, k, phi, rectangle),
                 (u, f, boundary, grain_grain),
                 (dt, gamma_n, reorder, threads),
                 ops,
@@ -124,6 +158,9 @@ fn the_api_returns_errors_not_panics_and_no_nan() {
                 let mut cfg = Config::default();
                 (cfg.system.n, cfg.system.lx, cfg.system.ly) = (n, lx, ly);
                 (cfg.obstacle.a, cfg.obstacle.k, cfg.obstacle.phi) = (a, k, phi);
+                if rectangle {
+                    cfg.obstacle.shape = granlift::engine::config::ObstacleShape::Rectangle;
+                }
                 (cfg.flow.u, cfg.flow.f, cfg.flow.grain_grain) = (u, f, grain_grain);
                 cfg.flow.boundary_y = [
                     granlift::engine::BoundaryY::Periodic,
@@ -177,10 +214,22 @@ fn the_api_returns_errors_not_panics_and_no_nan() {
                             }
                         }
                         Op::Refresh => sim.refresh_forces(),
+                        Op::Observe(s) => {
+                            let mut w = Finite::default();
+                            if sim.advance_observed(s, &mut [&mut w]).is_ok() {
+                                prop_assert_eq!(w.bad, 0, "an observer was shown a NaN");
+                            }
+                        }
                     }
                 }
                 if let Ok(s) = sim.summary(1.0) {
                     prop_assert!(finite(&s).is_ok(), "{:?}", finite(&s));
+                    if let Ok(r) = granlift::report::RunReport::of(s) {
+                        if let Some(t) = r.theory {
+                            prop_assert!(t.lift.is_finite() && t.drag.is_finite());
+                        }
+                        prop_assert_eq!(r.theory_note.is_some(), rectangle);
+                    }
                 }
                 Ok(())
             },
