@@ -163,3 +163,34 @@ fn deserialised_parts_are_validated() {
         "mu < 0"
     );
 }
+
+/// Deserialising a simulation through serde (here postcard without the checkpoint header;
+/// JSON cannot carry the generator's 128-bit state) validates it and rebuilds its thread
+/// pool: it steps on to the same bits as the original on two threads, and a state its
+/// configuration does not describe is refused.
+#[test]
+fn a_deserialised_simulation_keeps_its_threads_and_is_validated() {
+    let mut a = Simulation::new(config(2, true)).unwrap();
+    a.advance(300, &mut |_| {}).unwrap();
+    let bytes = postcard::to_allocvec(&a).unwrap();
+    let mut b: Simulation = postcard::from_bytes(&bytes).unwrap();
+    assert_eq!((a.threads(), b.threads()), (2, 2), "the pool is rebuilt");
+    a.advance(300, &mut |_| {}).unwrap();
+    b.advance(300, &mut |_| {}).unwrap();
+    assert_eq!(fingerprint(&a), fingerprint(&b));
+    // The same state with a configuration that describes another obstacle.
+    let mut other = Simulation::new(config(2, true)).unwrap();
+    other.advance(300, &mut |_| {}).unwrap();
+    let mut cfg = config(2, true);
+    cfg.obstacle.phi = 0.3;
+    let mut tilted = postcard::to_allocvec(&other).unwrap();
+    let (old, new) = (
+        postcard::to_allocvec(&config(2, true)).unwrap(),
+        postcard::to_allocvec(&cfg).unwrap(),
+    );
+    // The configuration is the first field: swap its bytes.
+    assert_eq!(&tilted[..old.len()], &old[..]);
+    tilted.splice(..old.len(), new);
+    let err = postcard::from_bytes::<Simulation>(&tilted).unwrap_err();
+    assert!(matches!(err, postcard::Error::SerdeDeCustom), "{err:?}");
+}

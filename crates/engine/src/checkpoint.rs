@@ -12,6 +12,24 @@
 //! — before it is used.
 
 use crate::{EngineError, Simulation};
+use serde::{Deserialize, Deserializer, Serialize, Serializer};
+
+impl Serialize for Simulation {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        Simulation::serialize(self, s)
+    }
+}
+
+/// Deserialising a simulation (from any serde format) validates it and rebuilds what is not
+/// stored, as [`Simulation::from_checkpoint`] does: a deserialised simulation never runs
+/// without its thread pool or with a state its configuration does not describe.
+impl<'de> Deserialize<'de> for Simulation {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        Simulation::deserialize(d)?
+            .validated()
+            .map_err(serde::de::Error::custom)
+    }
+}
 
 /// The format version written; a checkpoint of another version is refused.
 pub const VERSION: u32 = 2;
@@ -56,8 +74,18 @@ impl Simulation {
                 "checkpoint format version {version}; this granlift reads version {VERSION}"
             )));
         }
-        let mut sim: Simulation = postcard::from_bytes(&bytes[12..])
+        // The unvalidated fields (the derive's inherent `deserialize`), then the checks, so that
+        // a failed check keeps its own error rather than a decoder's message.
+        let mut de = postcard::Deserializer::from_bytes(&bytes[12..]);
+        let sim = Simulation::deserialize(&mut de)
             .map_err(|e| bad(format!("damaged or truncated: {e}")))?;
+        sim.validated()
+    }
+
+    /// `self` as freshly deserialised, checked for consistency, with its thread pool and
+    /// scratch buffers rebuilt.
+    fn validated(self) -> Result<Self, EngineError> {
+        let mut sim = self;
         sim.config.validate()?;
         // What a new simulation of this configuration would build must be what was saved.
         let fresh = Simulation::build(sim.config.clone())?;

@@ -34,8 +34,12 @@ pub const MASS: f64 = 1.0;
 /// Grain moment of inertia `m d²/8`.
 pub const INERTIA: f64 = 0.125;
 
-/// A running simulation. Serialisable whole (state, generator, accumulators).
+/// A running simulation. Serialisable whole (state, generator, accumulators); deserialising
+/// validates it and rebuilds its thread pool and scratch, as [`Simulation::from_checkpoint`]
+/// does (the derive is `remote = "Self"`, so that the trait impls in `checkpoint.rs` can wrap
+/// it).
 #[derive(Debug, Clone, Serialize, Deserialize)]
+#[serde(remote = "Self")]
 pub struct Simulation {
     pub(crate) config: Config,
     pub(crate) law: ContactLaw,
@@ -297,6 +301,10 @@ impl Simulation {
     /// The contact law in force.
     pub fn law(&self) -> &ContactLaw {
         &self.law
+    }
+    /// The threads this simulation steps on (its pool's, `run.threads`; 1 without a pool).
+    pub fn threads(&self) -> usize {
+        self.pool.as_ref().map_or(1, |p| p.current_num_threads())
     }
     /// Steps taken.
     pub fn steps(&self) -> u64 {
