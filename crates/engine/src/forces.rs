@@ -815,3 +815,84 @@ impl Simulation {
         out
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use granlift_contact::ContactLaw;
+    use granlift_geom::{Ellipse, Rectangle};
+
+    fn kernel(px: bool) -> PairKernel {
+        PairKernel {
+            law: ContactLaw::paper(10.0).unwrap(),
+            lx: 20.0,
+            ly: 20.0,
+            px,
+            py: false,
+            guard: f64::INFINITY,
+        }
+    }
+
+    /// Two grains at rest overlapping by δ push each other apart with κδ along the line of
+    /// centres, with no torque; apart, nothing.
+    #[test]
+    fn pair_force_at_rest_is_the_spring_along_the_line_of_centres() {
+        let k = kernel(false);
+        let still = || (BodyVelocity::FIXED, BodyVelocity::FIXED);
+        for (dx, dy) in [(0.9, 0.0), (0.0, -0.95), (0.6, 0.6)] {
+            let r = f64::hypot(dx, dy);
+            let f = k.force(dx, dy, still).unwrap();
+            let want = 50_000.0 * (1.0 - r);
+            assert!((f.fx - want * dx / r).abs() < 1e-9 && (f.fy - want * dy / r).abs() < 1e-9);
+            assert_eq!((f.ti, f.tj), (0.0, 0.0));
+            assert!((f.overlap - (1.0 - r)).abs() < 1e-15);
+        }
+        assert!(k.force(1.0, 0.0, still).is_none());
+        assert!(k.force(0.8, 0.7, still).is_none());
+    }
+
+    /// Across a periodic boundary the pair is found through the minimum image, with the force
+    /// of the image's separation; without periodicity the same grains are far apart.
+    #[test]
+    fn pair_contact_uses_the_minimum_image() {
+        let mut p = crate::particles::Particles::zeroed(2);
+        (p.x[0], p.x[1], p.y[0], p.y[1]) = (0.2, 19.4, 5.0, 5.0);
+        let f = kernel(true).contact::<true, false>(&p, 0, 1).unwrap();
+        // r_0 − r_1 = 0.2 − (19.4 − 20) = 0.8: pushed towards +x.
+        assert!((f.fx - 50_000.0 * 0.2).abs() < 1e-9 && f.fy == 0.0);
+        assert!(kernel(false).contact::<false, false>(&p, 0, 1).is_none());
+    }
+
+    /// A grain at rest overlapping the obstacle by δ gets κδ along the outward normal, and the
+    /// obstacle the reaction, for the ellipse and the rectangle alike.
+    #[test]
+    fn obstacle_contact_at_rest_is_the_spring_along_the_normal() {
+        let c = Point::new(10.0, 10.0);
+        let shapes = [
+            Shape::Ellipse(Ellipse::from_aspect(4.0, 0.5, c, 0.3).unwrap()),
+            Shape::Rectangle(Rectangle::from_aspect(4.0, 0.5, c, 0.3).unwrap()),
+        ];
+        for s in shapes {
+            let ob = ObstacleKernel::new(
+                s,
+                ContactLaw::paper(10.0).unwrap(),
+                f64::INFINITY,
+                true,
+                false,
+            );
+            // A point 0.4 out along the normal at the end of the major axis (a vertex of both).
+            let n = Vector::new(0.3f64.cos(), 0.3f64.sin());
+            let p = c + n * 4.4;
+            let h = ob.hit(p.x, p.y, || [0.0; 3]).unwrap();
+            let want = 50_000.0 * (RADIUS - 0.4);
+            assert!(
+                (h.grain[0] - want * n.x).abs() < 1e-6 && (h.grain[1] - want * n.y).abs() < 1e-6
+            );
+            assert_eq!([h.on[0], h.on[1]], [-h.grain[0], -h.grain[1]]);
+            assert!((h.outward[0] - n.x).abs() < 1e-12 && !h.inside);
+            assert!(ob
+                .hit(c.x + 4.6 * n.x, c.y + 4.6 * n.y, || [0.0; 3])
+                .is_none());
+        }
+    }
+}

@@ -440,3 +440,24 @@ impl VerletList {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::min_image;
+
+    /// The minimum image lies in [−l/2, l/2] and differs from the input by a multiple of l
+    /// (for inputs within 1.5 l, the range the engine gives it); without periodicity it is the
+    /// input.
+    #[test]
+    fn min_image_is_the_nearest_image() {
+        let l = 7.0;
+        for k in -100..=100 {
+            let d = 1.49 * l * k as f64 / 100.0;
+            let m = min_image(d, l, true);
+            assert!(m.abs() <= 0.5 * l, "{d} -> {m}");
+            let shift = (d - m) / l;
+            assert!((shift - shift.round()).abs() < 1e-12, "{d} -> {m}");
+            assert_eq!(min_image(d, l, false), d);
+        }
+    }
+}

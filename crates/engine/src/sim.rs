@@ -1038,3 +1038,32 @@ fn wrap4(v: f64x4, l: f64x4) -> f64x4 {
     // v + l can round up to l for tiny negative v.
     w.cmp_ge(l).blend(zero, w)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A grain with nothing to touch flies straight: its velocity and spin keep their bits
+    /// and its position after n steps is x₀ + n v Δt (wrapped into the periodic box), the
+    /// closed form the stepped sum must reproduce to rounding.
+    #[test]
+    fn free_flight_is_the_closed_form() {
+        let mut cfg = Config::default();
+        cfg.obstacle.enabled = false;
+        cfg.flow.grain_grain = false;
+        cfg.flow.boundary_x = BoundaryX::Periodic;
+        cfg.flow.boundary_y = BoundaryY::Periodic;
+        let mut p = Particles::zeroed(1);
+        (p.x[0], p.y[0], p.vx[0], p.vy[0], p.omega[0]) = (3.0, 4.0, 7.3, -2.9, 1.5);
+        let mut sim = Simulation::with_state(cfg, p).unwrap();
+        let n = 5000;
+        sim.advance(n, &mut |_| {}).unwrap();
+        let q = sim.full_step_state();
+        assert_eq!((q.vx[0], q.vy[0], q.omega[0]), (7.3, -2.9, 1.5));
+        let (l, t) = (sim.config().system.lx, n as f64 * sim.config().run.dt);
+        let want_x = (3.0 + 7.3 * t).rem_euclid(l);
+        let want_y = (4.0 - 2.9 * t).rem_euclid(sim.config().system.ly);
+        assert!((q.x[0] - want_x).abs() < 1e-9, "{} vs {want_x}", q.x[0]);
+        assert!((q.y[0] - want_y).abs() < 1e-9, "{} vs {want_y}", q.y[0]);
+    }
+}
