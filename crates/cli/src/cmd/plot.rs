@@ -265,8 +265,12 @@ pub fn describe(cfg: &Config) -> String {
         .map_or(f64::NAN, |e| (e * 1000.0).round() / 1000.0),
         _ => f64::NAN,
     };
+    let shape = match o.shape {
+        ObstacleShape::Ellipse => "",
+        ObstacleShape::Rectangle => "rectangle, ",
+    };
     format!(
-        "a = {}, k = {}, φ = {}, e = {e}",
+        "{shape}a = {}, k = {}, φ = {}, e = {e}",
         o.a,
         o.k,
         pi_fraction(o.phi)
