@@ -67,10 +67,7 @@ pub fn theory_note(s: &Summary) -> Option<String> {
     (o.enabled && o.shape != ObstacleShape::Ellipse).then(|| {
         format!(
             "no dilute-stream theory: it is derived for the ellipse, the obstacle is a {}; the arcs AD/AC are the upstream faces split by the sign of the normal's y component (docs/outputs.md)",
-            serde_json::to_value(o.shape)
-                .ok()
-                .and_then(|v| v.as_str().map(str::to_string))
-                .unwrap_or_default()
+            o.shape.name()
         )
     })
 }

@@ -131,29 +131,13 @@ fn ideal_stream_on_a_rectangle_matches_the_momentum_balance() {
 /// with the grain–obstacle restitution, whatever its impact parameter on the face.
 #[test]
 fn single_impacts_on_a_face_rebound_with_the_restitution() {
-    use granlift::engine::{BoundaryX, Particles};
     for y0 in [-7.9, -6.0, -2.0, 0.0, 3.5, 7.0, 7.9] {
         let mut cfg = Config::default();
         cfg.obstacle.shape = ObstacleShape::Rectangle;
         cfg.obstacle.a = 8.0;
         cfg.obstacle.k = 0.25;
         cfg.obstacle.phi = FRAC_PI_2;
-        cfg.flow.grain_grain = false;
-        cfg.flow.boundary_x = BoundaryX::Periodic;
-        let mut p = Particles::zeroed(1);
-        p.x[0] = 30.0;
-        p.y[0] = 50.0 + y0;
-        p.vx[0] = 10.0;
-        let mut sim = Simulation::with_state(cfg, p).unwrap();
-        let mut touched = false;
-        for _ in 0..20_000 {
-            sim.step().unwrap();
-            let f = sim.particles().fx[0] != 0.0;
-            touched |= f;
-            if touched && !f {
-                break;
-            }
-        }
+        let (sim, touched) = crate::engine_single_impact::shoot_one(cfg, y0);
         assert!(touched, "y0={y0}: the grain never touched");
         let q = sim.full_step_state();
         // The grain–obstacle restitution of the default law (engine_single_impact.rs), within the

@@ -6,9 +6,10 @@
 use granlift::engine::{BoundaryX, Config, Particles, Simulation};
 use granlift::geom::{Point, Vector};
 
-fn shoot(phi: f64, y0: f64) -> (Vector, Vector) {
-    let mut cfg = Config::default();
-    cfg.obstacle.phi = phi;
+/// One grain at (30, 50 + y0) shot along +x at 10 into the obstacle of `cfg` (grain–grain
+/// contacts off, periodic x), stepped until its contact ends; the simulation then, and whether
+/// it touched at all.
+pub(crate) fn shoot_one(mut cfg: Config, y0: f64) -> (Simulation, bool) {
     cfg.flow.grain_grain = false;
     cfg.flow.boundary_x = BoundaryX::Periodic;
     let mut p = Particles::zeroed(1);
@@ -16,7 +17,6 @@ fn shoot(phi: f64, y0: f64) -> (Vector, Vector) {
     p.y[0] = 50.0 + y0;
     p.vx[0] = 10.0;
     let mut sim = Simulation::with_state(cfg, p).unwrap();
-    let e = *sim.obstacle().unwrap();
     let mut touched = false;
     for _ in 0..20_000 {
         sim.step().unwrap();
@@ -26,6 +26,14 @@ fn shoot(phi: f64, y0: f64) -> (Vector, Vector) {
             break;
         }
     }
+    (sim, touched)
+}
+
+fn shoot(phi: f64, y0: f64) -> (Vector, Vector) {
+    let mut cfg = Config::default();
+    cfg.obstacle.phi = phi;
+    let (sim, _) = shoot_one(cfg, y0);
+    let e = *sim.obstacle().unwrap();
     let q = sim.particles();
     let dp = Vector::new(q.vx[0] - 10.0, q.vy[0]);
     // Prediction: march to the parallel curve, then bisect.

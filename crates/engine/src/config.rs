@@ -135,6 +135,16 @@ pub enum ObstacleShape {
     Rectangle,
 }
 
+impl ObstacleShape {
+    /// Its name in the configuration (`obstacle.shape`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ObstacleShape::Ellipse => "ellipse",
+            ObstacleShape::Rectangle => "rectangle",
+        }
+    }
+}
+
 /// `[contact]`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]

@@ -418,8 +418,6 @@ pub(crate) struct ObstacleKernel {
     measuring: bool,
     /// Whether an observer is attached: each contact is then logged.
     observing: bool,
-    /// Whether α and the arc are wanted (measuring, or an observer attached).
-    detail: bool,
 }
 
 /// One grain's contact with the obstacle: the force and torque on the grain, and what the
@@ -436,7 +434,7 @@ pub(crate) struct ObstacleHit {
     outward: [f64; 2],
     inside: bool,
     sliding: bool,
-    /// The rest only with [`ObstacleKernel::detail`].
+    /// The rest only when measuring or observed.
     alpha: f64,
     arc: granlift_geom::ArcLabel,
     vx: f64,
@@ -461,7 +459,6 @@ impl ObstacleKernel {
             reach2: reach * reach,
             measuring,
             observing,
-            detail: measuring || observing,
         }
     }
 
@@ -489,7 +486,8 @@ impl ObstacleKernel {
             omega: om,
         };
         let f = contact_force(&self.law, &g, &vi, &BodyVelocity::FIXED);
-        let (alpha, arc) = if self.detail {
+        // α and the arc, for the measurements or an observer.
+        let (alpha, arc) = if self.measuring || self.observing {
             let v = cp.point - c;
             (v.y.atan2(v.x), e.arc_of_normal(cp.normal))
         } else {

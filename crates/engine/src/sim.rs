@@ -571,12 +571,14 @@ impl Simulation {
     ) -> Result<u64, EngineError> {
         self.observing = !observers.is_empty();
         self.contact_log.clear();
-        let r = self.advance_hooked_inner(steps, progress, stop, hooks, observers);
+        // The flag is cleared on every way out, errors included.
+        let r = self.advance_loop(steps, progress, stop, hooks, observers);
         self.observing = false;
         r
     }
 
-    fn advance_hooked_inner(
+    /// The loop of [`Simulation::advance_hooked`], in blocks of up to 1000 steps.
+    fn advance_loop(
         &mut self,
         steps: u64,
         progress: &mut dyn FnMut(u64),

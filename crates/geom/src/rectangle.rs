@@ -11,7 +11,7 @@
 //!   `d` component; the point is `q` projected on it, the distance that component (≤ 0), the
 //!   normal the edge's outward normal.
 
-use crate::{ClosestPoint, GeomError, Point, Vector};
+use crate::{ClosestPoint, Ellipse, GeomError, Point, Vector};
 use serde::{Deserialize, Serialize};
 
 /// A tilted rectangle with half-sides `a ≥ b > 0`.
@@ -23,95 +23,43 @@ use serde::{Deserialize, Serialize};
 /// assert_eq!((c.distance, c.point.y, c.normal.y), (3.0, 2.0, 1.0));
 /// ```
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(try_from = "RectangleFields")]
 pub struct Rectangle {
-    a: f64,
-    b: f64,
-    centre: Point,
-    phi: f64,
-    cos_phi: f64,
-    sin_phi: f64,
-}
-
-/// The serialised form of [`Rectangle`], checked by [`Rectangle::new`] on the way in.
-#[derive(Deserialize)]
-struct RectangleFields {
-    a: f64,
-    b: f64,
-    centre: Point,
-    phi: f64,
-    #[allow(dead_code)]
-    cos_phi: f64,
-    #[allow(dead_code)]
-    sin_phi: f64,
-}
-
-impl TryFrom<RectangleFields> for Rectangle {
-    type Error = GeomError;
-    fn try_from(f: RectangleFields) -> Result<Self, GeomError> {
-        Rectangle::new(f.a, f.b, f.centre, f.phi)
-    }
+    /// The ellipse with the same half-axes, centre and tilt: it owns their validation (also
+    /// on deserialising), the cached `cos φ`, `sin φ` and the local ↔ global maps, which the
+    /// two shapes share.
+    frame: Ellipse,
 }
 
 impl Rectangle {
-    /// Builds a validated rectangle: finite inputs, `a ≥ b > 0`.
+    /// Builds a validated rectangle: finite inputs, `a ≥ b > 0` (the ellipse's rules).
     pub fn new(a: f64, b: f64, centre: Point, phi: f64) -> Result<Self, GeomError> {
-        // The same rules as the ellipse's semi-axes.
-        let e = crate::Ellipse::new(a, b, centre, phi)?;
-        Ok(Self {
-            a,
-            b,
-            centre,
-            phi,
-            cos_phi: e.vector_to_global(Vector::x()).x,
-            sin_phi: e.vector_to_global(Vector::x()).y,
-        })
+        Ellipse::new(a, b, centre, phi).map(|frame| Self { frame })
     }
 
     /// Builds the rectangle from the long half-side `a` and the aspect ratio `k = b/a ∈ (0, 1]`.
     pub fn from_aspect(a: f64, k: f64, centre: Point, phi: f64) -> Result<Self, GeomError> {
-        if !k.is_finite() {
-            return Err(GeomError::NotFinite {
-                name: "k",
-                value: k,
-            });
-        }
-        Self::new(a, k * a, centre, phi)
+        Ellipse::from_aspect(a, k, centre, phi).map(|frame| Self { frame })
     }
 
     /// Long half-side.
     pub fn a(&self) -> f64 {
-        self.a
+        self.frame.a()
     }
     /// Short half-side.
     pub fn b(&self) -> f64 {
-        self.b
+        self.frame.b()
     }
     /// Centre in the global frame.
     pub fn centre(&self) -> Point {
-        self.centre
+        self.frame.centre()
     }
     /// Tilt φ of the long side.
     pub fn phi(&self) -> f64 {
-        self.phi
+        self.frame.phi()
     }
     /// Radius of the circumscribed circle, `√(a² + b²)`.
     pub fn circumradius(&self) -> f64 {
-        self.a.hypot(self.b)
-    }
-
-    fn vector_to_local(&self, v: Vector) -> Vector {
-        Vector::new(
-            self.cos_phi * v.x + self.sin_phi * v.y,
-            -self.sin_phi * v.x + self.cos_phi * v.y,
-        )
-    }
-
-    fn vector_to_global(&self, v: Vector) -> Vector {
-        Vector::new(
-            self.cos_phi * v.x - self.sin_phi * v.y,
-            self.sin_phi * v.x + self.cos_phi * v.y,
-        )
+        self.a().hypot(self.b())
     }
 
     /// Conservative pre-test: `false` only if a disk of radius `r` at `p` cannot touch the
@@ -119,30 +67,31 @@ impl Rectangle {
     /// contains every point within `r` of it).
     #[inline]
     pub fn may_touch(&self, p: Point, r: f64) -> bool {
-        let q = self.vector_to_local(p - self.centre);
-        q.x.abs() < self.a + r && q.y.abs() < self.b + r
+        let q = self.frame.vector_to_local(p - self.centre());
+        q.x.abs() < self.a() + r && q.y.abs() < self.b() + r
     }
 
     /// Closest boundary point to the global point `p`, with the signed distance (negative
     /// inside) and the outward unit normal, as for the ellipse ([`ClosestPoint`]).
     pub fn closest_point(&self, p: Point) -> ClosestPoint {
-        let q = self.vector_to_local(p - self.centre);
+        let q = self.frame.vector_to_local(p - self.centre());
+        let (a, b) = (self.a(), self.b());
         let (sx, sy) = (sign(q.x), sign(q.y));
-        let (dx, dy) = (q.x.abs() - self.a, q.y.abs() - self.b);
+        let (dx, dy) = (q.x.abs() - a, q.y.abs() - b);
         let (point, distance, normal) = if dx > 0.0 || dy > 0.0 {
-            let c = Vector::new(q.x.clamp(-self.a, self.a), q.y.clamp(-self.b, self.b));
+            let c = Vector::new(q.x.clamp(-a, a), q.y.clamp(-b, b));
             let (ox, oy) = (dx.max(0.0), dy.max(0.0));
             let d = ox.hypot(oy);
             (c, d, Vector::new(sx * ox / d, sy * oy / d))
         } else if dx >= dy {
-            (Vector::new(sx * self.a, q.y), dx, Vector::new(sx, 0.0))
+            (Vector::new(sx * a, q.y), dx, Vector::new(sx, 0.0))
         } else {
-            (Vector::new(q.x, sy * self.b), dy, Vector::new(0.0, sy))
+            (Vector::new(q.x, sy * b), dy, Vector::new(0.0, sy))
         };
         ClosestPoint {
-            point: self.centre + self.vector_to_global(point),
+            point: self.centre() + self.frame.vector_to_global(point),
             distance,
-            normal: self.vector_to_global(normal),
+            normal: self.frame.vector_to_global(normal),
         }
     }
 
@@ -150,7 +99,7 @@ impl Rectangle {
     /// counter-clockwise from the local corner `(a, −b)`: the four corners, and points spaced
     /// evenly along each side, in proportion to its length.
     pub fn outline(&self, m: usize) -> Vec<Point> {
-        let (a, b) = (self.a, self.b);
+        let (a, b) = (self.a(), self.b());
         let corners = [
             Vector::new(a, -b),
             Vector::new(a, b),
@@ -165,7 +114,10 @@ impl Rectangle {
             let n = ((m as f64 * len / per).round() as usize).max(1);
             for j in 0..n {
                 out.push(
-                    self.centre + self.vector_to_global(c0 + (c1 - c0) * (j as f64 / n as f64)),
+                    self.centre()
+                        + self
+                            .frame
+                            .vector_to_global(c0 + (c1 - c0) * (j as f64 / n as f64)),
                 );
             }
         }
