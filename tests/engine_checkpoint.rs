@@ -25,7 +25,7 @@ pub(crate) fn config(threads: u64, reorder: bool) -> Config {
 
 /// Everything a run reports, exactly: the state, the ids, the accumulators (their JSON) and
 /// the summary without its timings.
-fn fingerprint(sim: &Simulation) -> (String, String, String) {
+pub(crate) fn fingerprint(sim: &Simulation) -> (String, String, String) {
     let bits = crate::engine_threads::state_bits(sim);
     let mut s = serde_json::to_value(sim.summary(0.0).unwrap()).unwrap();
     s.as_object_mut().unwrap().remove("perf");

@@ -19,7 +19,7 @@ fn sim(threads: u64, reorder: bool) -> Simulation {
 /// collide everywhere from the first steps, across slab boundaries too (the stream's initial
 /// state moves them all at (U, 0), and they would collide only near the obstacle for a while).
 /// By identity, so that sorted and unsorted runs get the same velocities.
-fn stir(sim: &mut Simulation) {
+pub(crate) fn stir(sim: &mut Simulation) {
     let ids = sim.ids().to_vec();
     let p = sim.particles_mut();
     for (i, &id) in ids.iter().enumerate() {

@@ -5,6 +5,7 @@
 
 mod api_props;
 mod contact_collision;
+mod contact_history;
 mod docs;
 mod engine_checkpoint;
 mod engine_conservation;

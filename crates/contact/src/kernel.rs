@@ -152,7 +152,7 @@ pub struct ContactForce {
 }
 
 #[inline]
-fn cross(a: Vector, b: Vector) -> f64 {
+pub(crate) fn cross(a: Vector, b: Vector) -> f64 {
     a.x * b.y - a.y * b.x
 }
 
@@ -172,14 +172,7 @@ pub fn contact_force(
     vel_i: &BodyVelocity,
     vel_j: &BodyVelocity,
 ) -> ContactForce {
-    let n = geom.normal;
-    let v_rel = vel_i.at(geom.arm_i) - vel_j.at(geom.arm_j);
-    let v_n = v_rel.dot(&n);
-    let mut f_n = law.normal.kappa() * geom.overlap - law.normal.gamma_n() * geom.m_eff * v_n;
-    if law.normal.clip() && f_n < 0.0 {
-        f_n = 0.0;
-    }
-    let v_t = v_rel - n * v_n;
+    let (f_n, v_t) = normal_force(law, geom, vel_i, vel_j);
     let speed_t = v_t.norm();
     let (tangential, sliding) = if speed_t > 0.0 {
         let viscous = law.tangential.gamma_t() * geom.m_eff * speed_t;
@@ -195,7 +188,37 @@ pub fn contact_force(
     } else {
         (Vector::zeros(), false)
     };
-    let force = n * f_n + tangential;
+    assemble(geom, f_n, tangential, sliding)
+}
+
+/// The normal force `F_n` (clipped if the law says so) and the sliding velocity `v_t` of a
+/// contact: the part every tangential law shares.
+#[inline(always)]
+pub(crate) fn normal_force(
+    law: &ContactLaw,
+    geom: &ContactGeometry,
+    vel_i: &BodyVelocity,
+    vel_j: &BodyVelocity,
+) -> (f64, Vector) {
+    let n = geom.normal;
+    let v_rel = vel_i.at(geom.arm_i) - vel_j.at(geom.arm_j);
+    let v_n = v_rel.dot(&n);
+    let mut f_n = law.normal.kappa() * geom.overlap - law.normal.gamma_n() * geom.m_eff * v_n;
+    if law.normal.clip() && f_n < 0.0 {
+        f_n = 0.0;
+    }
+    (f_n, v_rel - n * v_n)
+}
+
+/// The contact's force and torques from its normal force and tangential force.
+#[inline(always)]
+pub(crate) fn assemble(
+    geom: &ContactGeometry,
+    f_n: f64,
+    tangential: Vector,
+    sliding: bool,
+) -> ContactForce {
+    let force = geom.normal * f_n + tangential;
     ContactForce {
         force,
         normal: f_n,

@@ -2,7 +2,9 @@
 //!
 //! Normal law (docs/model.md): `F_n = κ δ − γ_n m_eff v_n`, optionally clipped at zero so that a
 //! separating contact never attracts. Tangential law: `|F_t| = min(γ_t m_eff |v_t|, μ |F_n|)`
-//! opposing the sliding velocity.
+//! opposing the sliding velocity. With a tangential spring `κ_t` ([`TangentialLaw::with_spring`],
+//! LAMMPS `gran/hooke/history`) the tangential force is `−(κ_t ξ + γ_t m_eff v_t)`, capped at
+//! `μ |F_n|`, where `ξ` is the contact's elastic tangential displacement ([`crate::history`]).
 
 use crate::restitution::{self, RestitutionFormula};
 use crate::{check_non_negative, check_positive, ContactError};
@@ -85,12 +87,14 @@ impl NormalLaw {
     }
 }
 
-/// Coulomb-capped viscous tangential law.
+/// Coulomb-capped tangential law: viscous (`gran/hooke`), or a spring and dashpot with the
+/// elastic displacement kept per contact (`gran/hooke/history`).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(try_from = "TangentialFields")]
 pub struct TangentialLaw {
     gamma_t: f64,
     mu: f64,
+    kappa_t: Option<f64>,
 }
 
 /// The serialised form of [`TangentialLaw`], checked by [`TangentialLaw::new`] on the way in.
@@ -98,22 +102,51 @@ pub struct TangentialLaw {
 struct TangentialFields {
     gamma_t: f64,
     mu: f64,
+    #[serde(default)]
+    kappa_t: Option<f64>,
 }
 
 impl TryFrom<TangentialFields> for TangentialLaw {
     type Error = ContactError;
     fn try_from(f: TangentialFields) -> Result<Self, ContactError> {
-        TangentialLaw::new(f.gamma_t, f.mu)
+        match f.kappa_t {
+            None => TangentialLaw::new(f.gamma_t, f.mu),
+            Some(k) => TangentialLaw::with_spring(f.gamma_t, f.mu, k),
+        }
     }
 }
 
 impl TangentialLaw {
-    /// Builds the law from the sliding damping rate γ_t ≥ 0 and the friction coefficient μ ≥ 0.
+    /// Builds the viscous law from the sliding damping rate γ_t ≥ 0 and the friction
+    /// coefficient μ ≥ 0.
     pub fn new(gamma_t: f64, mu: f64) -> Result<Self, ContactError> {
         Ok(Self {
             gamma_t: check_non_negative("gamma_t", gamma_t)?,
             mu: check_non_negative("mu", mu)?,
+            kappa_t: None,
         })
+    }
+
+    /// Builds the history law of LAMMPS `gran/hooke/history`: a tangential spring
+    /// `kappa_t > 0` on the contact's elastic displacement, the dashpot γ_t ≥ 0 beside it, both
+    /// capped at μ|F_n| (μ ≥ 0). Evaluated by [`crate::history::contact_force_history`].
+    ///
+    /// ```
+    /// use granlift_contact::TangentialLaw;
+    /// let t = TangentialLaw::with_spring(0.1, 1.0, 2.0 * 50_000.0 / 7.0).unwrap();
+    /// assert!(t.kappa_t().is_some());
+    /// assert!(TangentialLaw::with_spring(0.1, 1.0, 0.0).is_err());
+    /// ```
+    pub fn with_spring(gamma_t: f64, mu: f64, kappa_t: f64) -> Result<Self, ContactError> {
+        Ok(Self {
+            kappa_t: Some(check_positive("kappa_t", kappa_t)?),
+            ..Self::new(gamma_t, mu)?
+        })
+    }
+
+    /// The tangential spring constant κ_t of the history law; `None` for the viscous law.
+    pub fn kappa_t(&self) -> Option<f64> {
+        self.kappa_t
     }
     /// Sliding damping rate γ_t.
     pub fn gamma_t(&self) -> f64 {

@@ -1,5 +1,6 @@
 //! Contact laws of granlift: the spring–dashpot normal force, the Coulomb-capped viscous
-//! tangential force, and the restitution coefficient they imply (docs/model.md).
+//! tangential force or its history variant with a tangential spring (LAMMPS
+//! `gran/hooke/history`), and the restitution coefficient they imply (docs/model.md).
 //!
 //! Everything here is a pure function of immutable inputs: a validated [`ContactLaw`], a
 //! [`ContactGeometry`] describing one contact and the two bodies' [`BodyVelocity`]; out comes a
@@ -11,10 +12,12 @@
 //! γ_n and γ_t of inverse time (the damping is `γ m_eff v`, the convention of LAMMPS
 //! `pair gran/hooke`).
 
+pub mod history;
 pub mod kernel;
 pub mod law;
 pub mod restitution;
 
+pub use history::contact_force_history;
 pub use kernel::{contact_force, BodyVelocity, ContactForce, ContactGeometry};
 pub use law::{ContactLaw, NormalLaw, TangentialLaw};
 

@@ -32,7 +32,7 @@ impl<'de> Deserialize<'de> for Simulation {
 }
 
 /// The format version written; a checkpoint of another version is refused.
-pub const VERSION: u32 = 2;
+pub const VERSION: u32 = 3;
 const MAGIC: &[u8; 8] = b"GRANLIFT";
 
 fn bad(reason: impl Into<String>) -> EngineError {
@@ -119,6 +119,7 @@ impl Simulation {
         }
         sim.nlist.check(n).map_err(bad)?;
         sim.cells.check(n).map_err(bad)?;
+        sim.history.check(n).map_err(bad)?;
         // Rebuilt, not stored.
         sim.pool = fresh.pool;
         sim.vfull = fresh.vfull;

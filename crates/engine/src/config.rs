@@ -18,7 +18,9 @@
 //! | `contact.gamma_t` | tangential damping rate γ_t | 0.1 |
 //! | `contact.mu` | Coulomb coefficient μ | 1 |
 //! | `contact.clip` | clip the normal force at zero | false |
-//! | `contact.tangential_guard` | cap friction so it cannot reverse sliding within a step | true |
+//! | `contact.tangential_guard` | cap friction so it cannot reverse sliding within a step (the `hooke` law only) | true |
+//! | `contact.law` | `"hooke"` (viscous friction, LAMMPS `gran/hooke`) or `"hooke_history"` (a tangential spring κ_t on each contact's elastic displacement, capped by Coulomb, LAMMPS `gran/hooke/history`; docs/model.md) | `"hooke"` |
+//! | `contact.kappa_t` | tangential spring constant κ_t of `"hooke_history"` (only with that law) | 2κ/7 |
 //! | `flow.u` | stream speed U | 10 |
 //! | `flow.f` | reinsertion u_y uniform in [−fU, fU] | 0.1 |
 //! | `flow.boundary_x` | `"reinsert"` or `"periodic"` | `"reinsert"` |
@@ -161,8 +163,46 @@ pub struct ContactConfig {
     pub mu: f64,
     /// Clip the normal force at zero.
     pub clip: bool,
-    /// Limit friction so it cannot reverse the sliding velocity within one step.
+    /// Limit friction so it cannot reverse the sliding velocity within one step (the
+    /// viscous law only).
     pub tangential_guard: bool,
+    /// The tangential law: viscous, or with a spring on each contact's history.
+    pub law: ContactLawKind,
+    /// Tangential spring constant κ_t of [`ContactLawKind::HookeHistory`]; `None`: 2κ/7, as
+    /// LAMMPS' `gran/hooke/history` with `Kt = NULL`.
+    pub kappa_t: Option<f64>,
+}
+
+/// `contact.law`: which tangential force law the contacts follow (docs/model.md).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum ContactLawKind {
+    /// `|F_t| = min(γ_t m_eff |v_t|, μ|F_n|)`, LAMMPS `gran/hooke` (the paper's).
+    #[default]
+    Hooke,
+    /// `F_t = −(κ_t ξ + γ_t m_eff v_t)` capped at `μ|F_n|`, with the elastic tangential
+    /// displacement `ξ` kept per contact, LAMMPS `gran/hooke/history`.
+    HookeHistory,
+}
+
+impl ContactLawKind {
+    /// The name used in configuration files.
+    pub fn name(self) -> &'static str {
+        match self {
+            ContactLawKind::Hooke => "hooke",
+            ContactLawKind::HookeHistory => "hooke_history",
+        }
+    }
+}
+
+impl ContactConfig {
+    /// κ_t of the history law (given, or 2κ/7); `None` for the viscous law.
+    pub fn kappa_t(&self) -> Option<f64> {
+        match self.law {
+            ContactLawKind::Hooke => None,
+            ContactLawKind::HookeHistory => Some(self.kappa_t.unwrap_or(2.0 * self.kappa / 7.0)),
+        }
+    }
 }
 
 impl Default for ContactConfig {
@@ -175,6 +215,8 @@ impl Default for ContactConfig {
             mu: 1.0,
             clip: false,
             tangential_guard: true,
+            law: ContactLawKind::Hooke,
+            kappa_t: None,
         }
     }
 }
@@ -491,6 +533,16 @@ impl Config {
         }
         non_negative("contact.gamma_t", c.gamma_t)?;
         non_negative("contact.mu", c.mu)?;
+        if let Some(kt) = c.kappa_t {
+            if c.law != ContactLawKind::HookeHistory {
+                return Err(invalid(
+                    "contact.kappa_t",
+                    kt,
+                    "applies only with contact.law = \"hooke_history\" (the hooke law has no tangential spring)",
+                ));
+            }
+            positive("contact.kappa_t", kt)?;
+        }
         let f = &self.flow;
         if !(f.u.is_finite() && f.u > 0.0) {
             return Err(invalid(

@@ -6,10 +6,13 @@
 //! result is a deterministic function of the state.
 
 use crate::config::BoundaryY;
+use crate::history::{body_key, pair_key, ContactHistory, Entry};
 use crate::neighbors::min_image;
 use crate::observe::ObstacleContact;
 use crate::sim::{Simulation, RADIUS};
-use granlift_contact::{contact_force, BodyVelocity, ContactGeometry, Vector};
+use granlift_contact::{
+    contact_force, contact_force_history, BodyVelocity, ContactForce, ContactGeometry, Vector,
+};
 use granlift_geom::{Obstacle as _, Point, Shape};
 use rayon::prelude::*;
 
@@ -27,6 +30,8 @@ pub(crate) struct PairForce {
     ti: f64,
     tj: f64,
     overlap: f64,
+    /// The contact's history entry after this step (history law only).
+    shear: Entry,
 }
 
 impl PairForce {
@@ -42,21 +47,90 @@ impl PairForce {
     }
 }
 
+/// What the history law needs to evaluate a contact ([`crate::history`]): last step's table,
+/// the grain identities that name contacts, Δt, and whether this evaluation is a time step
+/// (which advances the displacements and writes the new table) or a setup evaluation.
+#[derive(Clone, Copy)]
+pub(crate) struct HistoryView<'a> {
+    table: &'a ContactHistory,
+    ids: &'a [u32],
+    dt: f64,
+    update: bool,
+}
+
+impl<'a> HistoryView<'a> {
+    /// The view of a simulation's `table` for one force evaluation, if its `law` keeps a
+    /// history (fields, not the simulation, so that the caller can still write the others).
+    fn of(
+        law: &granlift_contact::ContactLaw,
+        table: &'a ContactHistory,
+        ids: &'a [u32],
+        dt: f64,
+        update: bool,
+    ) -> Option<Self> {
+        law.tangential.kappa_t().map(|_| Self {
+            table,
+            ids,
+            dt,
+            update,
+        })
+    }
+
+    /// The contact force with the displacement stored under `key` (turned by `sign`), and the
+    /// entry to store for this step.
+    #[inline]
+    fn force(
+        &self,
+        law: &granlift_contact::ContactLaw,
+        g: &ContactGeometry,
+        vi: &BodyVelocity,
+        vj: &BodyVelocity,
+        (key, sign): (u64, f64),
+    ) -> (ContactForce, Entry) {
+        let [sx, sy] = self.table.get(key);
+        let xi = Vector::new(sign * sx, sign * sy);
+        let (f, xi) = contact_force_history(law, g, vi, vj, xi, self.dt, self.update);
+        (f, (key, [sign * xi.x, sign * xi.y]))
+    }
+}
+
+/// `HistoryView::of` for a simulation, borrowing only the fields it reads (a method on the
+/// simulation would borrow it whole, and the callers go on to write its other fields).
+macro_rules! history_view {
+    ($sim:expr, $update:expr) => {
+        HistoryView::of(
+            &$sim.law,
+            &$sim.history,
+            &$sim.ids,
+            $sim.config.run.dt,
+            $update,
+        )
+    };
+}
+
+/// Whether an evaluation with `h` writes the history table.
+#[inline(always)]
+fn writes(h: &Option<HistoryView<'_>>) -> bool {
+    matches!(h, Some(h) if h.update)
+}
+
 /// What the grain–grain kernel needs besides the state.
 #[derive(Clone, Copy)]
-struct PairKernel {
+struct PairKernel<'a> {
     law: granlift_contact::ContactLaw,
     lx: f64,
     ly: f64,
     px: bool,
     py: bool,
     guard: f64,
+    /// The history law's state, `None` for the viscous law.
+    history: Option<HistoryView<'a>>,
 }
 
-impl PairKernel {
+impl PairKernel<'_> {
     /// The contact between grains `i` and `j`, if they touch.
     #[inline(always)]
-    fn contact<const PX: bool, const PY: bool>(
+    fn contact<const PX: bool, const PY: bool, const H: bool>(
         &self,
         p: &crate::particles::Particles,
         i: usize,
@@ -68,7 +142,7 @@ impl PairKernel {
             v: Vector::new(p.vx[k], p.vy[k]),
             omega: p.omega[k],
         };
-        self.force(dx, dy, || (velocity(i), velocity(j)))
+        self.force::<H>(i, j, dx, dy, || (velocity(i), velocity(j)))
             .map(|f| PairForce {
                 i: i as u32,
                 j: j as u32,
@@ -76,12 +150,16 @@ impl PairKernel {
             })
     }
 
-    /// The contact of two grains at separation `(dx, dy) = r_i − r_j`, if they touch
-    /// (`i`, `j` left 0). The velocities are read only for a contact: most listed pairs do not
-    /// touch, and their velocities would be three more cache lines each.
+    /// The contact of grains `i` and `j` (storage indices) at separation
+    /// `(dx, dy) = r_i − r_j`, if they touch (`i`, `j` left 0 in the result). The velocities
+    /// are read only for a contact: most listed pairs do not touch, and their velocities would
+    /// be three more cache lines each. `H`: the history law is in force (a compile-time
+    /// constant, so that the viscous law's loops carry no trace of it).
     #[inline(always)]
-    fn force(
+    fn force<const H: bool>(
         &self,
+        i: usize,
+        j: usize,
         dx: f64,
         dy: f64,
         velocities: impl FnOnce() -> (BodyVelocity, BodyVelocity),
@@ -91,7 +169,10 @@ impl PairKernel {
         }
         let g = ContactGeometry::disk_disk(Vector::new(dx, dy), RADIUS, RADIUS, 0.5, self.guard)?;
         let (vi, vj) = velocities();
-        let f = contact_force(&self.law, &g, &vi, &vj);
+        let (f, shear) = match (H, &self.history) {
+            (true, Some(h)) => h.force(&self.law, &g, &vi, &vj, pair_key(h.ids[i], h.ids[j])),
+            _ => (contact_force(&self.law, &g, &vi, &vj), (0, [0.0; 2])),
+        };
         Some(PairForce {
             i: 0,
             j: 0,
@@ -100,6 +181,7 @@ impl PairKernel {
             ti: f.torque_i,
             tj: f.torque_j,
             overlap: g.overlap,
+            shear,
         })
     }
 }
@@ -108,11 +190,12 @@ impl PairKernel {
 /// [`PairKernel::contact`] followed by [`PairForce::add_to`] (what the parallel path does),
 /// but with every array sliced to one length and each pair's indices checked once against it,
 /// which lets the compiler drop the other bounds checks of the loop.
-fn listed_pairs<const PX: bool, const PY: bool>(
+fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     p: &mut crate::particles::Particles,
     max_overlap: &mut f64,
+    history: &mut Vec<Entry>,
 ) {
     let n = p.len();
     let crate::particles::Particles {
@@ -134,6 +217,7 @@ fn listed_pairs<const PX: bool, const PY: bool>(
         omega: om[k],
     };
     let mut overlap = *max_overlap;
+    let write = H && writes(&k.history);
     for &(i, j) in &nl.pairs {
         let (i, j) = (i as usize, j as usize);
         if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
@@ -141,8 +225,11 @@ fn listed_pairs<const PX: bool, const PY: bool>(
         }
         let dx = min_image(x[i] - x[j], k.lx, PX);
         let dy = min_image(y[i] - y[j], k.ly, PY);
-        if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
+        if let Some(r) = k.force::<H>(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
+            if write {
+                history.push(r.shear);
+            }
             fx[i] += r.fx;
             fy[i] += r.fy;
             fx[j] -= r.fx;
@@ -157,14 +244,17 @@ fn listed_pairs<const PX: bool, const PY: bool>(
 /// The listed pairs of grains sorted into slabs ([`crate::slabs`]): slab `t` on its own thread
 /// (when `parallel`) sums the forces on its own grains over the pairs that touch them, in list
 /// order, so each grain gets the same terms in the same order as from [`listed_pairs`] over the
-/// whole list. Returns the largest overlap seen.
-fn slab_pairs<const PX: bool, const PY: bool>(
+/// whole list. Returns the largest overlap seen. With the history law, each slab writes the
+/// history of the contacts whose first grain it owns into its buffer of `history` (a pair
+/// across a slab boundary is evaluated by both slabs, identically, and written by one).
+fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     p: &mut crate::particles::Particles,
     parallel: bool,
     ob: Option<&ObstacleKernel>,
     hits: &mut [Vec<ObstacleHit>],
+    history: &mut [Vec<Entry>],
 ) -> f64 {
     let n = p.len();
     let crate::particles::Particles {
@@ -181,11 +271,17 @@ fn slab_pairs<const PX: bool, const PY: bool>(
     let slabs = nl.slabs.len();
     type Own<'a> = (
         (&'a mut [f64], (&'a mut [f64], &'a mut [f64])),
-        crate::slabs::PerSlab<'a, Vec<ObstacleHit>>,
+        (
+            crate::slabs::PerSlab<'a, Vec<ObstacleHit>>,
+            crate::slabs::PerSlab<'a, Vec<Entry>>,
+        ),
     );
-    let slab = |t: usize, ((fx, (fy, tq)), hits): Own<'_>| -> f64 {
+    let write = H && writes(&k.history);
+    let slab = |t: usize, ((fx, (fy, tq)), (hits, history)): Own<'_>| -> f64 {
         let b0 = nl.bounds[t];
         let mut overlap = 0.0f64;
+        let history = &mut history.0[0];
+        history.clear();
         for s in 0..slabs {
             // This slab's own pairs (first grain here), or another slab's pairs whose second
             // grain is here, in list order either way.
@@ -195,7 +291,8 @@ fn slab_pairs<const PX: bool, const PY: bool>(
                 &nl.slabs[s].cross[t]
             };
             let own = (&mut *fx, &mut *fy, &mut *tq);
-            overlap = overlap.max(owned_pairs::<PX, PY>(k, nl, list, state, b0, own));
+            let h = (write && s == t).then_some(&mut *history);
+            overlap = overlap.max(owned_pairs::<PX, PY, H>(k, nl, list, state, b0, own, h));
         }
         // Then, in the serial order, the fresh grains' pairs and the obstacle: each thread
         // evaluates all fresh pairs (a few hundred distance checks) and keeps its grains'
@@ -213,8 +310,11 @@ fn slab_pairs<const PX: bool, const PY: bool>(
             }
             let dx = min_image(x[i] - x[j], k.lx, PX);
             let dy = min_image(y[i] - y[j], k.ly, PY);
-            if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
+            if let Some(r) = k.force::<H>(i, j, dx, dy, || (velocity(i), velocity(j))) {
                 overlap = overlap.max(r.overlap);
+                if write && li < m {
+                    history.push(r.shear);
+                }
                 add_owned(&r, li, lj, (&mut *fx, &mut *fy, &mut *tq));
             }
         });
@@ -229,7 +329,7 @@ fn slab_pairs<const PX: bool, const PY: bool>(
                 if nl.fresh[i] {
                     continue;
                 }
-                if let Some(h) = ob.hit(x[i], y[i], || [vx[i], vy[i], om[i]]) {
+                if let Some(h) = ob.hit(i, x[i], y[i], || [vx[i], vy[i], om[i]]) {
                     let l = i - b0;
                     fx[l] += h.grain[0];
                     fy[l] += h.grain[1];
@@ -246,7 +346,10 @@ fn slab_pairs<const PX: bool, const PY: bool>(
     crate::slabs::over_slabs(
         (
             (&mut fx[..n], (&mut fy[..n], &mut torque[..n])),
-            crate::slabs::PerSlab(&mut hits[..slabs]),
+            (
+                crate::slabs::PerSlab(&mut hits[..slabs]),
+                crate::slabs::PerSlab(&mut history[..slabs]),
+            ),
         ),
         &nl.bounds,
         0,
@@ -261,13 +364,14 @@ fn slab_pairs<const PX: bool, const PY: bool>(
 /// slice of one length, so that the loop keeps them in registers and needs one bounds check
 /// per index, as in [`listed_pairs`].
 #[inline(always)]
-fn owned_pairs<const PX: bool, const PY: bool>(
+fn owned_pairs<const PX: bool, const PY: bool, const H: bool>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     list: &[(u32, u32)],
     [x, y, vx, vy, om]: [&[f64]; 5],
     b0: usize,
     (fx, fy, tq): (&mut [f64], &mut [f64], &mut [f64]),
+    mut history: Option<&mut Vec<Entry>>,
 ) -> f64 {
     let n = x.len();
     let (x, y, vx, vy, om) = (&x[..n], &y[..n], &vx[..n], &vy[..n], &om[..n]);
@@ -287,8 +391,11 @@ fn owned_pairs<const PX: bool, const PY: bool>(
         }
         let dx = min_image(x[i] - x[j], k.lx, PX);
         let dy = min_image(y[i] - y[j], k.ly, PY);
-        if let Some(r) = k.force(dx, dy, || (velocity(i), velocity(j))) {
+        if let Some(r) = k.force::<H>(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
+            if let Some(h) = history.as_deref_mut() {
+                h.push(r.shear);
+            }
             let (li, lj) = (i.wrapping_sub(b0), j.wrapping_sub(b0));
             add_owned(&r, li, lj, (&mut *fx, &mut *fy, &mut *tq));
         }
@@ -320,50 +427,57 @@ fn add_owned(
     }
 }
 
-/// The contact of grain `i` with a fixed body (obstacle or wall): evaluated, applied to the
-/// grain, and returned (the body receives the reaction).
+/// The contact of a grain of velocity `vi` with the fixed body `body` (a history code), by the
+/// viscous law or, with `history`, the history law; the entry to store comes with the force.
 #[inline]
-fn fixed_body_contact(
+fn fixed_body_force(
     law: &granlift_contact::ContactLaw,
     g: &ContactGeometry,
-    p: &mut crate::particles::Particles,
-    i: usize,
-) -> granlift_contact::ContactForce {
-    let vi = BodyVelocity {
-        v: Vector::new(p.vx[i], p.vy[i]),
-        omega: p.omega[i],
-    };
-    let f = contact_force(law, g, &vi, &BodyVelocity::FIXED);
-    p.fx[i] += f.force.x;
-    p.fy[i] += f.force.y;
-    p.torque[i] += f.torque_i;
-    f
+    vi: &BodyVelocity,
+    history: &Option<HistoryView<'_>>,
+    (i, body): (usize, u32),
+) -> (ContactForce, Entry) {
+    match history {
+        None => (
+            contact_force(law, g, vi, &BodyVelocity::FIXED),
+            (0, [0.0; 2]),
+        ),
+        Some(h) => h.force(
+            law,
+            g,
+            vi,
+            &BodyVelocity::FIXED,
+            (body_key(h.ids[i], body), 1.0),
+        ),
+    }
 }
 
 /// Arguments of [`grain_forces`]: kernel, list, state, parallel buffers, whether to run in
 /// parallel, running maximum overlap, and for grains sorted into slabs the obstacle kernel (if
 /// the obstacle's contacts are to be found slab by slab) and one buffer of contacts per slab.
 type GrainForceArgs<'a> = (
-    &'a PairKernel,
+    &'a PairKernel<'a>,
     &'a crate::neighbors::VerletList,
     &'a mut crate::particles::Particles,
     &'a mut Vec<Vec<PairForce>>,
     bool,
     &'a mut f64,
-    Option<&'a ObstacleKernel>,
+    Option<&'a ObstacleKernel<'a>>,
     &'a mut [Vec<ObstacleHit>],
+    (&'a mut Vec<Entry>, &'a mut [Vec<Entry>]),
 );
 
 /// All grain–grain contact forces: the listed pairs (in parallel chunks accumulated in pair
 /// order, or serially in the same order), then the fresh grains' pairs.
-fn grain_forces<const PX: bool, const PY: bool>(
-    (k, nl, p, pair_buf, parallel, max_overlap, obstacle, hits): GrainForceArgs<'_>,
+fn grain_forces<const PX: bool, const PY: bool, const H: bool>(
+    (k, nl, p, pair_buf, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_>,
 ) {
     let fresh = &nl.fresh;
     let any_fresh = !nl.fresh_list.is_empty();
+    let write = H && writes(&k.history);
     if !nl.bounds.is_empty() {
         // The fresh grains' pairs (and the obstacle, when given) are done per slab too.
-        let m = slab_pairs::<PX, PY>(k, nl, p, parallel, obstacle, hits);
+        let m = slab_pairs::<PX, PY, H>(k, nl, p, parallel, obstacle, hits, slab_history);
         *max_overlap = max_overlap.max(m);
         return;
     } else if parallel && nl.pairs.len() > PAIR_CHUNK {
@@ -385,7 +499,7 @@ fn grain_forces<const PX: bool, const PY: bool>(
                     if any_fresh && (fresh[i] || fresh[j]) {
                         continue;
                     }
-                    if let Some(r) = k.contact::<PX, PY>(pp, i, j) {
+                    if let Some(r) = k.contact::<PX, PY, H>(pp, i, j) {
                         buf.push(r);
                     }
                 }
@@ -393,15 +507,21 @@ fn grain_forces<const PX: bool, const PY: bool>(
         for buf in &pair_buf[..chunks] {
             for r in buf {
                 *max_overlap = max_overlap.max(r.overlap);
+                if write {
+                    history.push(r.shear);
+                }
                 r.add_to(p);
             }
         }
     } else {
-        listed_pairs::<PX, PY>(k, nl, p, max_overlap);
+        listed_pairs::<PX, PY, H>(k, nl, p, max_overlap, history);
     }
     nl.fresh_pairs(|i, j| {
-        if let Some(r) = k.contact::<PX, PY>(p, i, j) {
+        if let Some(r) = k.contact::<PX, PY, H>(p, i, j) {
             *max_overlap = max_overlap.max(r.overlap);
+            if write {
+                history.push(r.shear);
+            }
             r.add_to(p);
         }
     });
@@ -409,7 +529,7 @@ fn grain_forces<const PX: bool, const PY: bool>(
 
 /// What the grain–obstacle contact needs besides the grain (docs/model.md: broad phase by the
 /// circumscribed circle, narrow phase by the closest point on the ellipse).
-pub(crate) struct ObstacleKernel {
+pub(crate) struct ObstacleKernel<'a> {
     e: Shape,
     law: granlift_contact::ContactLaw,
     guard: f64,
@@ -418,6 +538,8 @@ pub(crate) struct ObstacleKernel {
     measuring: bool,
     /// Whether an observer is attached: each contact is then logged.
     observing: bool,
+    /// The history law's state, `None` for the viscous law.
+    history: Option<HistoryView<'a>>,
 }
 
 /// One grain's contact with the obstacle: the force and torque on the grain, and what the
@@ -434,6 +556,8 @@ pub(crate) struct ObstacleHit {
     outward: [f64; 2],
     inside: bool,
     sliding: bool,
+    /// The contact's history entry after this step (history law only).
+    shear: Entry,
     /// The rest only when measuring or observed.
     alpha: f64,
     arc: granlift_geom::ArcLabel,
@@ -443,13 +567,13 @@ pub(crate) struct ObstacleHit {
     tangential: f64,
 }
 
-impl ObstacleKernel {
+impl<'a> ObstacleKernel<'a> {
     fn new(
         e: Shape,
         law: granlift_contact::ContactLaw,
         guard: f64,
-        measuring: bool,
-        observing: bool,
+        (measuring, observing): (bool, bool),
+        history: Option<HistoryView<'a>>,
     ) -> Self {
         let reach = e.circumradius() + RADIUS;
         Self {
@@ -459,13 +583,21 @@ impl ObstacleKernel {
             reach2: reach * reach,
             measuring,
             observing,
+            history,
         }
     }
 
-    /// The contact of a grain at `(x, y)`, if any; `velocity()` gives its `(vx, vy, ω)`, read
-    /// only for a grain that passes the broad phase (most of the near list does not).
+    /// The contact of grain `i` (storage index) at `(x, y)`, if any; `velocity()` gives its
+    /// `(vx, vy, ω)`, read only for a grain that passes the broad phase (most of the near list
+    /// does not).
     #[inline]
-    fn hit(&self, x: f64, y: f64, velocity: impl FnOnce() -> [f64; 3]) -> Option<ObstacleHit> {
+    fn hit(
+        &self,
+        i: usize,
+        x: f64,
+        y: f64,
+        velocity: impl FnOnce() -> [f64; 3],
+    ) -> Option<ObstacleHit> {
         let (e, c) = (&self.e, self.e.centre());
         let (dx, dy) = (x - c.x, y - c.y);
         if dx * dx + dy * dy >= self.reach2 || !e.may_touch(Point::new(x, y), RADIUS) {
@@ -485,7 +617,8 @@ impl ObstacleKernel {
             v: Vector::new(vx, vy),
             omega: om,
         };
-        let f = contact_force(&self.law, &g, &vi, &BodyVelocity::FIXED);
+        let body = (i, crate::history::OBSTACLE);
+        let (f, shear) = fixed_body_force(&self.law, &g, &vi, &self.history, body);
         // α and the arc, for the measurements or an observer.
         let (alpha, arc) = if self.measuring || self.observing {
             let v = cp.point - c;
@@ -508,6 +641,7 @@ impl ObstacleKernel {
             outward: [g.normal.x, g.normal.y],
             inside: cp.distance < 0.0,
             sliding: f.sliding,
+            shear,
             alpha,
             arc,
             vx,
@@ -526,9 +660,9 @@ fn apply_hit(
     i: usize,
     meas: &mut crate::measure::Measurements,
     total: &mut [f64; 6],
-    log: &mut Vec<ObstacleContact>,
+    (log, history): (&mut Vec<ObstacleContact>, &mut Vec<Entry>),
 ) {
-    if let Some(h) = ob.hit(p.x[i], p.y[i], || [p.vx[i], p.vy[i], p.omega[i]]) {
+    if let Some(h) = ob.hit(i, p.x[i], p.y[i], || [p.vx[i], p.vy[i], p.omega[i]]) {
         p.fx[i] += h.grain[0];
         p.fy[i] += h.grain[1];
         p.torque[i] += h.grain[2];
@@ -536,21 +670,25 @@ fn apply_hit(
             index: i as u32,
             ..h
         };
-        record_hit(meas, total, &h, ob, log);
+        record_hit(meas, total, &h, ob, (log, history));
     }
 }
 
 /// Adds one obstacle contact to the force on the obstacle and, when measuring, to the
 /// diagnostics, the angular profiles and the arc statistics; to `log` when an observer
-/// watches (the grain named by its storage index, the step left for the caller to set).
+/// watches (the grain named by its storage index, the step left for the caller to set); its
+/// history entry to `history` when the history law writes one.
 #[inline]
 fn record_hit(
     meas: &mut crate::measure::Measurements,
     total: &mut [f64; 6],
     h: &ObstacleHit,
     ob: &ObstacleKernel,
-    log: &mut Vec<ObstacleContact>,
+    (log, history): (&mut Vec<ObstacleContact>, &mut Vec<Entry>),
 ) {
+    if writes(&ob.history) {
+        history.push(h.shear);
+    }
     if ob.observing {
         log.push(ObstacleContact {
             step: 0,
@@ -606,24 +744,30 @@ fn record_hit(
 }
 
 impl Simulation {
-    /// Zeroes the force and torque arrays, then computes all forces.
+    /// Zeroes the force and torque arrays, then computes all forces for the current state
+    /// without advancing the contacts' history (a setup evaluation, not a time step).
     pub(crate) fn compute_forces(&mut self, parallel: bool) {
         let p = &mut self.p;
         p.fx.iter_mut().for_each(|v| *v = 0.0);
         p.fy.iter_mut().for_each(|v| *v = 0.0);
         p.torque.iter_mut().for_each(|v| *v = 0.0);
-        self.add_forces(parallel);
+        self.add_forces(parallel, false);
     }
 
     /// Adds all forces to the force and torque arrays, which the caller has zeroed (the step
-    /// zeroes them in the drift pass, where they are read for the last time).
-    pub(crate) fn add_forces(&mut self, parallel: bool) {
+    /// zeroes them in the drift pass, where they are read for the last time). `stepping`: this
+    /// is a time step's evaluation, which advances the history law's displacements and
+    /// replaces its table by this step's contacts.
+    pub(crate) fn add_forces(&mut self, parallel: bool, stepping: bool) {
         if self.nlist.bounds.is_empty() {
             self.nlist.update(&self.p.x, &self.p.y, 2.0 * RADIUS);
         } else if !self.nlist.is_valid() {
             self.sort_into_slabs(parallel);
         }
         let p = &mut self.p;
+        let history = history_view!(self, stepping);
+        // Obstacle and wall contacts append theirs below.
+        self.history_writes.clear();
         // Whether the obstacle contacts of the listed grains were found slab by slab.
         let mut by_slab = false;
         if self.config.flow.grain_grain {
@@ -634,11 +778,15 @@ impl Simulation {
                 px: self.config.flow.boundary_x == crate::config::BoundaryX::Periodic,
                 py: self.config.flow.boundary_y == BoundaryY::Periodic,
                 guard: self.guard.0,
+                history,
             };
             let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
             let slabs = self.nlist.slabs.len();
             if self.obstacle_hits.len() != slabs {
                 self.obstacle_hits.resize_with(slabs, Vec::new);
+            }
+            if self.slab_history.len() != slabs {
+                self.slab_history.resize_with(slabs, Vec::new);
             }
             let ob = match self.obstacle {
                 Some(e) if slabs > 0 => {
@@ -647,14 +795,14 @@ impl Simulation {
                         e,
                         self.law,
                         self.guard.1,
-                        self.measuring,
-                        self.observing,
+                        (self.measuring, self.observing),
+                        history,
                     ))
                 }
                 _ => None,
             };
-            // Periodicity as compile-time constants: no minimum-image branch where a direction
-            // is not periodic.
+            // Periodicity and the history law as compile-time constants: no minimum-image
+            // branch where a direction is not periodic, no history code for the viscous law.
             let args = (
                 &k,
                 &self.nlist,
@@ -664,47 +812,62 @@ impl Simulation {
                 &mut max_overlap,
                 ob.as_ref(),
                 &mut self.obstacle_hits[..],
+                (&mut self.history_writes, &mut self.slab_history[..]),
             );
-            match (k.px, k.py) {
-                (false, false) => grain_forces::<false, false>(args),
-                (false, true) => grain_forces::<false, true>(args),
-                (true, false) => grain_forces::<true, false>(args),
-                (true, true) => grain_forces::<true, true>(args),
+            match (k.px, k.py, k.history.is_some()) {
+                (false, false, false) => grain_forces::<false, false, false>(args),
+                (false, true, false) => grain_forces::<false, true, false>(args),
+                (true, false, false) => grain_forces::<true, false, false>(args),
+                (true, true, false) => grain_forces::<true, true, false>(args),
+                (false, false, true) => grain_forces::<false, false, true>(args),
+                (false, true, true) => grain_forces::<false, true, true>(args),
+                (true, false, true) => grain_forces::<true, false, true>(args),
+                (true, true, true) => grain_forces::<true, true, true>(args),
             }
             self.meas.diagnostics.max_overlap_grain = max_overlap;
+            if !self.nlist.bounds.is_empty() {
+                let w = &mut self.history_writes;
+                self.slab_history.iter().for_each(|h| w.extend(h));
+            }
         }
         self.obstacle_force = [0.0; 6];
         if let Some(e) = self.obstacle {
-            self.obstacle_contacts(&e, by_slab);
+            self.obstacle_contacts(&e, by_slab, stepping);
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
-            self.wall_contacts();
+            self.wall_contacts(stepping);
+        }
+        if stepping && self.law.tangential.kappa_t().is_some() {
+            self.history.replace(&mut self.history_writes);
         }
     }
 
     /// The grain–obstacle contacts, in the order of the near-obstacle list and then of the
     /// fresh grains. `by_slab`: those of the listed grains were found and applied in the slab
     /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
-    fn obstacle_contacts(&mut self, e: &Shape, by_slab: bool) {
-        let ob = ObstacleKernel::new(*e, self.law, self.guard.1, self.measuring, self.observing);
+    fn obstacle_contacts(&mut self, e: &Shape, by_slab: bool, stepping: bool) {
+        let history = history_view!(self, stepping);
+        let flags = (self.measuring, self.observing);
+        let ob = ObstacleKernel::new(*e, self.law, self.guard.1, flags, history);
         let p = &mut self.p;
         let mut total = [0.0; 6];
         let nl = &self.nlist;
         // Filled only while an observer is attached ([`crate::observe`]).
         let log = &mut self.contact_log;
+        let w = &mut self.history_writes;
         if by_slab {
             for buf in &self.obstacle_hits {
                 for h in buf {
-                    record_hit(&mut self.meas, &mut total, h, &ob, log);
+                    record_hit(&mut self.meas, &mut total, h, &ob, (log, w));
                 }
             }
         } else {
             for &i in nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]) {
-                apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, log);
+                apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
             }
         }
         for &i in &nl.fresh_list {
-            apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, log);
+            apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
         }
         if ob.observing {
             for c in log.iter_mut() {
@@ -722,14 +885,20 @@ impl Simulation {
         self.obstacle_force = total;
     }
 
-    fn wall_contacts(&mut self) {
+    fn wall_contacts(&mut self, stepping: bool) {
+        let history = history_view!(self, stepping);
         let law = self.law;
         let guard = self.guard.1;
         let ly = self.config.system.ly;
         let p = &mut self.p;
         let mut max_overlap = self.meas.diagnostics.max_overlap_obstacle;
+        let write = writes(&history);
+        let walls = [
+            (1.0, crate::history::WALL_LOW),
+            (-1.0, crate::history::WALL_HIGH),
+        ];
         for i in 0..p.x.len() {
-            for (dist, n) in [(p.y[i], 1.0), (ly - p.y[i], -1.0)] {
+            for (dist, (n, body)) in [p.y[i], ly - p.y[i]].into_iter().zip(walls) {
                 let Some(g) = ContactGeometry::disk_surface(
                     dist,
                     Vector::new(0.0, n),
@@ -741,7 +910,17 @@ impl Simulation {
                     continue;
                 };
                 max_overlap = max_overlap.max(g.overlap);
-                fixed_body_contact(&law, &g, p, i);
+                let vi = BodyVelocity {
+                    v: Vector::new(p.vx[i], p.vy[i]),
+                    omega: p.omega[i],
+                };
+                let (f, shear) = fixed_body_force(&law, &g, &vi, &history, (i, body));
+                p.fx[i] += f.force.x;
+                p.fy[i] += f.force.y;
+                p.torque[i] += f.torque_i;
+                if write {
+                    self.history_writes.push(shear);
+                }
             }
         }
         self.meas.diagnostics.max_overlap_obstacle = max_overlap;
@@ -750,11 +929,15 @@ impl Simulation {
 
 impl Simulation {
     /// Elastic energy `Σ ½ κ δ²` of all current grain–grain contacts (grain–obstacle and
-    /// grain–wall contacts included), for conservation checks. Rebuilds the cell list.
+    /// grain–wall contacts included), for conservation checks, plus `Σ ½ κ_t |ξ|²` of the
+    /// tangential springs with the `"hooke_history"` law. Rebuilds the cell list.
     pub fn potential_energy(&mut self) -> f64 {
         let kappa = self.law.normal.kappa();
         let diam = 2.0 * RADIUS;
-        let mut e = 0.0;
+        let mut e = match self.law.tangential.kappa_t() {
+            Some(kt) => 0.5 * kt * self.history.sum_squares(),
+            None => 0.0,
+        };
         if self.config.flow.grain_grain {
             self.cells.build(&self.p.x, &self.p.y);
             self.cells
@@ -820,7 +1003,7 @@ mod tests {
     use granlift_contact::ContactLaw;
     use granlift_geom::{Ellipse, Rectangle};
 
-    fn kernel(px: bool) -> PairKernel {
+    fn kernel(px: bool) -> PairKernel<'static> {
         PairKernel {
             law: ContactLaw::paper(10.0).unwrap(),
             lx: 20.0,
@@ -828,6 +1011,7 @@ mod tests {
             px,
             py: false,
             guard: f64::INFINITY,
+            history: None,
         }
     }
 
@@ -839,14 +1023,59 @@ mod tests {
         let still = || (BodyVelocity::FIXED, BodyVelocity::FIXED);
         for (dx, dy) in [(0.9, 0.0), (0.0, -0.95), (0.6, 0.6)] {
             let r = f64::hypot(dx, dy);
-            let f = k.force(dx, dy, still).unwrap();
+            let f = k.force::<false>(0, 1, dx, dy, still).unwrap();
             let want = 50_000.0 * (1.0 - r);
             assert!((f.fx - want * dx / r).abs() < 1e-9 && (f.fy - want * dy / r).abs() < 1e-9);
             assert_eq!((f.ti, f.tj), (0.0, 0.0));
             assert!((f.overlap - (1.0 - r)).abs() < 1e-15);
         }
-        assert!(k.force(1.0, 0.0, still).is_none());
-        assert!(k.force(0.8, 0.7, still).is_none());
+        assert!(k.force::<false>(0, 1, 1.0, 0.0, still).is_none());
+        assert!(k.force::<false>(0, 1, 0.8, 0.7, still).is_none());
+    }
+
+    /// With the history law, the pair seen as (i, j) or as (j, i) is the same contact: the
+    /// stored displacement is turned round with the order, so the forces are opposite and the
+    /// entry written is the same.
+    #[test]
+    fn history_pair_is_the_same_contact_in_either_order() {
+        use granlift_contact::{NormalLaw, TangentialLaw};
+        let law = granlift_contact::ContactLaw {
+            normal: NormalLaw::new(5e4, 10.0, false).unwrap(),
+            tangential: TangentialLaw::with_spring(0.1, 1.0, 1e4).unwrap(),
+        };
+        let mut table = ContactHistory::default();
+        let (key, sign) = pair_key(7, 3);
+        table.replace(&mut vec![(key, [sign * 0.001, sign * -0.002])]);
+        let ids = [7, 3];
+        for update in [false, true] {
+            let k = PairKernel {
+                law,
+                history: Some(HistoryView::of(&law, &table, &ids, 1e-3, update).unwrap()),
+                ..kernel(false)
+            };
+            let (a, b) = (
+                BodyVelocity::FIXED,
+                BodyVelocity {
+                    v: Vector::new(0.3, 1.0),
+                    omega: 2.0,
+                },
+            );
+            let ij = k.force::<true>(0, 1, 0.6, 0.78, || (a, b)).unwrap();
+            let ji = k.force::<true>(1, 0, -0.6, -0.78, || (b, a)).unwrap();
+            assert!((ij.fx + ji.fx).abs() < 1e-12 && (ij.fy + ji.fy).abs() < 1e-12);
+            assert!((ij.ti - ji.tj).abs() < 1e-12 && (ij.tj - ji.ti).abs() < 1e-12);
+            assert_eq!(ij.shear.0, ji.shear.0);
+            assert!((ij.shear.1[0] - ji.shear.1[0]).abs() < 1e-15);
+            assert!((ij.shear.1[1] - ji.shear.1[1]).abs() < 1e-15);
+            // The stored displacement matters: without it the force is another.
+            let empty = ContactHistory::default();
+            let k0 = PairKernel {
+                history: Some(HistoryView::of(&law, &empty, &ids, 1e-3, update).unwrap()),
+                ..k
+            };
+            let fresh = k0.force::<true>(0, 1, 0.6, 0.78, || (a, b)).unwrap();
+            assert!((fresh.fx - ij.fx).abs() > 1.0);
+        }
     }
 
     /// Across a periodic boundary the pair is found through the minimum image, with the force
@@ -855,10 +1084,14 @@ mod tests {
     fn pair_contact_uses_the_minimum_image() {
         let mut p = crate::particles::Particles::zeroed(2);
         (p.x[0], p.x[1], p.y[0], p.y[1]) = (0.2, 19.4, 5.0, 5.0);
-        let f = kernel(true).contact::<true, false>(&p, 0, 1).unwrap();
+        let f = kernel(true)
+            .contact::<true, false, false>(&p, 0, 1)
+            .unwrap();
         // r_0 − r_1 = 0.2 − (19.4 − 20) = 0.8: pushed towards +x.
         assert!((f.fx - 50_000.0 * 0.2).abs() < 1e-9 && f.fy == 0.0);
-        assert!(kernel(false).contact::<false, false>(&p, 0, 1).is_none());
+        assert!(kernel(false)
+            .contact::<false, false, false>(&p, 0, 1)
+            .is_none());
     }
 
     /// A grain at rest overlapping the obstacle by δ gets κδ along the outward normal, and the
@@ -875,13 +1108,13 @@ mod tests {
                 s,
                 ContactLaw::paper(10.0).unwrap(),
                 f64::INFINITY,
-                true,
-                false,
+                (true, false),
+                None,
             );
             // A point 0.4 out along the normal at the end of the major axis (a vertex of both).
             let n = Vector::new(0.3f64.cos(), 0.3f64.sin());
             let p = c + n * 4.4;
-            let h = ob.hit(p.x, p.y, || [0.0; 3]).unwrap();
+            let h = ob.hit(0, p.x, p.y, || [0.0; 3]).unwrap();
             let want = 50_000.0 * (RADIUS - 0.4);
             assert!(
                 (h.grain[0] - want * n.x).abs() < 1e-6 && (h.grain[1] - want * n.y).abs() < 1e-6
@@ -889,7 +1122,7 @@ mod tests {
             assert_eq!([h.on[0], h.on[1]], [-h.grain[0], -h.grain[1]]);
             assert!((h.outward[0] - n.x).abs() < 1e-12 && !h.inside);
             assert!(ob
-                .hit(c.x + 4.6 * n.x, c.y + 4.6 * n.y, || [0.0; 3])
+                .hit(0, c.x + 4.6 * n.x, c.y + 4.6 * n.y, || [0.0; 3])
                 .is_none());
         }
     }

@@ -21,8 +21,10 @@
 //! and every step of [`Simulation::run_observed`] or [`Simulation::advance_observed`], without
 //! changing a bit of the run. The facade's examples show the engine in use:
 //! `examples/phi_sweep.rs` (a sweep over φ in code), `examples/impact_histogram.rs` (a custom
-//! observer: the impact speeds on the obstacle) and `examples/save_restore.rs` (checkpoint,
-//! restore, continue bit for bit); `cargo run --release --example NAME`. docs/architecture.md
+//! observer: the impact speeds on the obstacle), `examples/save_restore.rs` (checkpoint,
+//! restore, continue bit for bit) and `examples/glancing.rs` (a glancing collision with either
+//! contact law, set beside LAMMPS by benches/lammps/history.sh); `cargo run --release
+//! --example NAME`. docs/architecture.md
 //! maps the modules, one step's data flow, and where each kind of change goes.
 //!
 //! # Integration
@@ -37,6 +39,7 @@ mod checkpoint;
 pub mod collide;
 pub mod config;
 mod forces;
+mod history;
 mod insert;
 pub mod measure;
 pub mod neighbors;
@@ -48,7 +51,7 @@ mod slabs;
 pub mod stats;
 pub mod summary;
 
-pub use config::{BoundaryX, BoundaryY, Config};
+pub use config::{BoundaryX, BoundaryY, Config, ContactLawKind};
 pub use observe::{BlockEnd, Observer, ObstacleContact, ObstacleForce};
 pub use particles::{Particles, ParticlesMut};
 pub use sim::{Every, Simulation};

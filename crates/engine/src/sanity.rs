@@ -25,6 +25,7 @@
 
 use crate::config::Config;
 use crate::measure::Diagnostics;
+use crate::sim::MASS;
 use serde::{Deserialize, Serialize};
 
 /// How serious a finding is.
@@ -108,6 +109,28 @@ pub fn before(cfg: &Config) -> Vec<Finding> {
             limit: 8.0,
             message: format!("a grain–grain contact lasts only {steps:.1} steps: the collision and its restitution are coarsely resolved; lower run.dt"),
         });
+    }
+    if let Some(kt) = cfg.contact.kappa_t() {
+        // A sticking grain–grain contact oscillates tangentially at ω_t = √(κ_t/m_t), with the
+        // tangential mass 1/m_t = 2(1/m + R²/I) = 6/m; the leapfrog is unstable for ω_t Δt > 2.
+        let omega_dt = (6.0 * kt / MASS).sqrt() * dt;
+        let steps = std::f64::consts::PI / omega_dt;
+        let severity = if omega_dt >= 2.0 {
+            Some(Severity::Error)
+        } else if steps < 8.0 {
+            Some(Severity::Warning)
+        } else {
+            None
+        };
+        if let Some(severity) = severity {
+            out.push(Finding {
+                code: "tangential_steps".into(),
+                severity,
+                value: steps,
+                limit: 8.0,
+                message: format!("a sticking contact's tangential spring (contact.kappa_t = {}) swings in {steps:.1} steps (π√(m/6κ_t)/Δt; unstable below π/2): lower contact.kappa_t or run.dt", num(kt)),
+            });
+        }
     }
     check(&mut out, "inflow_spread", f, (0.5, 1.0), |_| {
         format!("reinserted grains get vertical speeds up to {}·U, comparable to the stream: the inflow is no longer a stream along +x; lower flow.f", num(f))
@@ -217,6 +240,13 @@ mod tests {
         let mut c = Config::default();
         c.run.dt = 0.0022;
         assert_eq!(code(&c), [("contact_steps".into(), Severity::Warning)]);
+        let mut c = Config::default();
+        c.contact.law = crate::ContactLawKind::HookeHistory;
+        assert_eq!(code(&c), []);
+        c.contact.kappa_t = Some(1e6);
+        assert_eq!(code(&c), [("tangential_steps".into(), Severity::Error)]);
+        c.contact.kappa_t = Some(1e5);
+        assert_eq!(code(&c), [("tangential_steps".into(), Severity::Warning)]);
         let d = Diagnostics {
             max_overlap_grain: 0.5,
             upstream_exits: 3,

@@ -15,6 +15,7 @@
 
 use crate::cells::CellList;
 use crate::config::{BoundaryX, BoundaryY, Config, ObstacleShape};
+use crate::history::ContactHistory;
 use crate::measure::{Fields, ForceBlocks, Measurements, Profiles};
 use crate::neighbors::VerletList;
 use crate::observe::{Observer, ObstacleContact, ObstacleForce};
@@ -91,6 +92,14 @@ pub struct Simulation {
     /// This step's obstacle contacts, while observing.
     #[serde(skip)]
     pub(crate) contact_log: Vec<ObstacleContact>,
+    /// The history law's per-contact state after the last step (empty for the viscous law).
+    pub(crate) history: ContactHistory,
+    /// Scratch: this step's history entries, becoming `history` at the end of the step.
+    #[serde(skip)]
+    pub(crate) history_writes: Vec<crate::history::Entry>,
+    /// Scratch: the history entries of each slab when the grains are sorted into slabs.
+    #[serde(skip)]
+    pub(crate) slab_history: Vec<Vec<crate::history::Entry>>,
 }
 
 impl Simulation {
@@ -158,11 +167,14 @@ impl Simulation {
                 source,
             }
         })?;
-        let tangential =
-            TangentialLaw::new(c.gamma_t, c.mu).map_err(|source| EngineError::Contact {
-                field: "contact",
-                source,
-            })?;
+        let tangential = match c.kappa_t() {
+            None => TangentialLaw::new(c.gamma_t, c.mu),
+            Some(kt) => TangentialLaw::with_spring(c.gamma_t, c.mu, kt),
+        }
+        .map_err(|source| EngineError::Contact {
+            field: "contact",
+            source,
+        })?;
         let s = &config.system;
         let obstacle = if config.obstacle.enabled {
             let (o, c) = (&config.obstacle, Point::new(0.5 * s.lx, 0.5 * s.ly));
@@ -250,6 +262,9 @@ impl Simulation {
             guard,
             observing: false,
             contact_log: Vec::new(),
+            history: ContactHistory::default(),
+            history_writes: Vec::new(),
+            slab_history: Vec::new(),
             config,
         })
     }
@@ -289,6 +304,11 @@ impl Simulation {
     pub fn refresh_forces(&mut self) {
         self.nlist.invalidate();
         self.compute_forces(false);
+    }
+    /// The number of contacts whose tangential history the `"hooke_history"` law holds (those
+    /// that touched at the last step); 0 for the `"hooke"` law.
+    pub fn history_contacts(&self) -> usize {
+        self.history.len()
     }
     /// The obstacle's shape, if there is an obstacle (`obstacle.shape`).
     pub fn obstacle_shape(&self) -> Option<&Shape> {
@@ -477,7 +497,7 @@ impl Simulation {
         if outside > 0 {
             self.apply_boundaries();
         }
-        self.add_forces(parallel);
+        self.add_forces(parallel, true);
     }
 
     fn sample_fields(&mut self) {
