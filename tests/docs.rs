@@ -1,32 +1,42 @@
-//! The documentation cannot drift from the code: every key row of the config table in
-//! `crates/engine/src/config.rs` appears in docs/config.md with the same text, and the example
+//! The documentation cannot drift from the code: every key row of the config tables in
+//! `crates/engine/src/config.rs` (the engine's sections) and `crates/runfile/src/lib.rs`
+//! (`[output]`) appears in docs/config.md with the same text, and the example
 //! configuration in docs/config.md parses and validates; the example sweep of docs/sweeps.md
 //! is valid and the figures the page gives for it (task count, seed rule) are the code's.
 
-use granlift::engine::Config;
+use granlift::runfile::RunFile;
 
 const ROOT: &str = env!("CARGO_MANIFEST_DIR");
 
 #[test]
 fn config_doc_matches_the_code_and_its_example_parses() {
-    let src = std::fs::read_to_string(format!("{ROOT}/crates/engine/src/config.rs")).unwrap();
     let doc = std::fs::read_to_string(format!("{ROOT}/docs/config.md")).unwrap();
-    let rows: Vec<&str> = src
-        .lines()
-        .filter_map(|l| l.strip_prefix("//! | `"))
-        .collect();
-    assert!(rows.len() > 20, "config table not found");
+    for (file, least) in [
+        ("crates/engine/src/config.rs", 20),
+        ("crates/runfile/src/lib.rs", 4),
+    ] {
+        let src = std::fs::read_to_string(format!("{ROOT}/{file}")).unwrap();
+        let rows: Vec<&str> = src
+            .lines()
+            .filter_map(|l| l.strip_prefix("//! | `"))
+            .collect();
+        assert!(rows.len() >= least, "config table of {file} not found");
+        check_rows(&doc, &rows);
+    }
+    let start = doc.find("```toml\n").expect("example") + 8;
+    let end = start + doc[start..].find("```").unwrap();
+    let cfg = RunFile::from_toml_str(&doc[start..end]).unwrap();
+    cfg.validate().unwrap();
+    assert_eq!(cfg.engine.obstacle.a, 20.0);
+}
+
+fn check_rows(doc: &str, rows: &[&str]) {
     for row in rows {
         assert!(
             doc.contains(&format!("| `{row}")),
             "docs/config.md lacks or differs in: | `{row}"
         );
     }
-    let start = doc.find("```toml\n").expect("example") + 8;
-    let end = start + doc[start..].find("```").unwrap();
-    let cfg = Config::from_toml_str(&doc[start..end]).unwrap();
-    cfg.validate().unwrap();
-    assert_eq!(cfg.obstacle.a, 20.0);
 }
 
 /// The example sweep of docs/sweeps.md (the paper's a = 10 k-sweep) is a valid sweep with the

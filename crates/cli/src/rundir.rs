@@ -9,6 +9,7 @@ use crate::files::{write_atomic, write_file_durable};
 use anyhow::Context;
 use granlift_engine::sanity::{self, Finding, Severity};
 use granlift_engine::{Every, Simulation, Summary};
+use granlift_runfile::OutputConfig;
 use serde::{Deserialize, Serialize};
 use std::cell::RefCell;
 use std::fmt::Write as _;
@@ -17,19 +18,23 @@ use std::path::Path;
 /// The checkpoint file of a run directory being built.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
-/// What `checkpoint.bin` holds: the engine's checkpoint, how far the frames had got, and the
-/// wall time spent so far.
+/// What `checkpoint.bin` holds: the engine's checkpoint, how far the frames had got, the
+/// wall time spent so far and the run's output switches (which the engine does not know).
 #[derive(Serialize, Deserialize)]
 struct RunCheckpoint {
     engine: Vec<u8>,
     frames: Option<(Vec<(f64, String)>, u64)>,
     wall_seconds: f64,
+    output: OutputConfig,
 }
 
-/// Where a resumed run stands: its simulation, its frames so far and its wall time.
+/// Where a resumed run stands: its simulation, its output switches, its frames so far and its
+/// wall time.
 pub struct Resumed {
     /// The simulation, as checkpointed.
     pub sim: Simulation,
+    /// The files it writes.
+    pub output: OutputConfig,
     frames: Option<(Vec<(f64, String)>, u64)>,
     wall_seconds: f64,
 }
@@ -43,12 +48,24 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     // A kill -9 during an atomic write (a frame, the checkpoint) leaves its temporary file.
     crate::files::remove_stale_temps(dir)?;
     let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let ck: RunCheckpoint = postcard::from_bytes(&bytes)
-        .with_context(|| format!("{} is damaged or truncated", path.display()))?;
+    let ck: RunCheckpoint = match postcard::from_bytes(&bytes) {
+        Ok(ck) => ck,
+        Err(e) => {
+            // The engine's part comes first and names its format version: a checkpoint of
+            // another granlift says so rather than that it is damaged.
+            if let Ok((engine, _)) = postcard::take_from_bytes::<Vec<u8>>(&bytes) {
+                Simulation::from_checkpoint(&engine)
+                    .with_context(|| format!("in {}", path.display()))?;
+            }
+            return Err(anyhow::Error::new(e))
+                .with_context(|| format!("{} is damaged or truncated", path.display()));
+        }
+    };
     let sim = Simulation::from_checkpoint(&ck.engine)
         .with_context(|| format!("in {}", path.display()))?;
     Ok(Some(Resumed {
         sim,
+        output: ck.output,
         frames: ck.frames,
         wall_seconds: ck.wall_seconds,
     }))
@@ -56,7 +73,7 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
 
 fn write_checkpoint(
     dir: &Path,
-    sim: &Simulation,
+    (sim, output): (&Simulation, &OutputConfig),
     frames: Option<&FrameWriter>,
     wall_seconds: f64,
 ) -> anyhow::Result<()> {
@@ -68,6 +85,7 @@ fn write_checkpoint(
         engine: sim.checkpoint()?,
         frames: frames.map(|f| f.position()),
         wall_seconds,
+        output: output.clone(),
     };
     let bytes = postcard::to_allocvec(&ck).context("encoding the checkpoint")?;
     write_atomic(&dir.join(CHECKPOINT), &bytes)
@@ -77,7 +95,8 @@ fn write_checkpoint(
 /// comparisons), and often enough to tell within seconds.
 pub const SANITY_EVERY: u64 = 10_000;
 
-/// Runs `sim` (new, or `resumed` from a checkpoint) to the end of its configuration or until
+/// Runs `sim` (new, with its output switches, or `resumed` from a checkpoint) to the end of
+/// its configuration or until
 /// `stop()`, writing into `dir` as it goes its frames (`output.frames_every`) and its
 /// checkpoint (`run.checkpoint_every`, and when stopped), then its files; a finished run's
 /// checkpoint is removed. Every [`SANITY_EVERY`] steps the diagnostics so far are checked
@@ -85,17 +104,17 @@ pub const SANITY_EVERY: u64 = 10_000;
 /// error, goes to `warn` as it happens, so that a long run does not hide its trouble until the
 /// end. Returns the summary and whether the run was stopped early.
 pub fn run_into(
-    start: Result<Simulation, Resumed>,
+    start: Result<(Simulation, OutputConfig), Resumed>,
     dir: &Path,
     progress: &mut dyn FnMut(u64),
     stop: &(dyn Fn() -> bool + Sync),
     warn: &mut dyn FnMut(&Finding),
 ) -> anyhow::Result<(Summary, bool)> {
-    let (mut sim, frames_at, wall_before) = match start {
-        Ok(sim) => (sim, None, 0.0),
-        Err(r) => (r.sim, Some(r.frames), r.wall_seconds),
+    let (mut sim, output, frames_at, wall_before) = match start {
+        Ok((sim, output)) => (sim, output, None, 0.0),
+        Err(r) => (r.sim, r.output, Some(r.frames), r.wall_seconds),
     };
-    let every = sim.config().output.frames_every;
+    let every = output.frames_every;
     let frames = RefCell::new(match (every > 0, frames_at) {
         (false, _) => None,
         (true, Some(Some((entries, xyz_len)))) => {
@@ -115,7 +134,7 @@ pub fn run_into(
     };
     let mut checkpoint = |s: &Simulation| {
         let wall = wall_before + began.elapsed().as_secs_f64();
-        match write_checkpoint(dir, s, frames.borrow().as_ref(), wall) {
+        match write_checkpoint(dir, (s, &output), frames.borrow().as_ref(), wall) {
             Ok(()) => true,
             Err(e) => fail(e.context("writing the checkpoint")),
         }
@@ -161,7 +180,8 @@ pub fn run_into(
     let wall = wall_before + began.elapsed().as_secs_f64();
     let frames = frames.into_inner();
     if interrupted {
-        write_checkpoint(dir, &sim, frames.as_ref(), wall).context("writing the checkpoint")?;
+        write_checkpoint(dir, (&sim, &output), frames.as_ref(), wall)
+            .context("writing the checkpoint")?;
     } else {
         let _ = std::fs::remove_file(dir.join(CHECKPOINT));
     }
@@ -169,7 +189,7 @@ pub fn run_into(
         w.finish()?;
     }
     let summary = sim.summary(wall)?;
-    for (name, contents) in run_files(&sim, &summary)? {
+    for (name, contents) in run_files(&sim, &summary, &output)? {
         write_file_durable(&dir.join(name), contents.as_bytes())?;
     }
     Ok((summary, interrupted))
@@ -177,9 +197,13 @@ pub fn run_into(
 
 /// The files of a finished (or interrupted) run, as `(name, contents)`, in the order written
 /// (the frames aside).
-pub fn run_files(sim: &Simulation, summary: &Summary) -> anyhow::Result<Vec<(String, String)>> {
-    let cfg = sim.config();
-    // summary.json: the summary with the theory beside it (docs/outputs.md).
+pub fn run_files(
+    sim: &Simulation,
+    summary: &Summary,
+    output: &OutputConfig,
+) -> anyhow::Result<Vec<(String, String)>> {
+    // summary.json: the summary with the theory beside it (docs/outputs.md); its `config` is
+    // the run file's, the engine's configuration with the output switches.
     // A theory that cannot be evaluated must not cost the run its files: `null`, and say why.
     let theory = granlift::report::theory_beside(summary).unwrap_or_else(|e| {
         eprintln!("granlift: warning: summary.json has no theory block: {e}");
@@ -190,23 +214,27 @@ pub fn run_files(sim: &Simulation, summary: &Summary) -> anyhow::Result<Vec<(Str
         theory,
         theory_note: granlift::report::theory_note(summary),
     };
+    let mut doc = serde_json::to_value(&report)?;
+    if let Some(c) = doc.get_mut("config").and_then(|c| c.as_object_mut()) {
+        c.insert("output".into(), serde_json::to_value(output)?);
+    }
     let mut files = vec![(
         "summary.json".to_string(),
-        serde_json::to_string_pretty(&report)? + "\n",
+        serde_json::to_string_pretty(&doc)? + "\n",
     )];
-    if cfg.output.forces {
+    if output.forces {
         files.push(("forces.csv".into(), forces_csv(sim)));
     }
-    if cfg.output.fields {
+    if output.fields {
         files.push(("fields.csv".into(), fields_csv(sim)));
-        if cfg.output.fields_vti {
+        if output.fields_vti {
             files.push(("fields.vti".into(), fields_vti(&sim.measurements().fields)));
         }
     }
-    if cfg.output.profiles {
+    if output.profiles {
         files.push(("profiles.csv".into(), profiles_csv(sim)));
     }
-    if cfg.output.snapshot {
+    if output.snapshot {
         let p = sim.full_step_state();
         files.push(("snapshot.csv".into(), snapshot_csv(&p)));
         files.push(("snapshot.vtp".into(), particles_vtp(&p)));
@@ -216,6 +244,15 @@ pub fn run_files(sim: &Simulation, summary: &Summary) -> anyhow::Result<Vec<(Str
         }
     }
     Ok(files)
+}
+
+/// The engine's summary of a run from its `summary.json` document: its `config` is the run
+/// file's (the engine's configuration with the output switches), the summary's the engine's.
+pub fn summary_of(mut doc: serde_json::Value) -> anyhow::Result<Summary> {
+    if let Some(c) = doc.get_mut("config").and_then(|c| c.as_object_mut()) {
+        c.remove("output");
+    }
+    Ok(serde_json::from_value(doc)?)
 }
 
 fn forces_csv(sim: &Simulation) -> String {

@@ -37,10 +37,11 @@
 //! | `run.threads` | worker threads inside one run; bit-identical results for any value; pays only with `run.reorder = true` (1.2–1.5× with 2 threads on the 2-core machine for N = 10⁴; slower than 1 without it; docs/performance.md) | 1 |
 //! | `run.reorder` | sort grains by cell at each neighbour-list rebuild into one slab per thread (owner computes); changes results in the last bits (sum and reinsertion order), identically for any `run.threads`; same speed as false on one thread | false |
 //! | `run.checkpoint_every` | write `checkpoint.bin` (the whole state) every this many steps, and when stopped, so that `granlift run --resume` continues bit-identically; 0: only when stopped. The default is a checkpoint every ≈ 30 s of the paper's small system (N = 2500) and ≈ 2 min of the large one (N = 10⁴) on one core; each costs ≈ 45 ms for N = 10⁴ (3 MB, written and fsynced), < 0.1 % of the run | 1000000 |
-//! | `output.forces`, `output.fields`, `output.profiles` | write those files | true |
-//! | `output.fields_vti` | also write the fields as VTK image data (`fields.vti`) | true |
-//! | `output.snapshot` | write the final configuration (`snapshot.csv`, `snapshot.vtp`, `snapshot.xyz`) | false |
-//! | `output.frames_every` | write the grains every this many steps (thermalisation included) as VTK frames (`frames/STEP.vtp`, `frames.pvd`) and extended XYZ (`frames.xyz`); 0: none | 0 |
+//!
+//! Which files a run writes (`[output]`), the file formats and the command line's overrides
+//! are not the engine's: granlift-runfile holds them beside this configuration. The
+//! document form here is serde's (JSON through [`Config::from_json_str`] and
+//! [`Config::from_value`], exact with serde_json's `float_roundtrip`).
 //!
 //! The paper's full study uses `thermal_steps = 100000`, `measure_steps = 1000000`; the
 //! defaults are shorter so that a default run takes well under a minute.
@@ -69,8 +70,6 @@ pub struct Config {
     pub flow: FlowConfig,
     /// Time stepping and sampling.
     pub run: RunConfig,
-    /// Which files to write.
-    pub output: OutputConfig,
 }
 
 /// `[system]`.
@@ -324,37 +323,6 @@ impl Default for RunConfig {
     }
 }
 
-/// `[output]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct OutputConfig {
-    /// Write `forces.csv`.
-    pub forces: bool,
-    /// Write `fields.csv`.
-    pub fields: bool,
-    /// Write `profiles.csv`.
-    pub profiles: bool,
-    /// Also write the fields as VTK image data, `fields.vti`.
-    pub fields_vti: bool,
-    /// Write the final configuration (`snapshot.csv`, `.vtp`, `.xyz`).
-    pub snapshot: bool,
-    /// Write a frame of the grains every this many steps (0: none).
-    pub frames_every: u64,
-}
-
-impl Default for OutputConfig {
-    fn default() -> Self {
-        Self {
-            forces: true,
-            fields: true,
-            profiles: true,
-            fields_vti: true,
-            snapshot: false,
-            frames_every: 0,
-        }
-    }
-}
-
 /// A type error with the dotted path of the field it is in, e.g. `system.n: invalid type …`.
 fn path_error<E: std::fmt::Display>(e: serde_path_to_error::Error<E>) -> EngineError {
     let path = e.path().to_string();
@@ -404,11 +372,6 @@ impl Config {
         c
     }
 
-    /// Parses a TOML document.
-    pub fn from_toml_str(s: &str) -> Result<Self, EngineError> {
-        toml::from_str(s).map_err(|e| EngineError::Parse(e.to_string()))
-    }
-
     /// Parses a JSON document.
     pub fn from_json_str(s: &str) -> Result<Self, EngineError> {
         let de = &mut serde_json::Deserializer::from_str(s);
@@ -422,12 +385,13 @@ impl Config {
 
     /// The configuration with the defaults that depend on other keys filled in: `contact.gamma_n`
     /// is set to its value in force when `contact.e` is not given (so that a summary says 10,
-    /// not null, for the default).
+    /// not null, for the default), and `contact.kappa_t` to 2κ/7 under the history law.
     pub fn resolved(&self) -> Self {
         let mut c = self.clone();
         if c.contact.e.is_none() && c.contact.gamma_n.is_none() {
             c.contact.gamma_n = Some(10.0);
         }
+        c.contact.kappa_t = c.contact.kappa_t();
         c
     }
 
@@ -659,36 +623,4 @@ impl Config {
         let profiles = 7.0 * 8.0 * self.run.profile_bins as f64;
         grains + cells + bins + profiles
     }
-}
-
-/// Applies `section.key=value` overrides to a document tree. The value is read as JSON
-/// (numbers, `true`/`false`, quoted strings, arrays) and otherwise taken as a bare string.
-pub fn apply_override(doc: &mut serde_json::Value, assignment: &str) -> Result<(), EngineError> {
-    let bad = |reason: &'static str| EngineError::Override {
-        assignment: assignment.to_string(),
-        reason,
-    };
-    let (path, value) = assignment
-        .split_once('=')
-        .ok_or(bad("expected section.key=value"))?;
-    let (section, key) = path
-        .trim()
-        .split_once('.')
-        .ok_or(bad("expected section.key=value"))?;
-    if section.is_empty() || key.is_empty() || key.contains('.') {
-        return Err(bad("expected section.key=value"));
-    }
-    let value = value.trim();
-    let parsed = serde_json::from_str(value)
-        .unwrap_or_else(|_| serde_json::Value::String(value.to_string()));
-    let root = doc
-        .as_object_mut()
-        .ok_or(bad("the configuration is not a table"))?;
-    let sec = root
-        .entry(section.to_string())
-        .or_insert_with(|| serde_json::Value::Object(Default::default()));
-    sec.as_object_mut()
-        .ok_or(bad("that section is not a table"))?
-        .insert(key.to_string(), parsed);
-    Ok(())
 }

@@ -73,14 +73,6 @@ pub enum EngineError {
     /// The configuration document could not be read (syntax, unknown field, wrong type).
     #[error("invalid config: {0}")]
     Parse(String),
-    /// A command-line override is malformed.
-    #[error("invalid override `{assignment}`: {reason}")]
-    Override {
-        /// The assignment as given.
-        assignment: String,
-        /// Why it is rejected.
-        reason: &'static str,
-    },
     /// A contact parameter is rejected by the contact crate.
     #[error("invalid config: `{field}`")]
     Contact {

@@ -168,23 +168,23 @@ fn pooled_arc<'a>(
 
 impl PointStats {
     /// The statistics of the runs of one grid point, given in member order. Their
-    /// configurations must agree in everything but `system.seed` and the `output` keys;
-    /// `name` is the point's name (for messages).
+    /// configurations must agree in everything but `system.seed` (a summary's configuration
+    /// is the engine's, without the output switches that may differ between members); `name`
+    /// is the point's name (for messages).
     pub fn from_runs(name: &str, runs: &[&Summary]) -> Result<Self, SweepError> {
         let Some(first) = runs.first() else {
             return Ok(Self::default());
         };
-        // The members of an ensemble differ in their seed and (first_member) output keys.
+        // The members of an ensemble differ in their seed.
         let physics = |c: &granlift_engine::Config| {
             let mut c = c.clone();
             c.system.seed = 0;
-            c.output = Default::default();
             c
         };
         let reference = physics(&first.config);
         if runs[1..].iter().any(|r| physics(&r.config) != reference) {
             return Err(SweepError::Ensemble(format!(
-                "the runs of point {name} differ in more than the seed and the output keys"
+                "the runs of point {name} differ in more than the seed"
             )));
         }
         let q = |f: fn(&Summary) -> &Estimate| Quantity::of_estimates(runs.iter().map(|s| f(s)));

@@ -3,7 +3,8 @@
 //! A *sweep* is a base run configuration, a set of *axes* (config keys and the values each
 //! takes, combined as a product, or varied together in zipped groups) and an *ensemble* of
 //! members run at every grid point. This crate turns a sweep file into its list of [`Task`]s —
-//! each a complete, validated [`granlift_engine::Config`] with a stable identity — and reduces
+//! each a complete, validated run ([`granlift_runfile::RunFile`]: the engine's configuration
+//! and the output switches) with a stable identity — and reduces
 //! the summaries of the runs of one grid point to ensemble statistics ([`ensemble`]).
 //!
 //! - [`spec`]: the sweep file (TOML or JSON) and its validation.
@@ -39,14 +40,14 @@ pub enum SweepError {
         /// Why it is rejected.
         reason: String,
     },
-    /// The base configuration, or the configuration of one task, is rejected by the engine.
+    /// The base configuration, or the configuration of one task, is rejected.
     #[error("invalid sweep: {place}")]
     Config {
         /// Which configuration: `base`, or a task's name with the axis values it sets.
         place: String,
-        /// The engine's error, which names the config field.
+        /// The run file's or the engine's error, which names the config field.
         #[source]
-        source: granlift_engine::EngineError,
+        source: granlift_runfile::RunFileError,
     },
     /// A shard specification is malformed.
     #[error("invalid shard `{0}`: expected I/N with 1 <= I <= N")]

@@ -26,7 +26,7 @@
 
 use crate::task::{self, Task};
 use crate::SweepError;
-use granlift_engine::Config;
+use granlift_runfile::RunFile;
 use serde::de::{MapAccess, Visitor};
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use serde_json::Value;
@@ -433,7 +433,7 @@ impl Sweep {
         if !file.base.is_object() {
             return Err(invalid("base", "must be a table of config sections"));
         }
-        Config::from_value(file.base.clone()).map_err(|source| SweepError::Config {
+        RunFile::from_value(file.base.clone()).map_err(|source| SweepError::Config {
             place: "base".into(),
             source,
         })?;
@@ -479,7 +479,7 @@ impl Sweep {
                     ));
                 }
                 let base = merged(&file.base, &gf.base, &format!("{place}.base"))?;
-                Config::from_value(base.clone()).map_err(|source| SweepError::Config {
+                RunFile::from_value(base.clone()).map_err(|source| SweepError::Config {
                     place: format!("{place}.base (grid {name})"),
                     source,
                 })?;
@@ -594,13 +594,13 @@ mod tests {
         assert_eq!(s.point_count(), 6);
         assert_eq!(s.tasks().len(), 12);
         let t = &s.tasks()[1];
-        assert_eq!(t.config.obstacle.phi, -1.0);
-        assert_eq!(t.config.contact.gamma_n, Some(100.0));
+        assert_eq!(t.config.engine.obstacle.phi, -1.0);
+        assert_eq!(t.config.engine.contact.gamma_n, Some(100.0));
         // Range ends exact, midpoint by the formula.
         let phis: Vec<f64> = s.tasks()[..6]
             .iter()
             .step_by(2)
-            .map(|t| t.config.obstacle.phi)
+            .map(|t| t.config.engine.obstacle.phi)
             .collect();
         assert_eq!(phis, [-1.0, -0.5, 0.0]);
         // The second member follows all points of the first.
@@ -631,7 +631,7 @@ mod tests {
         let boxes: Vec<(f64, f64)> = s
             .tasks()
             .iter()
-            .map(|t| (t.config.system.lx, t.config.system.ly))
+            .map(|t| (t.config.engine.system.lx, t.config.engine.system.ly))
             .collect();
         assert_eq!(
             boxes,

@@ -18,7 +18,7 @@
 
 use crate::spec::{set_key, Grid, GridSpec, Point};
 use crate::SweepError;
-use granlift_engine::Config;
+use granlift_runfile::RunFile;
 use serde::Serialize;
 use serde_json::Value;
 use std::collections::BTreeMap;
@@ -42,8 +42,9 @@ pub struct Task {
     pub seed: u64,
     /// The axis values of the point, `(key, value)` in axis order.
     pub params: Vec<(String, Value)>,
-    /// The complete, validated run configuration.
-    pub config: Config,
+    /// The complete, validated run: the engine's configuration and the output switches
+    /// (serialised as one document, as a run file).
+    pub config: RunFile,
 }
 
 /// SplitMix64's output function (Steele, Lea & Flood 2014): a bijection of `u64` that mixes
@@ -133,7 +134,7 @@ pub(crate) fn expand(
 ) -> Result<(Vec<Grid>, Vec<Task>), SweepError> {
     // Each grid's points, with the configuration of each (the seed left to the member).
     let mut grids = Vec::with_capacity(specs.len());
-    let mut configs: Vec<Vec<Config>> = Vec::with_capacity(specs.len());
+    let mut configs: Vec<Vec<RunFile>> = Vec::with_capacity(specs.len());
     let mut index = 0;
     for spec in specs {
         let (points, cfgs) = grid_points(spec, &mut index)?;
@@ -153,11 +154,11 @@ pub(crate) fn expand(
             let Some(&member) = spec.members.get(m) else {
                 continue;
             };
-            let base_seed = configs[g].first().map_or(0, |c| c.system.seed);
+            let base_seed = configs[g].first().map_or(0, |c| c.engine.system.seed);
             let seed = member_seed(base_seed, member);
             for (p, point_config) in configs[g].iter().enumerate() {
                 let mut config = point_config.clone();
-                config.system.seed = seed;
+                config.engine.system.seed = seed;
                 if m == 0 {
                     config = with_output(config, first_member)?;
                 }
@@ -192,11 +193,11 @@ pub(crate) fn expand(
 }
 
 /// `config` with the `output` keys of `over` set.
-fn with_output(config: Config, over: &Value) -> Result<Config, SweepError> {
+fn with_output(config: RunFile, over: &Value) -> Result<RunFile, SweepError> {
     if over.as_object().is_none_or(|m| m.is_empty()) {
         return Ok(config);
     }
-    let mut doc = serde_json::to_value(&config).unwrap_or_default();
+    let mut doc = config.to_value();
     let bad = |source| SweepError::Config {
         place: "first_member".into(),
         source,
@@ -211,8 +212,8 @@ fn with_output(config: Config, over: &Value) -> Result<Config, SweepError> {
             })?;
         }
     }
-    let c = Config::from_value(doc).map_err(bad)?;
-    c.validate().map_err(bad)?;
+    let c = RunFile::from_value(doc).map_err(bad)?;
+    c.validate().map_err(|e| bad(e.into()))?;
     Ok(c)
 }
 
@@ -220,7 +221,7 @@ fn with_output(config: Config, over: &Value) -> Result<Config, SweepError> {
 fn grid_points(
     spec: &GridSpec,
     index: &mut usize,
-) -> Result<(Vec<Point>, Vec<Config>), SweepError> {
+) -> Result<(Vec<Point>, Vec<RunFile>), SweepError> {
     let axes = &spec.axes;
     let keys: Vec<&str> = axes
         .iter()
@@ -269,13 +270,13 @@ fn grid_points(
             let set: Vec<String> = params.iter().map(|(k, v)| format!("{k} = {v}")).collect();
             format!("point {name}{in_grid} ({})", set.join(", "))
         };
-        let cfg = Config::from_value(doc).map_err(|source| SweepError::Config {
+        let cfg = RunFile::from_value(doc).map_err(|source| SweepError::Config {
             place: place(),
             source,
         })?;
         cfg.validate().map_err(|source| SweepError::Config {
             place: place(),
-            source,
+            source: source.into(),
         })?;
         if let Some(q) = points.iter().position(|o| o.name == name) {
             return Err(SweepError::Invalid {
@@ -333,9 +334,9 @@ mod tests {
         assert_eq!(sorted.len(), names.len());
         // The value in the name reads back to the value in the config.
         let phi: f64 = names[3][4..].split('_').next().unwrap().parse().unwrap();
-        assert_eq!(phi, s.tasks()[3].config.obstacle.phi);
+        assert_eq!(phi, s.tasks()[3].config.engine.obstacle.phi);
         assert_eq!(s.tasks()[6].seed, member_seed(1, 7));
-        assert_eq!(s.tasks()[6].config.system.seed, member_seed(1, 7));
+        assert_eq!(s.tasks()[6].config.engine.system.seed, member_seed(1, 7));
     }
 
     #[test]

@@ -72,9 +72,9 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
     for t in 0..threads {
         let mut doc = serde_json::to_value(case_config(large, gamma_n, 1 + t as u64))?;
         for a in &args.set {
-            granlift_engine::config::apply_override(&mut doc, a)?;
+            granlift_runfile::apply_override(&mut doc, a)?;
         }
-        let mut sim = Simulation::new(Config::from_value(doc)?)?;
+        let mut sim = Simulation::new(granlift_runfile::RunFile::from_value(doc)?.engine)?;
         sim.advance(args.warmup, &mut |_| {})?;
         sims.push(sim);
     }

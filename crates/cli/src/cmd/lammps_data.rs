@@ -35,7 +35,7 @@ pub struct LammpsDataArgs {
 
 /// Runs the subcommand.
 pub fn run(args: &LammpsDataArgs) -> anyhow::Result<ExitCode> {
-    let cfg = load_config(args.config.as_deref(), &args.set)?;
+    let cfg = load_config(args.config.as_deref(), &args.set)?.engine;
     if args.out.is_dir() {
         bail!("{} is a directory; give a file name", args.out.display());
     }

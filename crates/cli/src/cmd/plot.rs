@@ -167,7 +167,8 @@ pub fn config_of(dir: &Path) -> anyhow::Result<Config> {
                 .with_context(|| format!("cannot read {}", p.display()))?;
             let v: serde_json::Value = serde_json::from_str(&text)
                 .with_context(|| format!("{} is not JSON", p.display()))?;
-            return Config::from_value(v[key].clone())
+            return granlift_runfile::RunFile::from_value(v[key].clone())
+                .map(|r| r.engine)
                 .with_context(|| format!("the configuration in {}", p.display()));
         }
     }

@@ -95,11 +95,11 @@ fn about(sweep: &Sweep, source: &str) -> String {
             g.name.as_deref().unwrap_or("-"),
             g.points.len(),
             g.members.len(),
-            c.system.n,
-            c.system.lx,
-            c.system.ly,
-            c.run.thermal_steps,
-            c.run.measure_steps
+            c.engine.system.n,
+            c.engine.system.lx,
+            c.engine.system.ly,
+            c.engine.run.thermal_steps,
+            c.engine.run.measure_steps
         );
     }
     s

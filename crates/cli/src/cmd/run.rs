@@ -19,9 +19,9 @@ use crate::interrupt::Stop;
 use crate::rundir::{read_checkpoint, run_into, Resumed, CHECKPOINT};
 use anyhow::{bail, Context};
 use clap::Args;
-use granlift_engine::config::apply_override;
 use granlift_engine::sanity::{Finding, Severity};
-use granlift_engine::{Config, Simulation, Summary};
+use granlift_engine::{Simulation, Summary};
+use granlift_runfile::{apply_override, RunFile};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
@@ -57,32 +57,8 @@ pub struct RunArgs {
     pub quiet: bool,
 }
 
-/// Finds the non-finite numbers of a TOML document (TOML has `nan` and `inf`, JSON does not):
-/// their dotted keys.
-fn non_finite(v: &toml::Value, path: &str, out: &mut Vec<String>) {
-    match v {
-        toml::Value::Float(f) if !f.is_finite() => out.push(format!("`{path}` = {f}")),
-        toml::Value::Table(t) => {
-            for (k, v) in t {
-                let p = if path.is_empty() {
-                    k.clone()
-                } else {
-                    format!("{path}.{k}")
-                };
-                non_finite(v, &p, out);
-            }
-        }
-        toml::Value::Array(a) => {
-            for (i, v) in a.iter().enumerate() {
-                non_finite(v, &format!("{path}[{i}]"), out);
-            }
-        }
-        _ => {}
-    }
-}
-
-/// Reads a config file (or none) and applies overrides.
-pub fn load_config(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Config> {
+/// Reads a run file (or none: the defaults) and applies overrides.
+pub fn load_config(path: Option<&Path>, sets: &[String]) -> anyhow::Result<RunFile> {
     let mut doc = match path {
         None => serde_json::Value::Object(Default::default()),
         Some(p) => {
@@ -97,22 +73,14 @@ pub fn load_config(path: Option<&Path>, sets: &[String]) -> anyhow::Result<Confi
             } else {
                 let t: toml::Value = toml::from_str(&text)
                     .with_context(|| format!("config {} is not valid TOML", p.display()))?;
-                let mut bad = Vec::new();
-                non_finite(&t, "", &mut bad);
-                if !bad.is_empty() {
-                    bail!(
-                        "invalid config: {}: must be a finite number",
-                        bad.join(", ")
-                    );
-                }
-                serde_json::to_value(t).context("config conversion")?
+                granlift_runfile::toml_tree(t)?
             }
         }
     };
     for s in sets {
         apply_override(&mut doc, s)?;
     }
-    let cfg = Config::from_value(doc)?;
+    let cfg = RunFile::from_value(doc)?;
     cfg.validate()?;
     Ok(cfg)
 }
@@ -234,76 +202,76 @@ fn resume_source(dir: &Path) -> anyhow::Result<PathBuf> {
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let stop = crate::interrupt::stop_signals();
-    let (out, partial, created, start): (PathBuf, PathBuf, bool, Result<Simulation, Resumed>) =
-        match &args.resume {
-            Some(dir) => {
-                let src = resume_source(dir)?;
-                let partial = crate::files::partial_sibling(dir)?;
-                if src != partial {
-                    let _ = std::fs::remove_dir_all(&partial);
-                    std::fs::rename(&src, &partial).with_context(|| {
-                        format!("cannot move {} to {}", src.display(), partial.display())
-                    })?;
-                }
-                // The published partial results, if any, are about to be replaced.
-                let created = !dir.exists();
-                if created {
-                    std::fs::create_dir_all(dir)
-                        .with_context(|| format!("cannot create {}", dir.display()))?;
-                }
-                let resumed = read_checkpoint(&partial)?
-                    .with_context(|| format!("no checkpoint in {}", partial.display()))?;
-                eprintln!(
-                    "granlift: resuming {} at step {} of {}",
-                    dir.display(),
-                    resumed.sim.steps(),
-                    resumed.sim.config().run.thermal_steps + resumed.sim.config().run.measure_steps
-                );
-                (dir.clone(), partial, created, Err(resumed))
-            }
-            None => {
-                let cfg = load_config(args.config.as_deref(), &args.set)?;
-                let before = granlift_engine::sanity::before(&cfg);
-                tell(&before);
-                if !granlift_engine::sanity::valid(&before) && !args.allow_unphysical {
-                    eprintln!("granlift: error: the configuration is past a hard sanity limit (docs/model.md, \"Sanity checks\"); --allow-unphysical runs it anyway");
-                    return Ok(ExitCode::from(3));
-                }
-                // The output is reserved and its partial directory created before the first
-                // step, so that an unwritable destination fails now and not after the run.
-                let (out, created) = reserve_output(args.out.as_deref())?;
-                let partial = crate::files::partial_sibling(&out)?;
+    type Start = Result<(Simulation, granlift_runfile::OutputConfig), Resumed>;
+    let (out, partial, created, start): (PathBuf, PathBuf, bool, Start) = match &args.resume {
+        Some(dir) => {
+            let src = resume_source(dir)?;
+            let partial = crate::files::partial_sibling(dir)?;
+            if src != partial {
                 let _ = std::fs::remove_dir_all(&partial);
-                let made = std::fs::create_dir(&partial)
-                    .with_context(|| format!("cannot create {}", partial.display()))
-                    .and_then(|()| {
-                        let probe = partial.join(".write-test");
-                        crate::files::write_file_durable(&probe, b"granlift\n")?;
-                        std::fs::remove_file(&probe)
-                            .with_context(|| format!("cannot remove {}", probe.display()))
-                    });
-                if let Err(e) = made {
+                std::fs::rename(&src, &partial).with_context(|| {
+                    format!("cannot move {} to {}", src.display(), partial.display())
+                })?;
+            }
+            // The published partial results, if any, are about to be replaced.
+            let created = !dir.exists();
+            if created {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+            }
+            let resumed = read_checkpoint(&partial)?
+                .with_context(|| format!("no checkpoint in {}", partial.display()))?;
+            eprintln!(
+                "granlift: resuming {} at step {} of {}",
+                dir.display(),
+                resumed.sim.steps(),
+                resumed.sim.config().run.thermal_steps + resumed.sim.config().run.measure_steps
+            );
+            (dir.clone(), partial, created, Err(resumed))
+        }
+        None => {
+            let cfg = load_config(args.config.as_deref(), &args.set)?;
+            let before = granlift_engine::sanity::before(&cfg.engine);
+            tell(&before);
+            if !granlift_engine::sanity::valid(&before) && !args.allow_unphysical {
+                eprintln!("granlift: error: the configuration is past a hard sanity limit (docs/model.md, \"Sanity checks\"); --allow-unphysical runs it anyway");
+                return Ok(ExitCode::from(3));
+            }
+            // The output is reserved and its partial directory created before the first
+            // step, so that an unwritable destination fails now and not after the run.
+            let (out, created) = reserve_output(args.out.as_deref())?;
+            let partial = crate::files::partial_sibling(&out)?;
+            let _ = std::fs::remove_dir_all(&partial);
+            let made = std::fs::create_dir(&partial)
+                .with_context(|| format!("cannot create {}", partial.display()))
+                .and_then(|()| {
+                    let probe = partial.join(".write-test");
+                    crate::files::write_file_durable(&probe, b"granlift\n")?;
+                    std::fs::remove_file(&probe)
+                        .with_context(|| format!("cannot remove {}", probe.display()))
+                });
+            if let Err(e) = made {
+                let _ = std::fs::remove_dir_all(&partial);
+                if created {
+                    let _ = std::fs::remove_dir(&out);
+                }
+                return Err(e);
+            }
+            let sim = match Simulation::new(cfg.engine) {
+                Ok(s) => s,
+                Err(e) => {
                     let _ = std::fs::remove_dir_all(&partial);
                     if created {
                         let _ = std::fs::remove_dir(&out);
                     }
-                    return Err(e);
+                    return Err(e.into());
                 }
-                let sim = match Simulation::new(cfg) {
-                    Ok(s) => s,
-                    Err(e) => {
-                        let _ = std::fs::remove_dir_all(&partial);
-                        if created {
-                            let _ = std::fs::remove_dir(&out);
-                        }
-                        return Err(e.into());
-                    }
-                };
-                (out, partial, created, Ok(sim))
-            }
-        };
+            };
+            (out, partial, created, Ok((sim, cfg.output)))
+        }
+    };
     let total = match &start {
-        Ok(s) => s.config().run.thermal_steps + s.config().run.measure_steps,
+        Ok((s, _)) => s.config().run.thermal_steps + s.config().run.measure_steps,
         Err(r) => r.sim.config().run.thermal_steps + r.sim.config().run.measure_steps,
     };
     let done = match &start {

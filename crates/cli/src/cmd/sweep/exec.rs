@@ -127,9 +127,13 @@ impl Ctx<'_> {
         // checkpoint.
         let dir = claim.dir().to_path_buf();
         let start = match crate::rundir::read_checkpoint(&dir) {
-            Ok(Some(r)) if r.sim.config() == &task.config => Err(r),
-            Ok(_) => match Simulation::new(task.config.clone()) {
-                Ok(s) => Ok(s),
+            Ok(Some(r))
+                if r.sim.config() == &task.config.engine && r.output == task.config.output =>
+            {
+                Err(r)
+            }
+            Ok(_) => match Simulation::new(task.config.engine.clone()) {
+                Ok(s) => Ok((s, task.config.output.clone())),
                 Err(e) => {
                     claim.abandon();
                     return self.fail(task, format!("{:#}", anyhow::Error::from(e)));
@@ -140,7 +144,7 @@ impl Ctx<'_> {
                 return self.fail(task, format!("{e:#}"));
             }
         };
-        let n = task.config.system.n;
+        let n = task.config.engine.system.n;
         let result = crate::rundir::run_into(
             start,
             &dir,
@@ -250,7 +254,7 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
         if !seen.insert(t.point_name.clone()) {
             continue;
         }
-        for f in granlift_engine::sanity::before(&t.config) {
+        for f in granlift_engine::sanity::before(&t.config.engine) {
             let error = f.severity == granlift_engine::sanity::Severity::Error;
             if error {
                 unphysical.push(t.point_name.clone());

@@ -211,7 +211,7 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
                         l.root.display()
                     );
                 }
-                let s: Summary = serde_json::from_value(v).with_context(|| {
+                let s = crate::rundir::summary_of(v).with_context(|| {
                     format!("{} is not a granlift summary", l.run_dir(&t.name).display())
                 })?;
                 hit = Some((l.run_dir(&t.name), s));

@@ -98,8 +98,8 @@ pub fn jobs(given: Option<usize>) -> anyhow::Result<usize> {
 
 /// Particle-steps of a task.
 pub fn particle_steps(t: &Task) -> u64 {
-    let r = &t.config.run;
-    t.config.system.n * (r.thermal_steps + r.measure_steps)
+    let r = &t.config.engine.run;
+    t.config.engine.system.n * (r.thermal_steps + r.measure_steps)
 }
 
 /// Runs the subcommand.

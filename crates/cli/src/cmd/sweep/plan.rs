@@ -69,7 +69,7 @@ fn measure(cfg: &Config, jobs: usize) -> anyhow::Result<f64> {
 fn speeds(tasks: &[Task], jobs: usize, given: Option<f64>) -> anyhow::Result<Vec<Speed>> {
     let mut out: Vec<Speed> = Vec::new();
     for t in tasks {
-        let s = &t.config.system;
+        let s = &t.config.engine.system;
         if let Some(sp) = out
             .iter_mut()
             .find(|sp| sp.n == s.n && sp.lx == s.lx && sp.ly == s.ly)
@@ -79,7 +79,7 @@ fn speeds(tasks: &[Task], jobs: usize, given: Option<f64>) -> anyhow::Result<Vec
         }
         let (ns, measured) = match given {
             Some(ns) => (ns, false),
-            None => (measure(&t.config, jobs)?, true),
+            None => (measure(&t.config.engine, jobs)?, true),
         };
         out.push(Speed {
             n: s.n,
@@ -94,7 +94,7 @@ fn speeds(tasks: &[Task], jobs: usize, given: Option<f64>) -> anyhow::Result<Vec
 }
 
 fn speed_of<'a>(speeds: &'a [Speed], t: &Task) -> &'a Speed {
-    let s = &t.config.system;
+    let s = &t.config.engine.system;
     speeds
         .iter()
         .find(|sp| sp.n == s.n && sp.lx == s.lx && sp.ly == s.ly)
