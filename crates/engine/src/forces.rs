@@ -14,17 +14,10 @@ use granlift_contact::{
     contact_force, contact_force_history, BodyVelocity, ContactForce, ContactGeometry, Vector,
 };
 use granlift_geom::{Obstacle as _, Point, Shape};
-use rayon::prelude::*;
-
-/// Pairs per parallel task in the grain–grain force loop (fixed, so the chunking does not
-/// depend on the thread count).
-const PAIR_CHUNK: usize = 4096;
 
 /// The result of one grain–grain contact: forces on `i` (and `−` on `j`), torques, overlap.
 #[derive(Debug, Clone, Copy)]
-pub(crate) struct PairForce {
-    i: u32,
-    j: u32,
+struct PairForce {
     fx: f64,
     fy: f64,
     ti: f64,
@@ -32,19 +25,6 @@ pub(crate) struct PairForce {
     overlap: f64,
     /// The contact's history entry after this step (history law only).
     shear: Entry,
-}
-
-impl PairForce {
-    #[inline]
-    fn add_to(&self, p: &mut crate::particles::Particles) {
-        let (i, j) = (self.i as usize, self.j as usize);
-        p.fx[i] += self.fx;
-        p.fy[i] += self.fy;
-        p.fx[j] -= self.fx;
-        p.fy[j] -= self.fy;
-        p.torque[i] += self.ti;
-        p.torque[j] += self.tj;
-    }
 }
 
 /// What the history law needs to evaluate a contact ([`crate::history`]): last step's table,
@@ -128,30 +108,8 @@ struct PairKernel<'a> {
 }
 
 impl PairKernel<'_> {
-    /// The contact between grains `i` and `j`, if they touch.
-    #[inline(always)]
-    fn contact<const PX: bool, const PY: bool, const H: bool>(
-        &self,
-        p: &crate::particles::Particles,
-        i: usize,
-        j: usize,
-    ) -> Option<PairForce> {
-        let dx = min_image(p.x[i] - p.x[j], self.lx, PX);
-        let dy = min_image(p.y[i] - p.y[j], self.ly, PY);
-        let velocity = |k: usize| BodyVelocity {
-            v: Vector::new(p.vx[k], p.vy[k]),
-            omega: p.omega[k],
-        };
-        self.force::<H>(i, j, dx, dy, || (velocity(i), velocity(j)))
-            .map(|f| PairForce {
-                i: i as u32,
-                j: j as u32,
-                ..f
-            })
-    }
-
     /// The contact of grains `i` and `j` (storage indices) at separation
-    /// `(dx, dy) = r_i − r_j`, if they touch (`i`, `j` left 0 in the result). The velocities
+    /// `(dx, dy) = r_i − r_j`, if they touch. The velocities
     /// are read only for a contact: most listed pairs do not touch, and their velocities would
     /// be three more cache lines each. `H`: the history law is in force (a compile-time
     /// constant, so that the viscous law's loops carry no trace of it).
@@ -174,8 +132,6 @@ impl PairKernel<'_> {
             _ => (contact_force(&self.law, &g, &vi, &vj), (0, [0.0; 2])),
         };
         Some(PairForce {
-            i: 0,
-            j: 0,
             fx: f.force.x,
             fy: f.force.y,
             ti: f.torque_i,
@@ -186,10 +142,11 @@ impl PairKernel<'_> {
     }
 }
 
-/// The listed pairs, serially in list order. The same arithmetic in the same order as
-/// [`PairKernel::contact`] followed by [`PairForce::add_to`] (what the parallel path does),
-/// but with every array sliced to one length and each pair's indices checked once against it,
-/// which lets the compiler drop the other bounds checks of the loop.
+/// The listed pairs, serially in list order, for grains in their own order (not sorted into
+/// slabs), with every array sliced to one length and each pair's indices checked once against
+/// it, which lets the compiler drop the other bounds checks of the loop. The owner-computes
+/// loop of the slabs, [`owned_pairs`], does the same arithmetic; run over all grains it costs
+/// the default path 12 % more instructions (docs/performance.md), hence this second loop.
 fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
@@ -404,8 +361,8 @@ fn owned_pairs<const PX: bool, const PY: bool, const H: bool>(
 }
 
 /// Adds a pair's contact to those of its two grains that this slab owns, given their indices
-/// `li`, `lj` within the slab (≥ the slab's length, wrapped, for a grain of another slab):
-/// the arithmetic of [`PairForce::add_to`], on one side or both.
+/// `li`, `lj` within the slab (≥ the slab's length, wrapped, for a grain of another slab): on
+/// `i` the force and its torque, on `j` the reaction and its own torque, as [`add_pair`].
 #[inline(always)]
 fn add_owned(
     r: &PairForce,
@@ -452,14 +409,14 @@ fn fixed_body_force(
     }
 }
 
-/// Arguments of [`grain_forces`]: kernel, list, state, parallel buffers, whether to run in
-/// parallel, running maximum overlap, and for grains sorted into slabs the obstacle kernel (if
-/// the obstacle's contacts are to be found slab by slab) and one buffer of contacts per slab.
+/// Arguments of [`grain_forces`]: kernel, list, state, whether to run the slabs in parallel,
+/// running maximum overlap, and for grains sorted into slabs the obstacle kernel (if the
+/// obstacle's contacts are to be found slab by slab) and one buffer of contacts per slab; the
+/// history entries' buffers, all grains' and one per slab.
 type GrainForceArgs<'a> = (
     &'a PairKernel<'a>,
     &'a crate::neighbors::VerletList,
     &'a mut crate::particles::Particles,
-    &'a mut Vec<Vec<PairForce>>,
     bool,
     &'a mut f64,
     Option<&'a ObstacleKernel<'a>>,
@@ -467,64 +424,49 @@ type GrainForceArgs<'a> = (
     (&'a mut Vec<Entry>, &'a mut [Vec<Entry>]),
 );
 
-/// All grain–grain contact forces: the listed pairs (in parallel chunks accumulated in pair
-/// order, or serially in the same order), then the fresh grains' pairs.
+/// All grain–grain contact forces: slab by slab when the grains are sorted into slabs
+/// ([`slab_pairs`], on the pool's threads when `parallel`); otherwise on this thread, the
+/// listed pairs in list order, then the fresh grains' pairs. (Threads without slabs run only
+/// the integrator in parallel: a pair loop split into chunks and summed in order was slower
+/// than one thread, docs/performance.md.)
 fn grain_forces<const PX: bool, const PY: bool, const H: bool>(
-    (k, nl, p, pair_buf, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_>,
+    (k, nl, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_>,
 ) {
-    let fresh = &nl.fresh;
-    let any_fresh = !nl.fresh_list.is_empty();
     let write = H && writes(&k.history);
     if !nl.bounds.is_empty() {
         // The fresh grains' pairs (and the obstacle, when given) are done per slab too.
         let m = slab_pairs::<PX, PY, H>(k, nl, p, parallel, obstacle, hits, slab_history);
         *max_overlap = max_overlap.max(m);
         return;
-    } else if parallel && nl.pairs.len() > PAIR_CHUNK {
-        // Contacts of each fixed-size chunk of the pair list computed in parallel, then
-        // accumulated serially in pair order: the same sums in the same order as the serial
-        // loop below, so the result does not depend on the thread count.
-        let chunks = nl.pairs.len().div_ceil(PAIR_CHUNK);
-        if pair_buf.len() < chunks {
-            pair_buf.resize_with(chunks, Vec::new);
-        }
-        let pp = &*p;
-        pair_buf[..chunks]
-            .par_iter_mut()
-            .zip(nl.pairs.par_chunks(PAIR_CHUNK))
-            .for_each(|(buf, chunk)| {
-                buf.clear();
-                for &(i, j) in chunk {
-                    let (i, j) = (i as usize, j as usize);
-                    if any_fresh && (fresh[i] || fresh[j]) {
-                        continue;
-                    }
-                    if let Some(r) = k.contact::<PX, PY, H>(pp, i, j) {
-                        buf.push(r);
-                    }
-                }
-            });
-        for buf in &pair_buf[..chunks] {
-            for r in buf {
-                *max_overlap = max_overlap.max(r.overlap);
-                if write {
-                    history.push(r.shear);
-                }
-                r.add_to(p);
-            }
-        }
-    } else {
-        listed_pairs::<PX, PY, H>(k, nl, p, max_overlap, history);
     }
+    listed_pairs::<PX, PY, H>(k, nl, p, max_overlap, history);
+    let velocity = |p: &crate::particles::Particles, k: usize| BodyVelocity {
+        v: Vector::new(p.vx[k], p.vy[k]),
+        omega: p.omega[k],
+    };
     nl.fresh_pairs(|i, j| {
-        if let Some(r) = k.contact::<PX, PY, H>(p, i, j) {
+        let dx = min_image(p.x[i] - p.x[j], k.lx, PX);
+        let dy = min_image(p.y[i] - p.y[j], k.ly, PY);
+        if let Some(r) = k.force::<H>(i, j, dx, dy, || (velocity(p, i), velocity(p, j))) {
             *max_overlap = max_overlap.max(r.overlap);
             if write {
                 history.push(r.shear);
             }
-            r.add_to(p);
+            add_pair(&r, i, j, p);
         }
     });
+}
+
+/// Adds a pair's contact to both grains: on `i` the force and its torque, on `j` the reaction
+/// and its own torque.
+#[inline(always)]
+fn add_pair(r: &PairForce, i: usize, j: usize, p: &mut crate::particles::Particles) {
+    p.fx[i] += r.fx;
+    p.fy[i] += r.fy;
+    p.fx[j] -= r.fx;
+    p.fy[j] -= r.fy;
+    p.torque[i] += r.ti;
+    p.torque[j] += r.tj;
 }
 
 /// What the grain–obstacle contact needs besides the grain (docs/model.md: broad phase by the
@@ -807,7 +749,6 @@ impl Simulation {
                 &k,
                 &self.nlist,
                 &mut *p,
-                &mut self.pair_buf,
                 parallel,
                 &mut max_overlap,
                 ob.as_ref(),
@@ -1078,20 +1019,29 @@ mod tests {
         }
     }
 
-    /// Across a periodic boundary the pair is found through the minimum image, with the force
-    /// of the image's separation; without periodicity the same grains are far apart.
+    /// Across a periodic boundary the pair is listed and its force found through the minimum
+    /// image, with the force of the image's separation, on both grains (the listed-pair
+    /// loop); without periodicity the same grains are far apart.
     #[test]
     fn pair_contact_uses_the_minimum_image() {
-        let mut p = crate::particles::Particles::zeroed(2);
-        (p.x[0], p.x[1], p.y[0], p.y[1]) = (0.2, 19.4, 5.0, 5.0);
-        let f = kernel(true)
-            .contact::<true, false, false>(&p, 0, 1)
-            .unwrap();
-        // r_0 − r_1 = 0.2 − (19.4 − 20) = 0.8: pushed towards +x.
-        assert!((f.fx - 50_000.0 * 0.2).abs() < 1e-9 && f.fy == 0.0);
-        assert!(kernel(false)
-            .contact::<false, false, false>(&p, 0, 1)
-            .is_none());
+        for periodic in [true, false] {
+            let mut p = crate::particles::Particles::zeroed(2);
+            (p.x[0], p.x[1], p.y[0], p.y[1]) = (0.2, 19.4, 5.0, 5.0);
+            let mut nl = crate::neighbors::VerletList::new(
+                2, 20.0, 20.0, 1.0, 0.5, periodic, false, true, None,
+            );
+            nl.update(&p.x, &p.y, 1.0);
+            let (k, mut overlap) = (kernel(periodic), 0.0);
+            if periodic {
+                listed_pairs::<true, false, false>(&k, &nl, &mut p, &mut overlap, &mut Vec::new());
+                // r_0 − r_1 = 0.2 − (19.4 − 20) = 0.8: pushed towards +x, grain 1 the other way.
+                assert!((p.fx[0] - 50_000.0 * 0.2).abs() < 1e-9 && p.fx[1] == -p.fx[0]);
+                assert!((overlap - 0.2).abs() < 1e-12 && p.fy[0] == 0.0);
+            } else {
+                listed_pairs::<false, false, false>(&k, &nl, &mut p, &mut overlap, &mut Vec::new());
+                assert_eq!((p.fx[0], p.fx[1], overlap), (0.0, 0.0, 0.0));
+            }
+        }
     }
 
     /// A grain at rest overlapping the obstacle by δ gets κδ along the outward normal, and the

@@ -51,9 +51,6 @@ pub struct Simulation {
     /// Worker pool when `run.threads > 1` (not part of the state).
     #[serde(skip)]
     pub(crate) pool: Option<std::sync::Arc<rayon::ThreadPool>>,
-    /// Per-chunk buffers of grain–grain contact results for the parallel force loop.
-    #[serde(skip)]
-    pub(crate) pair_buf: Vec<Vec<crate::forces::PairForce>>,
     /// Per-slab buffers of obstacle contacts when the grains are sorted into slabs.
     #[serde(skip)]
     pub(crate) obstacle_hits: Vec<Vec<crate::forces::ObstacleHit>>,
@@ -239,7 +236,6 @@ impl Simulation {
         };
         Ok(Self {
             pool,
-            pair_buf: Vec::new(),
             obstacle_hits: Vec::new(),
             nonfinite: 0,
             half_step: false,
