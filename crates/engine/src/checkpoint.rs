@@ -54,7 +54,7 @@ impl Simulation {
     /// assert_eq!(a.particles(), b.particles());
     /// ```
     pub fn checkpoint(&self) -> Result<Vec<u8>, EngineError> {
-        let mut out = Vec::with_capacity(64 + 100 * self.p.len());
+        let mut out = Vec::with_capacity(64 + 100 * self.state.p.len());
         out.extend_from_slice(MAGIC);
         out.extend_from_slice(&VERSION.to_le_bytes());
         let body = postcard::to_allocvec(self).map_err(|e| bad(format!("cannot encode: {e}")))?;
@@ -89,40 +89,16 @@ impl Simulation {
         sim.config.validate()?;
         // What a new simulation of this configuration would build must be what was saved.
         let fresh = Simulation::build(sim.config.clone())?;
-        if fresh.law != sim.law || fresh.obstacle != sim.obstacle || fresh.guard != sim.guard {
+        if fresh.scene != sim.scene {
             return Err(bad(
                 "its contact law or obstacle does not follow from its configuration",
             ));
         }
         let n = sim.config.system.n as usize;
-        let p = &sim.p;
-        let lens = [
-            p.x.len(),
-            p.y.len(),
-            p.vx.len(),
-            p.vy.len(),
-            p.omega.len(),
-            p.fx.len(),
-            p.fy.len(),
-            p.torque.len(),
-            sim.ids.len(),
-        ];
-        if lens.iter().any(|&l| l != n) {
-            return Err(bad(format!("arrays of lengths {lens:?} for {n} grains")));
-        }
-        let mut seen = vec![false; n];
-        for &id in &sim.ids {
-            match seen.get_mut(id as usize) {
-                Some(s) if !*s => *s = true,
-                _ => return Err(bad("grain identities are not a permutation")),
-            }
-        }
+        sim.state.check(n).map_err(bad)?;
         sim.nlist.check(n).map_err(bad)?;
-        sim.cells.check(n).map_err(bad)?;
-        sim.history.check(n).map_err(bad)?;
         // Rebuilt, not stored.
-        sim.pool = fresh.pool;
-        sim.vfull = fresh.vfull;
+        sim.scratch = fresh.scratch;
         Ok(sim)
     }
 }

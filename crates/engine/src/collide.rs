@@ -8,8 +8,8 @@
 //! offsets; `measured` is their mean, with the spread beside it.
 
 use crate::config::{BoundaryX, Config};
-use crate::particles::Particles;
 use crate::sim::{Simulation, RADIUS};
+use crate::state::particles::Particles;
 use crate::EngineError;
 use granlift_contact::restitution::{restitution, RestitutionFormula};
 use serde::{Deserialize, Serialize};

@@ -12,12 +12,32 @@
 //! [`Simulation::step`] advances one time step, [`Simulation::run`] does the thermalization and
 //! measurement phases and [`Simulation::summary`] reduces the accumulators. State lives in flat
 //! arrays ([`Particles`]); the neighbour search is a Verlet list with a skin ([`neighbors`]),
-//! built in O(N) from a cell list ([`cells`]) and rebuilt only when a grain has moved half the
+//! built in O(N) from a cell list ([`neighbors::cells`]) and rebuilt only when a grain has moved half the
 //! skin; no allocation per step. There is no global state and nothing
 //! here prints.
 //!
+//! # Layout
+//! A [`Simulation`] ([`sim`]) is its [`Config`] and four parts, each a module that owns its
+//! invariants:
+//!
+//! ```text
+//! config     the typed configuration and its validation; sanity: findings before a run
+//! scene      obstacle (a granlift_geom::Shape) and contact law, fixed for the run;
+//!            scene::boundaries: placement, periodic wrap, reinsertion at the inlet
+//! state      grains in storage order (state::particles), identities, generator, step
+//!            counter, per-contact history of the history law (state::history)
+//! neighbors  the Verlet list and its rebuild rule; neighbors::cells, neighbors::slabs
+//! measure    accumulators; measure::observe (the Observer trait), stats, summary
+//! stepping   the scheme that advances them: one step (kick_drift, boundaries, forces),
+//!            stepping::run for runs of many steps; stepping::forces, stepping::kick_drift
+//! checkpoint the whole of it as versioned bytes and back; collide: a two-grain collision
+//! ```
+//!
+//! docs/architecture.md draws the dependency graph, the data flow of one step and where each
+//! kind of change goes.
+//!
 //! # Watching and extending a run
-//! An [`Observer`] ([`observe`]) sees every grain–obstacle contact, every closed force block
+//! An [`Observer`] ([`measure::observe`]) sees every grain–obstacle contact, every closed force block
 //! and every step of [`Simulation::run_observed`] or [`Simulation::advance_observed`], without
 //! changing a bit of the run. The facade's examples show the engine in use:
 //! `examples/phi_sweep.rs` (a sweep over φ in code), `examples/impact_histogram.rs` (a custom
@@ -34,28 +54,23 @@
 //! (the velocities available at that moment, as in LAMMPS' `fix nve`); the damping and
 //! friction terms therefore lag by half a step.
 
-pub mod cells;
 mod checkpoint;
 pub mod collide;
 pub mod config;
-mod forces;
-mod history;
-mod insert;
 pub mod measure;
 pub mod neighbors;
-pub mod observe;
-pub mod particles;
 pub mod sanity;
+pub mod scene;
 pub mod sim;
-mod slabs;
-pub mod stats;
-pub mod summary;
+pub mod state;
+pub mod stepping;
 
 pub use config::{BoundaryX, BoundaryY, Config, ContactLawKind};
-pub use observe::{BlockEnd, Observer, ObstacleContact, ObstacleForce};
-pub use particles::{Particles, ParticlesMut};
-pub use sim::{Every, Simulation};
-pub use summary::Summary;
+pub use measure::observe::{BlockEnd, Observer, ObstacleContact, ObstacleForce};
+pub use measure::summary::Summary;
+pub use sim::Simulation;
+pub use state::particles::{Particles, ParticlesMut};
+pub use stepping::run::Every;
 
 /// Errors of the engine; each names what is wrong.
 #[derive(Debug, thiserror::Error)]

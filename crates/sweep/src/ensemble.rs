@@ -26,7 +26,7 @@
 //! [`average_tables`] averages per-run tables (fields, profiles) row by row.
 
 use crate::SweepError;
-use granlift_engine::stats::Estimate;
+use granlift_engine::measure::stats::Estimate;
 use granlift_engine::Summary;
 use granlift_theory::{dilute_force, Obstacle, Stream};
 use serde::Serialize;
@@ -152,7 +152,7 @@ fn ratio_with_error(
 
 /// Pooled contacts and mean velocities of one arc: `(contacts, mean_vx, mean_vy)`.
 fn pooled_arc<'a>(
-    arcs: impl Iterator<Item = &'a granlift_engine::summary::ArcReport>,
+    arcs: impl Iterator<Item = &'a granlift_engine::measure::summary::ArcReport>,
 ) -> (f64, Option<f64>, Option<f64>) {
     let (mut n, mut sx, mut sy) = (0.0, 0.0, 0.0);
     for a in arcs {

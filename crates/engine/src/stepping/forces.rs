@@ -6,10 +6,10 @@
 //! result is a deterministic function of the state.
 
 use crate::config::BoundaryY;
-use crate::history::{body_key, pair_key, ContactHistory, Entry};
+use crate::measure::observe::ObstacleContact;
 use crate::neighbors::min_image;
-use crate::observe::ObstacleContact;
 use crate::sim::{Simulation, RADIUS};
+use crate::state::history::{body_key, pair_key, ContactHistory, Entry};
 use granlift_contact::{
     contact_force, contact_force_history, BodyVelocity, ContactForce, ContactGeometry, Vector,
 };
@@ -27,7 +27,7 @@ struct PairForce {
     shear: Entry,
 }
 
-/// What the history law needs to evaluate a contact ([`crate::history`]): last step's table,
+/// What the history law needs to evaluate a contact ([`crate::state::history`]): last step's table,
 /// the grain identities that name contacts, Δt, and whether this evaluation is a time step
 /// (which advances the displacements and writes the new table) or a setup evaluation.
 #[derive(Clone, Copy)]
@@ -79,9 +79,9 @@ impl<'a> HistoryView<'a> {
 macro_rules! history_view {
     ($sim:expr, $update:expr) => {
         HistoryView::of(
-            &$sim.law,
-            &$sim.history,
-            &$sim.ids,
+            &$sim.scene.law,
+            &$sim.state.history,
+            &$sim.state.ids,
             $sim.config.run.dt,
             $update,
         )
@@ -150,12 +150,12 @@ impl PairKernel<'_> {
 fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
-    p: &mut crate::particles::Particles,
+    p: &mut crate::state::particles::Particles,
     max_overlap: &mut f64,
     history: &mut Vec<Entry>,
 ) {
     let n = p.len();
-    let crate::particles::Particles {
+    let crate::state::particles::Particles {
         x,
         y,
         vx,
@@ -198,7 +198,7 @@ fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
     *max_overlap = overlap;
 }
 
-/// The listed pairs of grains sorted into slabs ([`crate::slabs`]): slab `t` on its own thread
+/// The listed pairs of grains sorted into slabs ([`crate::neighbors::slabs`]): slab `t` on its own thread
 /// (when `parallel`) sums the forces on its own grains over the pairs that touch them, in list
 /// order, so each grain gets the same terms in the same order as from [`listed_pairs`] over the
 /// whole list. Returns the largest overlap seen. With the history law, each slab writes the
@@ -207,14 +207,14 @@ fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
 fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
-    p: &mut crate::particles::Particles,
+    p: &mut crate::state::particles::Particles,
     parallel: bool,
     ob: Option<&ObstacleKernel>,
     hits: &mut [Vec<ObstacleHit>],
     history: &mut [Vec<Entry>],
 ) -> f64 {
     let n = p.len();
-    let crate::particles::Particles {
+    let crate::state::particles::Particles {
         x,
         y,
         vx,
@@ -229,8 +229,8 @@ fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
     type Own<'a> = (
         (&'a mut [f64], (&'a mut [f64], &'a mut [f64])),
         (
-            crate::slabs::PerSlab<'a, Vec<ObstacleHit>>,
-            crate::slabs::PerSlab<'a, Vec<Entry>>,
+            crate::neighbors::slabs::PerSlab<'a, Vec<ObstacleHit>>,
+            crate::neighbors::slabs::PerSlab<'a, Vec<Entry>>,
         ),
     );
     let write = H && writes(&k.history);
@@ -300,12 +300,12 @@ fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
         }
         overlap
     };
-    crate::slabs::over_slabs(
+    crate::neighbors::slabs::over_slabs(
         (
             (&mut fx[..n], (&mut fy[..n], &mut torque[..n])),
             (
-                crate::slabs::PerSlab(&mut hits[..slabs]),
-                crate::slabs::PerSlab(&mut history[..slabs]),
+                crate::neighbors::slabs::PerSlab(&mut hits[..slabs]),
+                crate::neighbors::slabs::PerSlab(&mut history[..slabs]),
             ),
         ),
         &nl.bounds,
@@ -416,7 +416,7 @@ fn fixed_body_force(
 type GrainForceArgs<'a> = (
     &'a PairKernel<'a>,
     &'a crate::neighbors::VerletList,
-    &'a mut crate::particles::Particles,
+    &'a mut crate::state::particles::Particles,
     bool,
     &'a mut f64,
     Option<&'a ObstacleKernel<'a>>,
@@ -440,7 +440,7 @@ fn grain_forces<const PX: bool, const PY: bool, const H: bool>(
         return;
     }
     listed_pairs::<PX, PY, H>(k, nl, p, max_overlap, history);
-    let velocity = |p: &crate::particles::Particles, k: usize| BodyVelocity {
+    let velocity = |p: &crate::state::particles::Particles, k: usize| BodyVelocity {
         v: Vector::new(p.vx[k], p.vy[k]),
         omega: p.omega[k],
     };
@@ -460,7 +460,7 @@ fn grain_forces<const PX: bool, const PY: bool, const H: bool>(
 /// Adds a pair's contact to both grains: on `i` the force and its torque, on `j` the reaction
 /// and its own torque.
 #[inline(always)]
-fn add_pair(r: &PairForce, i: usize, j: usize, p: &mut crate::particles::Particles) {
+fn add_pair(r: &PairForce, i: usize, j: usize, p: &mut crate::state::particles::Particles) {
     p.fx[i] += r.fx;
     p.fy[i] += r.fy;
     p.fx[j] -= r.fx;
@@ -559,7 +559,7 @@ impl<'a> ObstacleKernel<'a> {
             v: Vector::new(vx, vy),
             omega: om,
         };
-        let body = (i, crate::history::OBSTACLE);
+        let body = (i, crate::state::history::OBSTACLE);
         let (f, shear) = fixed_body_force(&self.law, &g, &vi, &self.history, body);
         // α and the arc, for the measurements or an observer.
         let (alpha, arc) = if self.measuring || self.observing {
@@ -598,7 +598,7 @@ impl<'a> ObstacleKernel<'a> {
 #[inline]
 fn apply_hit(
     ob: &ObstacleKernel,
-    p: &mut crate::particles::Particles,
+    p: &mut crate::state::particles::Particles,
     i: usize,
     meas: &mut crate::measure::Measurements,
     total: &mut [f64; 6],
@@ -689,7 +689,7 @@ impl Simulation {
     /// Zeroes the force and torque arrays, then computes all forces for the current state
     /// without advancing the contacts' history (a setup evaluation, not a time step).
     pub(crate) fn compute_forces(&mut self, parallel: bool) {
-        let p = &mut self.p;
+        let p = &mut self.state.p;
         p.fx.iter_mut().for_each(|v| *v = 0.0);
         p.fy.iter_mut().for_each(|v| *v = 0.0);
         p.torque.iter_mut().for_each(|v| *v = 0.0);
@@ -702,42 +702,43 @@ impl Simulation {
     /// replaces its table by this step's contacts.
     pub(crate) fn add_forces(&mut self, parallel: bool, stepping: bool) {
         if self.nlist.bounds.is_empty() {
-            self.nlist.update(&self.p.x, &self.p.y, 2.0 * RADIUS);
+            self.nlist
+                .update(&self.state.p.x, &self.state.p.y, 2.0 * RADIUS);
         } else if !self.nlist.is_valid() {
             self.sort_into_slabs(parallel);
         }
-        let p = &mut self.p;
+        let p = &mut self.state.p;
         let history = history_view!(self, stepping);
         // Obstacle and wall contacts append theirs below.
-        self.history_writes.clear();
+        self.scratch.history_writes.clear();
         // Whether the obstacle contacts of the listed grains were found slab by slab.
         let mut by_slab = false;
         if self.config.flow.grain_grain {
             let k = PairKernel {
-                law: self.law,
+                law: self.scene.law,
                 lx: self.config.system.lx,
                 ly: self.config.system.ly,
                 px: self.config.flow.boundary_x == crate::config::BoundaryX::Periodic,
                 py: self.config.flow.boundary_y == BoundaryY::Periodic,
-                guard: self.guard.0,
+                guard: self.scene.guard.0,
                 history,
             };
             let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
             let slabs = self.nlist.slabs.len();
-            if self.obstacle_hits.len() != slabs {
-                self.obstacle_hits.resize_with(slabs, Vec::new);
+            if self.scratch.obstacle_hits.len() != slabs {
+                self.scratch.obstacle_hits.resize_with(slabs, Vec::new);
             }
-            if self.slab_history.len() != slabs {
-                self.slab_history.resize_with(slabs, Vec::new);
+            if self.scratch.slab_history.len() != slabs {
+                self.scratch.slab_history.resize_with(slabs, Vec::new);
             }
-            let ob = match self.obstacle {
+            let ob = match self.scene.obstacle {
                 Some(e) if slabs > 0 => {
                     by_slab = true;
                     Some(ObstacleKernel::new(
                         e,
-                        self.law,
-                        self.guard.1,
-                        (self.measuring, self.observing),
+                        self.scene.law,
+                        self.scene.guard.1,
+                        (self.measuring, self.scratch.observing),
                         history,
                     ))
                 }
@@ -752,8 +753,11 @@ impl Simulation {
                 parallel,
                 &mut max_overlap,
                 ob.as_ref(),
-                &mut self.obstacle_hits[..],
-                (&mut self.history_writes, &mut self.slab_history[..]),
+                &mut self.scratch.obstacle_hits[..],
+                (
+                    &mut self.scratch.history_writes,
+                    &mut self.scratch.slab_history[..],
+                ),
             );
             match (k.px, k.py, k.history.is_some()) {
                 (false, false, false) => grain_forces::<false, false, false>(args),
@@ -767,19 +771,19 @@ impl Simulation {
             }
             self.meas.diagnostics.max_overlap_grain = max_overlap;
             if !self.nlist.bounds.is_empty() {
-                let w = &mut self.history_writes;
-                self.slab_history.iter().for_each(|h| w.extend(h));
+                let w = &mut self.scratch.history_writes;
+                self.scratch.slab_history.iter().for_each(|h| w.extend(h));
             }
         }
-        self.obstacle_force = [0.0; 6];
-        if let Some(e) = self.obstacle {
+        self.state.obstacle_force = [0.0; 6];
+        if let Some(e) = self.scene.obstacle {
             self.obstacle_contacts(&e, by_slab, stepping);
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
             self.wall_contacts(stepping);
         }
-        if stepping && self.law.tangential.kappa_t().is_some() {
-            self.history.replace(&mut self.history_writes);
+        if stepping && self.scene.law.tangential.kappa_t().is_some() {
+            self.state.history.replace(&mut self.scratch.history_writes);
         }
     }
 
@@ -788,16 +792,16 @@ impl Simulation {
     /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
     fn obstacle_contacts(&mut self, e: &Shape, by_slab: bool, stepping: bool) {
         let history = history_view!(self, stepping);
-        let flags = (self.measuring, self.observing);
-        let ob = ObstacleKernel::new(*e, self.law, self.guard.1, flags, history);
-        let p = &mut self.p;
+        let flags = (self.measuring, self.scratch.observing);
+        let ob = ObstacleKernel::new(*e, self.scene.law, self.scene.guard.1, flags, history);
+        let p = &mut self.state.p;
         let mut total = [0.0; 6];
         let nl = &self.nlist;
-        // Filled only while an observer is attached ([`crate::observe`]).
-        let log = &mut self.contact_log;
-        let w = &mut self.history_writes;
+        // Filled only while an observer is attached ([`crate::measure::observe`]).
+        let log = &mut self.scratch.contact_log;
+        let w = &mut self.scratch.history_writes;
         if by_slab {
-            for buf in &self.obstacle_hits {
+            for buf in &self.scratch.obstacle_hits {
                 for h in buf {
                     record_hit(&mut self.meas, &mut total, h, &ob, (log, w));
                 }
@@ -812,31 +816,36 @@ impl Simulation {
         }
         if ob.observing {
             for c in log.iter_mut() {
-                c.grain = self.ids.get(c.grain as usize).copied().unwrap_or(c.grain);
+                c.grain = self
+                    .state
+                    .ids
+                    .get(c.grain as usize)
+                    .copied()
+                    .unwrap_or(c.grain);
             }
         }
         if self.measuring {
             // Storage indices to identities, then this step's contacts against the last's.
             let ev = &mut self.meas.events;
             for c in &mut ev.now {
-                c.0 = self.ids.get(c.0 as usize).copied().unwrap_or(c.0);
+                c.0 = self.state.ids.get(c.0 as usize).copied().unwrap_or(c.0);
             }
             ev.end_step();
         }
-        self.obstacle_force = total;
+        self.state.obstacle_force = total;
     }
 
     fn wall_contacts(&mut self, stepping: bool) {
         let history = history_view!(self, stepping);
-        let law = self.law;
-        let guard = self.guard.1;
+        let law = self.scene.law;
+        let guard = self.scene.guard.1;
         let ly = self.config.system.ly;
-        let p = &mut self.p;
+        let p = &mut self.state.p;
         let mut max_overlap = self.meas.diagnostics.max_overlap_obstacle;
         let write = writes(&history);
         let walls = [
-            (1.0, crate::history::WALL_LOW),
-            (-1.0, crate::history::WALL_HIGH),
+            (1.0, crate::state::history::WALL_LOW),
+            (-1.0, crate::state::history::WALL_HIGH),
         ];
         for i in 0..p.x.len() {
             for (dist, (n, body)) in [p.y[i], ly - p.y[i]].into_iter().zip(walls) {
@@ -860,7 +869,7 @@ impl Simulation {
                 p.fy[i] += f.force.y;
                 p.torque[i] += f.torque_i;
                 if write {
-                    self.history_writes.push(shear);
+                    self.scratch.history_writes.push(shear);
                 }
             }
         }
@@ -871,34 +880,42 @@ impl Simulation {
 impl Simulation {
     /// Elastic energy `Σ ½ κ δ²` of all current grain–grain contacts (grain–obstacle and
     /// grain–wall contacts included), for conservation checks, plus `Σ ½ κ_t |ξ|²` of the
-    /// tangential springs with the `"hooke_history"` law. Rebuilds the cell list.
-    pub fn potential_energy(&mut self) -> f64 {
-        let kappa = self.law.normal.kappa();
+    /// tangential springs with the `"hooke_history"` law. Builds a cell list of its own.
+    pub fn potential_energy(&self) -> f64 {
+        let kappa = self.scene.law.normal.kappa();
         let diam = 2.0 * RADIUS;
-        let mut e = match self.law.tangential.kappa_t() {
-            Some(kt) => 0.5 * kt * self.history.sum_squares(),
+        let mut e = match self.scene.law.tangential.kappa_t() {
+            Some(kt) => 0.5 * kt * self.state.history.sum_squares(),
             None => 0.0,
         };
         if self.config.flow.grain_grain {
-            self.cells.build(&self.p.x, &self.p.y);
-            self.cells
-                .for_each_candidate(&self.p.x, &self.p.y, |_, _, dx, dy| {
-                    let r2 = dx * dx + dy * dy;
-                    if r2 < diam * diam {
-                        let d = diam - r2.sqrt();
-                        e += 0.5 * kappa * d * d;
-                    }
-                });
+            let (s, flow) = (&self.config.system, &self.config.flow);
+            let mut cells = crate::neighbors::cells::CellList::new(
+                self.state.p.len(),
+                s.lx,
+                s.ly,
+                diam,
+                flow.boundary_x == crate::config::BoundaryX::Periodic,
+                flow.boundary_y == BoundaryY::Periodic,
+            );
+            cells.build(&self.state.p.x, &self.state.p.y);
+            cells.for_each_candidate(&self.state.p.x, &self.state.p.y, |_, _, dx, dy| {
+                let r2 = dx * dx + dy * dy;
+                if r2 < diam * diam {
+                    let d = diam - r2.sqrt();
+                    e += 0.5 * kappa * d * d;
+                }
+            });
         }
-        for i in 0..self.p.len() {
-            if let Some(el) = self.obstacle {
-                let cp = el.closest_point(Point::new(self.p.x[i], self.p.y[i]));
+        for i in 0..self.state.p.len() {
+            if let Some(el) = self.scene.obstacle {
+                let cp = el.closest_point(Point::new(self.state.p.x[i], self.state.p.y[i]));
                 if cp.distance < RADIUS {
                     e += 0.5 * kappa * (RADIUS - cp.distance).powi(2);
                 }
             }
             if self.config.flow.boundary_y == BoundaryY::Walls {
-                for dist in [self.p.y[i], self.config.system.ly - self.p.y[i]] {
+                for dist in [self.state.p.y[i], self.config.system.ly - self.state.p.y[i]] {
                     if dist < RADIUS {
                         e += 0.5 * kappa * (RADIUS - dist).powi(2);
                     }
@@ -917,7 +934,7 @@ impl Simulation {
         let (lx, ly) = (self.config.system.lx, self.config.system.ly);
         let px = self.config.flow.boundary_x == crate::config::BoundaryX::Periodic;
         let py = self.config.flow.boundary_y == BoundaryY::Periodic;
-        let (x, y) = (&self.p.x, &self.p.y);
+        let (x, y) = (&self.state.p.x, &self.state.p.y);
         let mut out = Vec::new();
         let mut visit = |i: usize, j: usize| {
             let dx = min_image(x[i] - x[j], lx, px);
@@ -1025,7 +1042,7 @@ mod tests {
     #[test]
     fn pair_contact_uses_the_minimum_image() {
         for periodic in [true, false] {
-            let mut p = crate::particles::Particles::zeroed(2);
+            let mut p = crate::state::particles::Particles::zeroed(2);
             (p.x[0], p.x[1], p.y[0], p.y[1]) = (0.2, 19.4, 5.0, 5.0);
             let mut nl = crate::neighbors::VerletList::new(
                 2, 20.0, 20.0, 1.0, 0.5, periodic, false, true, None,

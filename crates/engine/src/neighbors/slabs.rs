@@ -171,15 +171,15 @@ pub(crate) fn owner(bounds: &[usize], j: usize) -> usize {
 }
 
 impl crate::Simulation {
-    /// Sorts the grains by cell (the order of a fresh [`crate::cells::CellList::build`]) and
+    /// Sorts the grains by cell (the order of a fresh [`crate::neighbors::cells::CellList::build`]) and
     /// rebuilds the neighbour list for the new indices, slab by slab on the current pool when
     /// `parallel`. Called when the list is stale, with the forces zeroed (so they need no
     /// permuting).
     pub(crate) fn sort_into_slabs(&mut self, parallel: bool) {
-        let n = self.p.len();
-        if self.ids.len() != n {
+        let n = self.state.p.len();
+        if self.state.ids.len() != n {
             // A state saved before grain identities were kept: they were the indices.
-            self.ids = (0..n as u32).collect();
+            self.state.ids = (0..n as u32).collect();
         }
         let nl = &mut self.nlist;
         // The cells of the grains, slab by slab (each thread its own grains, which are still
@@ -188,7 +188,7 @@ impl crate::Simulation {
         {
             let (cells, bounds) = (&mut nl.cells, &nl.bounds[..]);
             let g = cells.geometry();
-            let (x, y) = (&self.p.x[..n], &self.p.y[..n]);
+            let (x, y) = (&self.state.p.x[..n], &self.state.p.y[..n]);
             let fill = |t: usize, cell: &mut [u32]| {
                 let (x, y) = (&x[bounds[t]..], &y[bounds[t]..]);
                 for ((c, &xi), &yi) in cell.iter_mut().zip(x).zip(y) {
@@ -205,7 +205,7 @@ impl crate::Simulation {
             );
             cells.build_from_cells(n);
         }
-        let (scratch, id_scratch) = &mut self.sort_scratch;
+        let (scratch, id_scratch) = &mut self.scratch.sort_scratch;
         for a in [
             &mut scratch.x,
             &mut scratch.y,
@@ -218,8 +218,8 @@ impl crate::Simulation {
         id_scratch.resize(n, 0);
         {
             let order = nl.cells.order();
-            let p = &self.p;
-            let ids = &self.ids[..n];
+            let p = &self.state.p;
+            let ids = &self.state.ids[..n];
             let (x, y, vx, vy, om) = (&p.x[..n], &p.y[..n], &p.vx[..n], &p.vy[..n], &p.omega[..n]);
             let piece = (
                 &mut scratch.x[..n],
@@ -260,13 +260,13 @@ impl crate::Simulation {
             };
             over_slabs(piece, bounds, 0, parallel, &gather, &|(), ()| ());
         }
-        let p = &mut self.p;
+        let p = &mut self.state.p;
         std::mem::swap(&mut p.x, &mut scratch.x);
         std::mem::swap(&mut p.y, &mut scratch.y);
         std::mem::swap(&mut p.vx, &mut scratch.vx);
         std::mem::swap(&mut p.vy, &mut scratch.vy);
         std::mem::swap(&mut p.omega, &mut scratch.omega);
-        std::mem::swap(&mut self.ids, id_scratch);
+        std::mem::swap(&mut self.state.ids, id_scratch);
         debug_assert!(p.fx.iter().chain(&p.fy).chain(&p.torque).all(|&f| f == 0.0));
         nl.cells.renumber_in_order();
         nl.rebuild_sorted(&p.x, &p.y, 2.0 * crate::sim::RADIUS, parallel);

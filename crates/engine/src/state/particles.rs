@@ -52,6 +52,22 @@ impl Particles {
     }
 }
 
+impl Particles {
+    /// The lengths of the eight arrays, `x` first: all equal in a consistent state.
+    pub(crate) fn lens(&self) -> [usize; 8] {
+        [
+            self.x.len(),
+            self.y.len(),
+            self.vx.len(),
+            self.vy.len(),
+            self.omega.len(),
+            self.fx.len(),
+            self.fy.len(),
+            self.torque.len(),
+        ]
+    }
+}
+
 /// The grains' positions and velocities, to change in place (their number cannot change):
 /// what [`crate::Simulation::particles_mut`] lends out. Forces and torques are the
 /// simulation's to recompute ([`crate::Simulation::refresh_forces`]).

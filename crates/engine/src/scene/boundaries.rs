@@ -55,14 +55,15 @@ impl Simulation {
         let (wx, wy) = (s.lx / gx as f64, s.ly / gy as f64);
         let mut grid: Vec<Vec<u32>> = vec![Vec::new(); gx * gy];
         let excl = self
+            .scene
             .obstacle
             .map(|e| (e.centre(), e.circumradius() + RADIUS));
         let u = self.config.flow.u;
         for i in 0..n {
             let mut placed = false;
             for _ in 0..PLACE_TRIES {
-                let x = x0 + (x1 - x0) * self.rng.random::<f64>();
-                let y = y0 + (y1 - y0) * self.rng.random::<f64>();
+                let x = x0 + (x1 - x0) * self.state.rng.random::<f64>();
+                let y = y0 + (y1 - y0) * self.state.rng.random::<f64>();
                 if let Some((c, r)) = excl {
                     if (x - c.x).powi(2) + (y - c.y).powi(2) < r * r {
                         continue;
@@ -89,8 +90,12 @@ impl Simulation {
                         }
                         for &j in &grid[ny as usize * gx + nx as usize] {
                             let j = j as usize;
-                            let dx = crate::neighbors::min_image(x - self.p.x[j], s.lx, periodic_x);
-                            let dy = self.min_image_dy(y - self.p.y[j]);
+                            let dx = crate::neighbors::min_image(
+                                x - self.state.p.x[j],
+                                s.lx,
+                                periodic_x,
+                            );
+                            let dy = self.min_image_dy(y - self.state.p.y[j]);
                             if dx * dx + dy * dy < 4.0 * RADIUS * RADIUS {
                                 free = false;
                                 break 'search;
@@ -99,11 +104,11 @@ impl Simulation {
                     }
                 }
                 if free {
-                    self.p.x[i] = x;
-                    self.p.y[i] = y;
-                    self.p.vx[i] = u;
-                    self.p.vy[i] = 0.0;
-                    self.p.omega[i] = 0.0;
+                    self.state.p.x[i] = x;
+                    self.state.p.y[i] = y;
+                    self.state.p.vx[i] = u;
+                    self.state.p.vy[i] = 0.0;
+                    self.state.p.omega[i] = 0.0;
                     grid[cy as usize * gx + cx as usize].push(i as u32);
                     placed = true;
                     break;
@@ -129,10 +134,10 @@ impl Simulation {
         let (lx, ly) = (self.config.system.lx, self.config.system.ly);
         let lateral = self.config.flow.boundary_y == BoundaryY::Reinsert;
         let along = self.config.flow.boundary_x == BoundaryX::Reinsert;
-        let mut exits = std::mem::take(&mut self.exits);
+        let mut exits = std::mem::take(&mut self.scratch.exits);
         exits.clear();
         {
-            let (x, y) = (&self.p.x, &self.p.y);
+            let (x, y) = (&self.state.p.x, &self.state.p.y);
             let out = |i: usize| {
                 (lateral && (y[i] < 0.0 || y[i] >= ly)) || (along && (x[i] < 0.0 || x[i] >= lx))
             };
@@ -147,7 +152,7 @@ impl Simulation {
         }
         if lateral {
             for &i in &exits {
-                let y = self.p.y[i as usize];
+                let y = self.state.p.y[i as usize];
                 if y < 0.0 || y >= ly {
                     self.meas.diagnostics.lateral_exits += 1;
                     self.reinsert(i as usize);
@@ -156,7 +161,7 @@ impl Simulation {
         }
         if along {
             for &i in &exits {
-                let x = self.p.x[i as usize];
+                let x = self.state.p.x[i as usize];
                 if x >= lx {
                     self.meas.diagnostics.downstream_exits += 1;
                     self.reinsert(i as usize);
@@ -166,7 +171,7 @@ impl Simulation {
                 }
             }
         }
-        self.exits = exits;
+        self.scratch.exits = exits;
     }
 
     fn reinsert(&mut self, i: usize) {
@@ -175,14 +180,16 @@ impl Simulation {
         // when it is current (every such grain is in it), else by scanning all grains. Either
         // way the same set passes the test below, and only its minimum distance is used, so
         // the choice does not change the result.
-        self.inlet.clear();
-        let x = &self.p.x;
+        self.scratch.inlet.clear();
+        let x = &self.state.p.x;
         let near = |j: usize| j != i && x[j] < x_new + 2.0 * RADIUS && x[j] >= 0.0;
         match self.nlist.inlet_candidates() {
             Some(band) => self
+                .scratch
                 .inlet
                 .extend(band.filter(|&j| near(j)).map(|j| j as u32)),
             None => self
+                .scratch
                 .inlet
                 .extend((0..x.len()).filter(|&j| near(j)).map(|j| j as u32)),
         }
@@ -191,12 +198,12 @@ impl Simulation {
         let tries = self.config.run.insert_tries as usize;
         let mut found = false;
         for _ in 0..tries {
-            let y = y0 + (y1 - y0) * self.rng.random::<f64>();
+            let y = y0 + (y1 - y0) * self.state.rng.random::<f64>();
             let mut min_d2 = f64::MAX;
-            for &j in &self.inlet {
+            for &j in &self.scratch.inlet {
                 let j = j as usize;
-                let dx = x_new - self.p.x[j];
-                let dy = self.min_image_dy(y - self.p.y[j]);
+                let dx = x_new - self.state.p.x[j];
+                let dy = self.min_image_dy(y - self.state.p.y[j]);
                 min_d2 = min_d2.min(dx * dx + dy * dy);
             }
             if min_d2 > best.0 {
@@ -215,8 +222,8 @@ impl Simulation {
         }
         let f = self.config.flow.f;
         let u = self.config.flow.u;
-        let uy = f * u * (2.0 * self.rng.random::<f64>() - 1.0);
-        let p = &mut self.p;
+        let uy = f * u * (2.0 * self.state.rng.random::<f64>() - 1.0);
+        let p = &mut self.state.p;
         p.x[i] = x_new;
         p.y[i] = best.1;
         p.vx[i] = u;
@@ -259,7 +266,7 @@ mod tests {
                 sim.advance(3000, &mut |_| {}).unwrap();
                 let d = &sim.meas.diagnostics;
                 let exits = d.downstream_exits + d.lateral_exits + d.upstream_exits;
-                (sim.p.clone(), exits)
+                (sim.state.p.clone(), exits)
             };
             let (banded, exits) = run(false);
             assert!(

@@ -39,7 +39,7 @@ fn naive(v: &[f64]) -> Option<f64> {
 /// The estimate from a series of block averages.
 ///
 /// ```
-/// use granlift_engine::stats::estimate;
+/// use granlift_engine::measure::stats::estimate;
 /// let e = estimate(&[1.0, 3.0, 1.0, 3.0]);
 /// assert_eq!(e.mean, Some(2.0));
 /// assert_eq!(e.n_blocks, 4);

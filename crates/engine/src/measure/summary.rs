@@ -3,15 +3,15 @@
 //! Forces are on the obstacle with the signs of docs/conventions.md (lift +y, drag +x), as time
 //! averages over every measured step (a last, incomplete block included, as in the arcs,
 //! profiles and fields) with the correlation-corrected standard errors of the complete
-//! blocks ([`crate::stats`]); `null` without a measured step. The dilute-stream theory beside
+//! blocks ([`crate::measure::stats`]); `null` without a measured step. The dilute-stream theory beside
 //! the measurement (`summary.json`'s `theory` block) is not the engine's business: the facade
 //! (`granlift::report`) evaluates it from this summary, so that the theory stays the engine's
 //! independent oracle.
 
 use crate::config::Config;
+use crate::measure::stats::{estimate_with_mean, Estimate};
 use crate::measure::{ArcSums, Diagnostics};
 use crate::sim::{Simulation, MASS};
-use crate::stats::{estimate_with_mean, Estimate};
 use crate::EngineError;
 use granlift_contact::restitution::{restitution, RestitutionFormula};
 use serde::{Deserialize, Serialize};
@@ -174,7 +174,7 @@ impl Simulation {
         let comp = |k| estimate_with_mean(&m.forces.component(k), m.forces.mean(k));
         let cfg = &self.config;
         let c = &cfg.contact;
-        let g = self.law.normal.gamma_n();
+        let g = self.scene.law.normal.gamma_n();
         let pair = |m_eff: f64| -> Result<PairRestitution, EngineError> {
             let wrap = |source| EngineError::Contact {
                 field: "contact.gamma_n",
@@ -202,7 +202,7 @@ impl Simulation {
         let ac = arc_report(&m.arcs.ac, m.steps);
         let opt_ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).and_then(|(a, b)| ratio(a, b));
         let d = &m.diagnostics;
-        let particle_steps = self.step * self.p.len() as u64;
+        let particle_steps = self.state.step * self.state.p.len() as u64;
         Ok(Summary {
             lift: comp(1),
             drag: comp(0),
@@ -235,7 +235,7 @@ impl Simulation {
                     0.0
                 },
             },
-            steps: self.step,
+            steps: self.state.step,
             measured_steps: m.steps,
             interrupted: self.stopped_early,
             valid: crate::sanity::valid(&warnings),

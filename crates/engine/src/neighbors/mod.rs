@@ -2,7 +2,7 @@
 //! make it stale.
 //!
 //! At a rebuild every pair closer than `d + skin` is stored (found with the cell list of
-//! [`crate::cells`], cells of side ≥ `d + skin`). From then on the drift adds up Δt times the
+//! [`crate::neighbors::cells`], cells of side ≥ `d + skin`). From then on the drift adds up Δt times the
 //! largest speed of each step, a bound on every grain's displacement that needs no per-grain
 //! bookkeeping (the stream moves nearly uniformly, so it is hardly looser than the exact
 //! maximum). As long as that bound stays below `skin/2`, no pair can have come closer than
@@ -21,11 +21,14 @@
 //! The pair order is that of the cell traversal at the rebuild (grain by grain, cells in
 //! row-major order), so the force sums stay a deterministic function of the state.
 
-use crate::cells::CellList;
-use crate::slabs::{over_slabs, owner, slab_bounds, PerSlab};
-use serde::{Deserialize, Serialize};
+pub mod cells;
+pub mod slabs;
 
-/// The listed pairs of one slab when the grains are sorted into slabs ([`crate::slabs`]).
+use cells::CellList;
+use serde::{Deserialize, Serialize};
+use slabs::{over_slabs, owner, slab_bounds, PerSlab};
+
+/// The listed pairs of one slab when the grains are sorted into slabs ([`crate::neighbors::slabs`]).
 #[derive(Debug, Clone, Default, Serialize, Deserialize)]
 pub(crate) struct SlabPairs {
     /// The listed pairs whose first grain is in this slab, in list order.

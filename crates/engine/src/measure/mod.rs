@@ -12,6 +12,10 @@
 //!   and how many of them were at the Coulomb limit on at least one step.
 //! - [`Diagnostics`]: faults and extremes.
 
+pub mod observe;
+pub mod stats;
+pub mod summary;
+
 use serde::{Deserialize, Serialize};
 
 /// Components of one force sample on the obstacle: `[fx, fy, fx_normal, fy_normal,

@@ -1,0 +1,166 @@
+//! The stepping scheme: kick–drift–kick velocity Verlet, stored as the equivalent leapfrog
+//! (docs/model.md, "Integration"), and the runs built on it.
+//!
+//! One step ([`Simulation::step`]):
+//!
+//! ```text
+//! v ← v + Δt F/m,  ω ← ω + Δt τ/I,  x ← x + Δt v        (kick_drift: one SIMD pass)
+//! boundaries: wrap periodic directions, reinsert grains that left along x   (crate::scene)
+//! F, τ ← forces(x, v)                                    (forces; v the half-step velocity)
+//! when measuring: the force block, every run.field_every steps the fields  (crate::measure)
+//! ```
+//!
+//! The closing half kick of one step and the opening one of the next are applied together
+//! (`v(n+½) = v(n−½) + Δt F(n)`, the leapfrog form of the same scheme), so between steps the
+//! stored velocities are the half-step ones; [`Simulation::full_step_state`] forms `v(n)`.
+//!
+//! How the step runs is a separate matter from what it computes: on one thread; with
+//! `run.threads > 1` the kick–drift pass split into fixed pieces; with `run.reorder` the
+//! grains sorted into one slab per thread, each slab's drift, pairs and obstacle contacts on
+//! its own thread ([`crate::neighbors::slabs`]). Every way sums in the same order, so the
+//! thread count never changes a bit. [`run`] holds the loops over steps (hooks, observers,
+//! the stop check, the thermalise-then-measure run); [`forces`] the force evaluation;
+//! [`kick_drift`] the integrator pass.
+
+pub mod forces;
+pub mod kick_drift;
+pub mod run;
+
+use crate::config::{BoundaryX, BoundaryY, Config};
+use crate::sim::{Simulation, INERTIA, MASS, RADIUS};
+use crate::EngineError;
+use kick_drift::{for_lanes, half_kick, kick_drift, DriftParams, Lanes};
+
+impl Simulation {
+    /// Turns the stored half-step velocities into full-step ones.
+    pub(crate) fn make_full_step(&mut self) {
+        if self.state.half_step {
+            let h = 0.5 * self.config.run.dt;
+            half_kick(&mut self.state.p, h / MASS, h / INERTIA);
+            self.state.half_step = false;
+        }
+    }
+
+    /// Advances one time step.
+    pub fn step(&mut self) -> Result<(), EngineError> {
+        match self.scratch.pool.clone() {
+            // Entering the pool costs a hand-over between threads; `advance` enters it once
+            // for many steps.
+            Some(pool) if rayon::current_thread_index().is_none() => {
+                pool.install(|| self.step_here())
+            }
+            _ => self.step_here(),
+        }
+    }
+
+    /// One step on the current thread (inside the pool when there is one).
+    fn step_here(&mut self) -> Result<(), EngineError> {
+        let dt = self.config.run.dt;
+        let h = 0.5 * dt;
+        let hi = h / INERTIA;
+        self.step_body(dt, h, hi, self.scratch.pool.is_some());
+        let ok = self.scratch.nonfinite == 0;
+        self.state.step += 1;
+        if !ok {
+            let p = &self.state.p;
+            let particle = (0..p.len())
+                .find(|&i| !(p.vx[i] + p.vy[i] + p.omega[i] + p.x[i] + p.y[i]).is_finite())
+                .map_or(0, |i| self.state.ids.get(i).map_or(i, |&id| id as usize));
+            return Err(EngineError::NonFinite {
+                particle,
+                step: self.state.step,
+                cause: likely_cause(&self.config),
+            });
+        }
+        if self.measuring {
+            self.meas.steps += 1;
+            let f = self.state.obstacle_force;
+            self.meas.forces.push(&f, self.state.step);
+            if self.meas.steps % self.config.run.field_every == 0 {
+                self.sample_fields();
+            }
+        }
+        Ok(())
+    }
+
+    /// Kick, drift, boundaries, forces; on the current rayon pool when `parallel`.
+    ///
+    /// Stored as a leapfrog: the velocities kept between steps are `v(n − ½)`, so the two half
+    /// kicks of kick–drift–kick (`v(n) + Δt/2 F(n)` at the end of one step and again at the
+    /// start of the next) are one full kick `v(n + ½) = v(n − ½) + Δt F(n)` and one pass over
+    /// the arrays. The trajectory is the same algorithm; full-step velocities are formed when
+    /// needed ([`Simulation::full_step_state`], field sampling).
+    fn step_body(&mut self, dt: f64, h: f64, hi: f64, parallel: bool) {
+        if !self.state.half_step {
+            // v(n − ½) = v(n) − Δt/2 F(n).
+            half_kick(&mut self.state.p, -h, -hi);
+            self.state.half_step = true;
+        }
+        let cfg = &self.config;
+        let c = DriftParams {
+            h: dt,
+            hi: 2.0 * hi,
+            dt,
+            lx: cfg.system.lx,
+            ly: cfg.system.ly,
+            px: cfg.flow.boundary_x == BoundaryX::Periodic,
+            py: cfg.flow.boundary_y == BoundaryY::Periodic,
+        };
+        let lanes = Lanes::new(&mut self.state.p);
+        let (outside, vmax2, bad) = if self.nlist.bounds.is_empty() {
+            for_lanes(lanes, parallel, &|l| kick_drift(l, c))
+        } else {
+            // One slab per thread, the same slab on the same thread in every phase.
+            crate::neighbors::slabs::over_slabs(
+                lanes,
+                &self.nlist.bounds,
+                0,
+                parallel,
+                &|_, l| kick_drift(l, c),
+                &|a, b| (a.0 + b.0, a.1.max(b.1), a.2 + b.2),
+            )
+        };
+        self.scratch.nonfinite = bad;
+        self.nlist.add_displacement_bound(dt * vmax2.sqrt());
+        if outside > 0 {
+            self.apply_boundaries();
+        }
+        self.add_forces(parallel, true);
+    }
+
+    fn sample_fields(&mut self) {
+        let p = &self.state.p;
+        let h = if self.state.half_step {
+            0.5 * self.config.run.dt / MASS
+        } else {
+            0.0
+        };
+        let (wx, wy) = (&mut self.scratch.vfull.0, &mut self.scratch.vfull.1);
+        wx.resize(p.len(), 0.0);
+        wy.resize(p.len(), 0.0);
+        for i in 0..p.len() {
+            wx[i] = p.vx[i] + h * p.fx[i];
+            wy[i] = p.vy[i] + h * p.fy[i];
+        }
+        self.meas.fields.sample(&p.x, &p.y, wx, wy);
+        let lx = self.config.system.lx;
+        let ly = self.config.system.ly;
+        let (x0, x1) = (0.1 * lx, 0.3 * lx);
+        let n = (0..p.len())
+            .filter(|&i| wx[i] > 0.0 && p.x[i] >= x0 && p.x[i] <= x1)
+            .count();
+        let area = (x1 - x0) * ly;
+        self.meas.upstream_fraction_sum += n as f64 * std::f64::consts::PI * RADIUS * RADIUS / area;
+        self.meas.upstream_samples += 1;
+    }
+}
+
+/// Why a run of `cfg` may have blown up: its failed sanity checks, worst first.
+fn likely_cause(cfg: &Config) -> String {
+    let mut f = crate::sanity::before(cfg);
+    f.sort_by_key(|x| x.severity != crate::sanity::Severity::Error);
+    match f.first() {
+        Some(x) => format!("likely cause: {}", x.message),
+        None => "the configuration passes the sanity checks (docs/model.md); the forces grew without bound: report it with the configuration".into(),
+    }
+}
