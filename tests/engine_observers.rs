@@ -114,3 +114,26 @@ fn observers_do_not_change_the_run() {
         );
     }
 }
+
+/// The built-in per-contact measurements are observers of the same records: a user's fresh
+/// `Profiles` and `ArcStats`, attached for the measured steps only, end equal to the engine's
+/// own, bit for bit, on one thread and on two with slabs.
+#[test]
+fn built_in_profiles_and_arcs_are_observers_of_the_same_contacts() {
+    use granlift::engine::measure::{ArcStats, Profiles};
+    for (threads, reorder) in [(1, false), (2, true)] {
+        let cfg = config(threads, reorder);
+        let (thermal, measured) = (cfg.run.thermal_steps, cfg.run.measure_steps);
+        let bins = cfg.run.profile_bins as usize;
+        let mut sim = Simulation::new(cfg).unwrap();
+        sim.advance(thermal, &mut |_| {}).unwrap();
+        sim.set_measuring(true);
+        let (mut profiles, mut arcs) = (Profiles::new(bins), ArcStats::default());
+        sim.advance_observed(measured, &mut [&mut profiles, &mut arcs])
+            .unwrap();
+        let m = sim.measurements();
+        assert!(m.arcs.ad.contacts > 100 && m.arcs.ac.contacts > 100);
+        assert_eq!(m.profiles, profiles, "{threads} thread(s)");
+        assert_eq!(m.arcs, arcs, "{threads} thread(s)");
+    }
+}

@@ -16,6 +16,8 @@ pub mod observe;
 pub mod stats;
 pub mod summary;
 
+use granlift_geom::ArcLabel;
+use observe::{Observer, ObstacleContact};
 use serde::{Deserialize, Serialize};
 
 /// Components of one force sample on the obstacle: `[fx, fy, fx_normal, fy_normal,
@@ -324,6 +326,65 @@ pub struct Measurements {
     pub upstream_samples: u64,
     /// Measured steps.
     pub steps: u64,
+}
+
+/// The per-contact measurements as observers of each grain–obstacle contact: the force loop
+/// hands every contact of a measured step to [`Measurements`] (statically, not through
+/// `dyn`), which passes it to the profiles, the arc statistics and the contact events, the
+/// same records in the same order that a user's [`Observer`] sees (`contact.grain` a storage
+/// index here; the events turn it into an identity at the end of the step). The per-step
+/// accumulators (force blocks, fields, upstream fraction) are filled by the step itself.
+impl Observer for Measurements {
+    #[inline]
+    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+        let d = &mut self.diagnostics;
+        d.obstacle_contacts += 1;
+        d.sliding_contacts += c.sliding as u64;
+        self.events.on_obstacle_contact(c);
+        self.profiles.on_obstacle_contact(c);
+        self.arcs.on_obstacle_contact(c);
+    }
+}
+
+/// A contact counts once per step in its α bin ([`Profiles::bin`]).
+impl Observer for Profiles {
+    #[inline]
+    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+        let b = self.bin(c.alpha);
+        self.count[b] += 1;
+        self.sum_vx[b] += c.vx;
+        self.sum_vy[b] += c.vy;
+        self.sum_fx[b] += c.fx;
+        self.sum_fy[b] += c.fy;
+        self.sum_fn[b] += c.normal_force;
+        self.sum_ft[b] += c.tangential_force;
+    }
+}
+
+/// A contact on arc AD or AC counts on that arc; one on the back face on neither.
+impl Observer for ArcStats {
+    #[inline]
+    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+        let arc = match c.arc {
+            ArcLabel::AD => &mut self.ad,
+            ArcLabel::AC => &mut self.ac,
+            ArcLabel::Back => return,
+        };
+        arc.contacts += 1;
+        arc.sum_vx += c.vx;
+        arc.sum_vy += c.vy;
+        arc.sum_fx += c.fx;
+        arc.sum_fy += c.fy;
+    }
+}
+
+/// The step's contacts are collected; the end of the step matches them with the last
+/// step's.
+impl Observer for ContactEvents {
+    #[inline]
+    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+        self.now.push((c.grain, c.sliding));
+    }
 }
 
 #[cfg(test)]

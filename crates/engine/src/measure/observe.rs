@@ -13,11 +13,15 @@
 //!    accumulators ([`Simulation::measurements`]).
 //!
 //! Every method has a no-op default, so an observer implements only what it needs. The
-//! built-in measurements (force blocks, fields, profiles, arcs, diagnostics, contact events;
-//! [`crate::measure`]) are accumulated inside the force loop as before and are not observers
-//! themselves; an observer sees the same contacts they count. Observers only read: a run with
-//! observers gives the same bits as one without (tested), and a run without any pays nothing
-//! for the possibility (the contact records below are filled only while one is attached).
+//! built-in per-contact measurements are observers too: `Measurements` (and through it
+//! `Profiles`, `ArcStats`, `ContactEvents`; [`crate::measure`]) implements
+//! [`Observer::on_obstacle_contact`] and the force loop calls it, statically, with the same
+//! record a user's observer gets, on every contact of a measured step — so a `Profiles`
+//! attached by a user for the measured steps ends equal to the engine's own (tested). The
+//! per-step accumulators (force blocks, fields) are filled by the step. Observers only read:
+//! a run with observers gives the same bits as one without (tested), and a run without any
+//! pays nothing for the possibility (the contact log below is filled only while one is
+//! attached).
 //!
 //! Quantities are in the units of docs/conventions.md (d = m = 1, κ = 50000).
 

@@ -6,7 +6,7 @@
 //! result is a deterministic function of the state.
 
 use crate::config::BoundaryY;
-use crate::measure::observe::ObstacleContact;
+use crate::measure::observe::{Observer as _, ObstacleContact};
 use crate::neighbors::min_image;
 use crate::sim::{Simulation, RADIUS};
 use crate::state::history::{body_key, pair_key, ContactHistory, Entry};
@@ -616,8 +616,8 @@ fn apply_hit(
     }
 }
 
-/// Adds one obstacle contact to the force on the obstacle and, when measuring, to the
-/// diagnostics, the angular profiles and the arc statistics; to `log` when an observer
+/// Adds one obstacle contact to the force on the obstacle and the diagnostics, when measuring
+/// to the built-in measurements (`Measurements` as an [`Observer`]); to `log` when an observer
 /// watches (the grain named by its storage index, the step left for the caller to set); its
 /// history entry to `history` when the history law writes one.
 #[inline]
@@ -631,8 +631,8 @@ fn record_hit(
     if writes(&ob.history) {
         history.push(h.shear);
     }
-    if ob.observing {
-        log.push(ObstacleContact {
+    if ob.observing || ob.measuring {
+        let c = ObstacleContact {
             step: 0,
             grain: h.index,
             alpha: h.alpha,
@@ -647,7 +647,15 @@ fn record_hit(
             fy: h.on[1],
             overlap: h.overlap,
             sliding: h.sliding,
-        });
+        };
+        if ob.measuring {
+            // The built-in per-contact measurements are an observer, called directly (no
+            // dynamic dispatch) with the record a user's observer gets.
+            meas.on_obstacle_contact(&c);
+        }
+        if ob.observing {
+            log.push(c);
+        }
     }
     for (t, on) in total.iter_mut().zip(h.on) {
         *t += on;
@@ -656,32 +664,6 @@ fn record_hit(
     d.max_overlap_obstacle = d.max_overlap_obstacle.max(h.overlap);
     if h.inside {
         d.inside_contacts += 1;
-    }
-    if ob.measuring {
-        d.obstacle_contacts += 1;
-        d.sliding_contacts += h.sliding as u64;
-        meas.events.now.push((h.index, h.sliding));
-        let pr = &mut meas.profiles;
-        let b = pr.bin(h.alpha);
-        pr.count[b] += 1;
-        pr.sum_vx[b] += h.vx;
-        pr.sum_vy[b] += h.vy;
-        pr.sum_fx[b] += h.on[0];
-        pr.sum_fy[b] += h.on[1];
-        pr.sum_fn[b] += h.normal;
-        pr.sum_ft[b] += h.tangential;
-        let arc = match h.arc {
-            granlift_geom::ArcLabel::AD => Some(&mut meas.arcs.ad),
-            granlift_geom::ArcLabel::AC => Some(&mut meas.arcs.ac),
-            granlift_geom::ArcLabel::Back => None,
-        };
-        if let Some(a) = arc {
-            a.contacts += 1;
-            a.sum_vx += h.vx;
-            a.sum_vy += h.vy;
-            a.sum_fx += h.on[0];
-            a.sum_fy += h.on[1];
-        }
     }
 }
 
