@@ -15,11 +15,13 @@
 pub mod history;
 pub mod kernel;
 pub mod law;
+pub mod model;
 pub mod restitution;
 
 pub use history::contact_force_history;
 pub use kernel::{contact_force, BodyVelocity, ContactForce, ContactGeometry};
 pub use law::{ContactLaw, NormalLaw, TangentialLaw};
+pub use model::{Model, SpringHistory, Viscous};
 
 /// 2D vector in `f64`.
 pub type Vector = nalgebra::Vector2<f64>;

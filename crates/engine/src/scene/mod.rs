@@ -13,7 +13,7 @@
 
 pub mod boundaries;
 
-use crate::config::{Config, ObstacleShape};
+use crate::config::{Config, ContactLawKind, ObstacleShape};
 use crate::sim::MASS;
 use crate::EngineError;
 use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
@@ -23,7 +23,9 @@ use serde::{Deserialize, Serialize};
 /// The obstacle, the contact law and the tangential guard of a run (module docs).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Scene {
-    /// The contact law (`contact.*`).
+    /// Which law (`contact.law`): names its type for the force loops.
+    pub(crate) kind: ContactLawKind,
+    /// The contact law's parameters (`contact.*`).
     pub(crate) law: ContactLaw,
     /// The obstacle, if there is one (`obstacle.*`), centred in the box.
     pub(crate) obstacle: Option<Shape>,
@@ -67,6 +69,7 @@ impl Scene {
             (f64::INFINITY, f64::INFINITY)
         };
         Ok(Self {
+            kind: c.law,
             law: ContactLaw { normal, tangential },
             obstacle,
             guard,

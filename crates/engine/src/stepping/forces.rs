@@ -5,13 +5,13 @@
 //! Sums run in a fixed order (the list's pair order, then the fresh grains' pairs), so the
 //! result is a deterministic function of the state.
 
-use crate::config::BoundaryY;
+use crate::config::{BoundaryY, ContactLawKind};
 use crate::measure::observe::{Observer as _, ObstacleContact};
 use crate::neighbors::min_image;
 use crate::sim::{Simulation, RADIUS};
 use crate::state::history::{body_key, pair_key, ContactHistory, Entry};
 use granlift_contact::{
-    contact_force, contact_force_history, BodyVelocity, ContactForce, ContactGeometry, Vector,
+    BodyVelocity, ContactForce, ContactGeometry, Model, SpringHistory, Vector, Viscous,
 };
 use granlift_geom::{Obstacle as _, Point, Shape};
 
@@ -59,7 +59,7 @@ impl<'a> HistoryView<'a> {
     /// The contact force with the displacement stored under `key` (turned by `sign`), and the
     /// entry to store for this step.
     #[inline]
-    fn force(
+    fn force<M: Model>(
         &self,
         law: &granlift_contact::ContactLaw,
         g: &ContactGeometry,
@@ -69,7 +69,7 @@ impl<'a> HistoryView<'a> {
     ) -> (ContactForce, Entry) {
         let [sx, sy] = self.table.get(key);
         let xi = Vector::new(sign * sx, sign * sy);
-        let (f, xi) = contact_force_history(law, g, vi, vj, xi, self.dt, self.update);
+        let (f, xi) = M::force(law, g, vi, vj, xi, self.dt, self.update);
         (f, (key, [sign * xi.x, sign * xi.y]))
     }
 }
@@ -85,6 +85,24 @@ macro_rules! history_view {
             $sim.config.run.dt,
             $update,
         )
+    };
+}
+
+/// Runs `$body` with `$m` the contact law's type ([`granlift_contact::Model`]) for the scene's
+/// `contact.law`: the one place where a law's name meets its type, so that a new law is its
+/// module in `granlift-contact` plus one arm here (and its name in `config::ContactLawKind`).
+macro_rules! for_model {
+    ($kind:expr, $m:ident => $body:expr) => {
+        match $kind {
+            ContactLawKind::Hooke => {
+                type $m = Viscous;
+                $body
+            }
+            ContactLawKind::HookeHistory => {
+                type $m = SpringHistory;
+                $body
+            }
+        }
     };
 }
 
@@ -111,10 +129,10 @@ impl PairKernel<'_> {
     /// The contact of grains `i` and `j` (storage indices) at separation
     /// `(dx, dy) = r_i − r_j`, if they touch. The velocities
     /// are read only for a contact: most listed pairs do not touch, and their velocities would
-    /// be three more cache lines each. `H`: the history law is in force (a compile-time
-    /// constant, so that the viscous law's loops carry no trace of it).
+    /// be three more cache lines each. `M`: the contact law, a type, so that a law
+    /// without per-contact state compiles to loops with no trace of the bookkeeping.
     #[inline(always)]
-    fn force<const H: bool>(
+    fn force<M: Model>(
         &self,
         i: usize,
         j: usize,
@@ -127,9 +145,9 @@ impl PairKernel<'_> {
         }
         let g = ContactGeometry::disk_disk(Vector::new(dx, dy), RADIUS, RADIUS, 0.5, self.guard)?;
         let (vi, vj) = velocities();
-        let (f, shear) = match (H, &self.history) {
-            (true, Some(h)) => h.force(&self.law, &g, &vi, &vj, pair_key(h.ids[i], h.ids[j])),
-            _ => (contact_force(&self.law, &g, &vi, &vj), (0, [0.0; 2])),
+        let (f, shear) = match (M::KEEPS_HISTORY, &self.history) {
+            (true, Some(h)) => h.force::<M>(&self.law, &g, &vi, &vj, pair_key(h.ids[i], h.ids[j])),
+            _ => (stateless::<M>(&self.law, &g, &vi, &vj), (0, [0.0; 2])),
         };
         Some(PairForce {
             fx: f.force.x,
@@ -147,7 +165,7 @@ impl PairKernel<'_> {
 /// it, which lets the compiler drop the other bounds checks of the loop. The owner-computes
 /// loop of the slabs, [`owned_pairs`], does the same arithmetic; run over all grains it costs
 /// the default path 12 % more instructions (docs/performance.md), hence this second loop.
-fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
+fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     p: &mut crate::state::particles::Particles,
@@ -174,7 +192,7 @@ fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
         omega: om[k],
     };
     let mut overlap = *max_overlap;
-    let write = H && writes(&k.history);
+    let write = M::KEEPS_HISTORY && writes(&k.history);
     for &(i, j) in &nl.pairs {
         let (i, j) = (i as usize, j as usize);
         if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
@@ -182,7 +200,7 @@ fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
         }
         let dx = min_image(x[i] - x[j], k.lx, PX);
         let dy = min_image(y[i] - y[j], k.ly, PY);
-        if let Some(r) = k.force::<H>(i, j, dx, dy, || (velocity(i), velocity(j))) {
+        if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             if write {
                 history.push(r.shear);
@@ -204,7 +222,7 @@ fn listed_pairs<const PX: bool, const PY: bool, const H: bool>(
 /// whole list. Returns the largest overlap seen. With the history law, each slab writes the
 /// history of the contacts whose first grain it owns into its buffer of `history` (a pair
 /// across a slab boundary is evaluated by both slabs, identically, and written by one).
-fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
+fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     p: &mut crate::state::particles::Particles,
@@ -233,7 +251,7 @@ fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
             crate::neighbors::slabs::PerSlab<'a, Vec<Entry>>,
         ),
     );
-    let write = H && writes(&k.history);
+    let write = M::KEEPS_HISTORY && writes(&k.history);
     let slab = |t: usize, ((fx, (fy, tq)), (hits, history)): Own<'_>| -> f64 {
         let b0 = nl.bounds[t];
         let mut overlap = 0.0f64;
@@ -249,7 +267,7 @@ fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
             };
             let own = (&mut *fx, &mut *fy, &mut *tq);
             let h = (write && s == t).then_some(&mut *history);
-            overlap = overlap.max(owned_pairs::<PX, PY, H>(k, nl, list, state, b0, own, h));
+            overlap = overlap.max(owned_pairs::<PX, PY, M>(k, nl, list, state, b0, own, h));
         }
         // Then, in the serial order, the fresh grains' pairs and the obstacle: each thread
         // evaluates all fresh pairs (a few hundred distance checks) and keeps its grains'
@@ -267,7 +285,7 @@ fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
             }
             let dx = min_image(x[i] - x[j], k.lx, PX);
             let dy = min_image(y[i] - y[j], k.ly, PY);
-            if let Some(r) = k.force::<H>(i, j, dx, dy, || (velocity(i), velocity(j))) {
+            if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
                 overlap = overlap.max(r.overlap);
                 if write && li < m {
                     history.push(r.shear);
@@ -286,7 +304,7 @@ fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
                 if nl.fresh[i] {
                     continue;
                 }
-                if let Some(h) = ob.hit(i, x[i], y[i], || [vx[i], vy[i], om[i]]) {
+                if let Some(h) = ob.hit::<M>(i, x[i], y[i], || [vx[i], vy[i], om[i]]) {
                     let l = i - b0;
                     fx[l] += h.grain[0];
                     fy[l] += h.grain[1];
@@ -321,7 +339,7 @@ fn slab_pairs<const PX: bool, const PY: bool, const H: bool>(
 /// slice of one length, so that the loop keeps them in registers and needs one bounds check
 /// per index, as in [`listed_pairs`].
 #[inline(always)]
-fn owned_pairs<const PX: bool, const PY: bool, const H: bool>(
+fn owned_pairs<const PX: bool, const PY: bool, M: Model>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     list: &[(u32, u32)],
@@ -348,7 +366,7 @@ fn owned_pairs<const PX: bool, const PY: bool, const H: bool>(
         }
         let dx = min_image(x[i] - x[j], k.lx, PX);
         let dy = min_image(y[i] - y[j], k.ly, PY);
-        if let Some(r) = k.force::<H>(i, j, dx, dy, || (velocity(i), velocity(j))) {
+        if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             if let Some(h) = history.as_deref_mut() {
                 h.push(r.shear);
@@ -384,10 +402,23 @@ fn add_owned(
     }
 }
 
-/// The contact of a grain of velocity `vi` with the fixed body `body` (a history code), by the
-/// viscous law or, with `history`, the history law; the entry to store comes with the force.
+/// A contact by law `M` with no state to read or keep (a law without history, or a setup
+/// evaluation's fallback).
+#[inline(always)]
+fn stateless<M: Model>(
+    law: &granlift_contact::ContactLaw,
+    g: &ContactGeometry,
+    vi: &BodyVelocity,
+    vj: &BodyVelocity,
+) -> ContactForce {
+    M::force(law, g, vi, vj, Vector::zeros(), 0.0, false).0
+}
+
+/// The contact of a grain of velocity `vi` with the fixed body `body` (a history code) by law
+/// `M`, with its state from `history` when `M` keeps one; the entry to store comes with the
+/// force.
 #[inline]
-fn fixed_body_force(
+fn fixed_body_force<M: Model>(
     law: &granlift_contact::ContactLaw,
     g: &ContactGeometry,
     vi: &BodyVelocity,
@@ -395,16 +426,16 @@ fn fixed_body_force(
     (i, body): (usize, u32),
 ) -> (ContactForce, Entry) {
     match history {
-        None => (
-            contact_force(law, g, vi, &BodyVelocity::FIXED),
-            (0, [0.0; 2]),
-        ),
-        Some(h) => h.force(
+        Some(h) if M::KEEPS_HISTORY => h.force::<M>(
             law,
             g,
             vi,
             &BodyVelocity::FIXED,
             (body_key(h.ids[i], body), 1.0),
+        ),
+        _ => (
+            stateless::<M>(law, g, vi, &BodyVelocity::FIXED),
+            (0, [0.0; 2]),
         ),
     }
 }
@@ -429,17 +460,17 @@ type GrainForceArgs<'a> = (
 /// listed pairs in list order, then the fresh grains' pairs. (Threads without slabs run only
 /// the integrator in parallel: a pair loop split into chunks and summed in order was slower
 /// than one thread, docs/performance.md.)
-fn grain_forces<const PX: bool, const PY: bool, const H: bool>(
+fn grain_forces<const PX: bool, const PY: bool, M: Model>(
     (k, nl, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_>,
 ) {
-    let write = H && writes(&k.history);
+    let write = M::KEEPS_HISTORY && writes(&k.history);
     if !nl.bounds.is_empty() {
         // The fresh grains' pairs (and the obstacle, when given) are done per slab too.
-        let m = slab_pairs::<PX, PY, H>(k, nl, p, parallel, obstacle, hits, slab_history);
+        let m = slab_pairs::<PX, PY, M>(k, nl, p, parallel, obstacle, hits, slab_history);
         *max_overlap = max_overlap.max(m);
         return;
     }
-    listed_pairs::<PX, PY, H>(k, nl, p, max_overlap, history);
+    listed_pairs::<PX, PY, M>(k, nl, p, max_overlap, history);
     let velocity = |p: &crate::state::particles::Particles, k: usize| BodyVelocity {
         v: Vector::new(p.vx[k], p.vy[k]),
         omega: p.omega[k],
@@ -447,7 +478,7 @@ fn grain_forces<const PX: bool, const PY: bool, const H: bool>(
     nl.fresh_pairs(|i, j| {
         let dx = min_image(p.x[i] - p.x[j], k.lx, PX);
         let dy = min_image(p.y[i] - p.y[j], k.ly, PY);
-        if let Some(r) = k.force::<H>(i, j, dx, dy, || (velocity(p, i), velocity(p, j))) {
+        if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(p, i), velocity(p, j))) {
             *max_overlap = max_overlap.max(r.overlap);
             if write {
                 history.push(r.shear);
@@ -533,7 +564,7 @@ impl<'a> ObstacleKernel<'a> {
     /// `(vx, vy, ω)`, read only for a grain that passes the broad phase (most of the near list
     /// does not).
     #[inline]
-    fn hit(
+    fn hit<M: Model>(
         &self,
         i: usize,
         x: f64,
@@ -560,7 +591,7 @@ impl<'a> ObstacleKernel<'a> {
             omega: om,
         };
         let body = (i, crate::state::history::OBSTACLE);
-        let (f, shear) = fixed_body_force(&self.law, &g, &vi, &self.history, body);
+        let (f, shear) = fixed_body_force::<M>(&self.law, &g, &vi, &self.history, body);
         // α and the arc, for the measurements or an observer.
         let (alpha, arc) = if self.measuring || self.observing {
             let v = cp.point - c;
@@ -596,7 +627,7 @@ impl<'a> ObstacleKernel<'a> {
 
 /// Grain `i`'s obstacle contact, if any, applied to it and recorded.
 #[inline]
-fn apply_hit(
+fn apply_hit<M: Model>(
     ob: &ObstacleKernel,
     p: &mut crate::state::particles::Particles,
     i: usize,
@@ -604,7 +635,7 @@ fn apply_hit(
     total: &mut [f64; 6],
     (log, history): (&mut Vec<ObstacleContact>, &mut Vec<Entry>),
 ) {
-    if let Some(h) = ob.hit(i, p.x[i], p.y[i], || [p.vx[i], p.vy[i], p.omega[i]]) {
+    if let Some(h) = ob.hit::<M>(i, p.x[i], p.y[i], || [p.vx[i], p.vy[i], p.omega[i]]) {
         p.fx[i] += h.grain[0];
         p.fy[i] += h.grain[1];
         p.torque[i] += h.grain[2];
@@ -726,8 +757,8 @@ impl Simulation {
                 }
                 _ => None,
             };
-            // Periodicity and the history law as compile-time constants: no minimum-image
-            // branch where a direction is not periodic, no history code for the viscous law.
+            // Periodicity and the contact law as compile-time parameters: no minimum-image
+            // branch where a direction is not periodic, no history code for a law without.
             let args = (
                 &k,
                 &self.nlist,
@@ -741,16 +772,12 @@ impl Simulation {
                     &mut self.scratch.slab_history[..],
                 ),
             );
-            match (k.px, k.py, k.history.is_some()) {
-                (false, false, false) => grain_forces::<false, false, false>(args),
-                (false, true, false) => grain_forces::<false, true, false>(args),
-                (true, false, false) => grain_forces::<true, false, false>(args),
-                (true, true, false) => grain_forces::<true, true, false>(args),
-                (false, false, true) => grain_forces::<false, false, true>(args),
-                (false, true, true) => grain_forces::<false, true, true>(args),
-                (true, false, true) => grain_forces::<true, false, true>(args),
-                (true, true, true) => grain_forces::<true, true, true>(args),
-            }
+            for_model!(self.scene.kind, M => match (k.px, k.py) {
+                (false, false) => grain_forces::<false, false, M>(args),
+                (false, true) => grain_forces::<false, true, M>(args),
+                (true, false) => grain_forces::<true, false, M>(args),
+                (true, true) => grain_forces::<true, true, M>(args),
+            });
             self.meas.diagnostics.max_overlap_grain = max_overlap;
             if !self.nlist.bounds.is_empty() {
                 let w = &mut self.scratch.history_writes;
@@ -759,10 +786,10 @@ impl Simulation {
         }
         self.state.obstacle_force = [0.0; 6];
         if let Some(e) = self.scene.obstacle {
-            self.obstacle_contacts(&e, by_slab, stepping);
+            for_model!(self.scene.kind, M => self.obstacle_contacts::<M>(&e, by_slab, stepping));
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
-            self.wall_contacts(stepping);
+            for_model!(self.scene.kind, M => self.wall_contacts::<M>(stepping));
         }
         if stepping && self.scene.law.tangential.kappa_t().is_some() {
             self.state.history.replace(&mut self.scratch.history_writes);
@@ -772,7 +799,7 @@ impl Simulation {
     /// The grain–obstacle contacts, in the order of the near-obstacle list and then of the
     /// fresh grains. `by_slab`: those of the listed grains were found and applied in the slab
     /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
-    fn obstacle_contacts(&mut self, e: &Shape, by_slab: bool, stepping: bool) {
+    fn obstacle_contacts<M: Model>(&mut self, e: &Shape, by_slab: bool, stepping: bool) {
         let history = history_view!(self, stepping);
         let flags = (self.measuring, self.scratch.observing);
         let ob = ObstacleKernel::new(*e, self.scene.law, self.scene.guard.1, flags, history);
@@ -790,11 +817,11 @@ impl Simulation {
             }
         } else {
             for &i in nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]) {
-                apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
+                apply_hit::<M>(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
             }
         }
         for &i in &nl.fresh_list {
-            apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
+            apply_hit::<M>(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
         }
         if ob.observing {
             for c in log.iter_mut() {
@@ -817,7 +844,7 @@ impl Simulation {
         self.state.obstacle_force = total;
     }
 
-    fn wall_contacts(&mut self, stepping: bool) {
+    fn wall_contacts<M: Model>(&mut self, stepping: bool) {
         let history = history_view!(self, stepping);
         let law = self.scene.law;
         let guard = self.scene.guard.1;
@@ -846,7 +873,7 @@ impl Simulation {
                     v: Vector::new(p.vx[i], p.vy[i]),
                     omega: p.omega[i],
                 };
-                let (f, shear) = fixed_body_force(&law, &g, &vi, &history, (i, body));
+                let (f, shear) = fixed_body_force::<M>(&law, &g, &vi, &history, (i, body));
                 p.fx[i] += f.force.x;
                 p.fy[i] += f.force.y;
                 p.torque[i] += f.torque_i;
@@ -963,14 +990,14 @@ mod tests {
         let still = || (BodyVelocity::FIXED, BodyVelocity::FIXED);
         for (dx, dy) in [(0.9, 0.0), (0.0, -0.95), (0.6, 0.6)] {
             let r = f64::hypot(dx, dy);
-            let f = k.force::<false>(0, 1, dx, dy, still).unwrap();
+            let f = k.force::<Viscous>(0, 1, dx, dy, still).unwrap();
             let want = 50_000.0 * (1.0 - r);
             assert!((f.fx - want * dx / r).abs() < 1e-9 && (f.fy - want * dy / r).abs() < 1e-9);
             assert_eq!((f.ti, f.tj), (0.0, 0.0));
             assert!((f.overlap - (1.0 - r)).abs() < 1e-15);
         }
-        assert!(k.force::<false>(0, 1, 1.0, 0.0, still).is_none());
-        assert!(k.force::<false>(0, 1, 0.8, 0.7, still).is_none());
+        assert!(k.force::<Viscous>(0, 1, 1.0, 0.0, still).is_none());
+        assert!(k.force::<Viscous>(0, 1, 0.8, 0.7, still).is_none());
     }
 
     /// With the history law, the pair seen as (i, j) or as (j, i) is the same contact: the
@@ -1000,8 +1027,12 @@ mod tests {
                     omega: 2.0,
                 },
             );
-            let ij = k.force::<true>(0, 1, 0.6, 0.78, || (a, b)).unwrap();
-            let ji = k.force::<true>(1, 0, -0.6, -0.78, || (b, a)).unwrap();
+            let ij = k
+                .force::<SpringHistory>(0, 1, 0.6, 0.78, || (a, b))
+                .unwrap();
+            let ji = k
+                .force::<SpringHistory>(1, 0, -0.6, -0.78, || (b, a))
+                .unwrap();
             assert!((ij.fx + ji.fx).abs() < 1e-12 && (ij.fy + ji.fy).abs() < 1e-12);
             assert!((ij.ti - ji.tj).abs() < 1e-12 && (ij.tj - ji.ti).abs() < 1e-12);
             assert_eq!(ij.shear.0, ji.shear.0);
@@ -1013,7 +1044,9 @@ mod tests {
                 history: Some(HistoryView::of(&law, &empty, &ids, 1e-3, update).unwrap()),
                 ..k
             };
-            let fresh = k0.force::<true>(0, 1, 0.6, 0.78, || (a, b)).unwrap();
+            let fresh = k0
+                .force::<SpringHistory>(0, 1, 0.6, 0.78, || (a, b))
+                .unwrap();
             assert!((fresh.fx - ij.fx).abs() > 1.0);
         }
     }
@@ -1032,12 +1065,24 @@ mod tests {
             nl.update(&p.x, &p.y, 1.0);
             let (k, mut overlap) = (kernel(periodic), 0.0);
             if periodic {
-                listed_pairs::<true, false, false>(&k, &nl, &mut p, &mut overlap, &mut Vec::new());
+                listed_pairs::<true, false, Viscous>(
+                    &k,
+                    &nl,
+                    &mut p,
+                    &mut overlap,
+                    &mut Vec::new(),
+                );
                 // r_0 − r_1 = 0.2 − (19.4 − 20) = 0.8: pushed towards +x, grain 1 the other way.
                 assert!((p.fx[0] - 50_000.0 * 0.2).abs() < 1e-9 && p.fx[1] == -p.fx[0]);
                 assert!((overlap - 0.2).abs() < 1e-12 && p.fy[0] == 0.0);
             } else {
-                listed_pairs::<false, false, false>(&k, &nl, &mut p, &mut overlap, &mut Vec::new());
+                listed_pairs::<false, false, Viscous>(
+                    &k,
+                    &nl,
+                    &mut p,
+                    &mut overlap,
+                    &mut Vec::new(),
+                );
                 assert_eq!((p.fx[0], p.fx[1], overlap), (0.0, 0.0, 0.0));
             }
         }
@@ -1063,7 +1108,7 @@ mod tests {
             // A point 0.4 out along the normal at the end of the major axis (a vertex of both).
             let n = Vector::new(0.3f64.cos(), 0.3f64.sin());
             let p = c + n * 4.4;
-            let h = ob.hit(0, p.x, p.y, || [0.0; 3]).unwrap();
+            let h = ob.hit::<Viscous>(0, p.x, p.y, || [0.0; 3]).unwrap();
             let want = 50_000.0 * (RADIUS - 0.4);
             assert!(
                 (h.grain[0] - want * n.x).abs() < 1e-6 && (h.grain[1] - want * n.y).abs() < 1e-6
@@ -1071,7 +1116,7 @@ mod tests {
             assert_eq!([h.on[0], h.on[1]], [-h.grain[0], -h.grain[1]]);
             assert!((h.outward[0] - n.x).abs() < 1e-12 && !h.inside);
             assert!(ob
-                .hit(0, c.x + 4.6 * n.x, c.y + 4.6 * n.y, || [0.0; 3])
+                .hit::<Viscous>(0, c.x + 4.6 * n.x, c.y + 4.6 * n.y, || [0.0; 3])
                 .is_none());
         }
     }
