@@ -160,6 +160,15 @@ impl PairKernel<'_> {
     }
 }
 
+/// Grain `k`'s velocity and spin as a body of the contact kernel.
+#[inline(always)]
+fn body_velocity([vx, vy, om]: [&[f64]; 3], k: usize) -> BodyVelocity {
+    BodyVelocity {
+        v: Vector::new(vx[k], vy[k]),
+        omega: om[k],
+    }
+}
+
 /// The listed pairs, serially in list order, for grains in their own order (not sorted into
 /// slabs), with every array sliced to one length and each pair's indices checked once against
 /// it, which lets the compiler drop the other bounds checks of the loop. The owner-computes
@@ -187,10 +196,7 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
     let (fx, fy, tq) = (&mut fx[..n], &mut fy[..n], &mut torque[..n]);
     let fresh = &nl.fresh[..n];
     let any_fresh = !nl.fresh_list.is_empty();
-    let velocity = |k: usize| BodyVelocity {
-        v: Vector::new(vx[k], vy[k]),
-        omega: om[k],
-    };
+    let velocity = |k: usize| body_velocity([vx, vy, om], k);
     let mut overlap = *max_overlap;
     let write = M::KEEPS_HISTORY && writes(&k.history);
     for &(i, j) in &nl.pairs {
@@ -274,10 +280,7 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
         // shares.
         let m = fx.len();
         let [x, y, vx, vy, om] = state;
-        let velocity = |k: usize| BodyVelocity {
-            v: Vector::new(vx[k], vy[k]),
-            omega: om[k],
-        };
+        let velocity = |k: usize| body_velocity([vx, vy, om], k);
         nl.fresh_pairs(|i, j| {
             let (li, lj) = (i.wrapping_sub(b0), j.wrapping_sub(b0));
             if li >= m && lj >= m {
@@ -354,10 +357,7 @@ fn owned_pairs<const PX: bool, const PY: bool, M: Model>(
     let (fy, tq) = (&mut fy[..m], &mut tq[..m]);
     let fresh = &nl.fresh[..n];
     let any_fresh = !nl.fresh_list.is_empty();
-    let velocity = |k: usize| BodyVelocity {
-        v: Vector::new(vx[k], vy[k]),
-        omega: om[k],
-    };
+    let velocity = |k: usize| body_velocity([vx, vy, om], k);
     let mut overlap = 0.0f64;
     for &(i, j) in list {
         let (i, j) = (i as usize, j as usize);
@@ -471,9 +471,8 @@ fn grain_forces<const PX: bool, const PY: bool, M: Model>(
         return;
     }
     listed_pairs::<PX, PY, M>(k, nl, p, max_overlap, history);
-    let velocity = |p: &crate::state::particles::Particles, k: usize| BodyVelocity {
-        v: Vector::new(p.vx[k], p.vy[k]),
-        omega: p.omega[k],
+    let velocity = |p: &crate::state::particles::Particles, k: usize| {
+        body_velocity([&p.vx, &p.vy, &p.omega], k)
     };
     nl.fresh_pairs(|i, j| {
         let dx = min_image(p.x[i] - p.x[j], k.lx, PX);
@@ -869,10 +868,7 @@ impl Simulation {
                     continue;
                 };
                 max_overlap = max_overlap.max(g.overlap);
-                let vi = BodyVelocity {
-                    v: Vector::new(p.vx[i], p.vy[i]),
-                    omega: p.omega[i],
-                };
+                let vi = body_velocity([&p.vx, &p.vy, &p.omega], i);
                 let (f, shear) = fixed_body_force::<M>(&law, &g, &vi, &history, (i, body));
                 p.fx[i] += f.force.x;
                 p.fy[i] += f.force.y;
