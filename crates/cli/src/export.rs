@@ -247,10 +247,16 @@ impl FrameWriter {
         (self.entries.clone(), self.xyz_len)
     }
 
-    /// Writes the current state as the next frame.
+    /// Writes the current state as the next frame, unless the last frame is of this step
+    /// already: a run resumed from a checkpoint taken at the step of a frame (step 0, where
+    /// the frame and the checkpoint are both due before the first step) calls the frame hook
+    /// at that step again, and the frame must not appear twice.
     pub fn write(&mut self, sim: &Simulation) -> anyhow::Result<()> {
-        let p = sim.full_step_state();
         let name = format!("frames/{:0w$}.vtp", sim.steps(), w = self.width);
+        if self.entries.last().is_some_and(|(_, last)| *last == name) {
+            return Ok(());
+        }
+        let p = sim.full_step_state();
         write_atomic(&self.dir.join(&name), particles_vtp(&p).as_bytes())?;
         self.entries
             .push((sim.steps() as f64 * sim.config().run.dt, name));
@@ -280,6 +286,40 @@ impl FrameWriter {
 mod tests {
     use super::*;
     use granlift_geom::Point;
+
+    /// A frame hook called twice at one step — as a run resumed from its step-0 checkpoint
+    /// does — writes one frame, in a fresh writer and in a resumed one.
+    #[test]
+    fn a_step_gets_one_frame_even_when_resumed_at_it() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut cfg = granlift_engine::Config::default();
+        (cfg.system.n, cfg.system.lx, cfg.system.ly, cfg.obstacle.a) = (50, 20.0, 20.0, 2.0);
+        let mut sim = Simulation::new(cfg).unwrap();
+        let mut w = FrameWriter::new(dir.path(), &sim).unwrap();
+        w.write(&sim).unwrap();
+        let (entries, len) = w.position();
+        w.write(&sim).unwrap();
+        assert_eq!(
+            w.position(),
+            (entries.clone(), len),
+            "second write at the same step"
+        );
+        drop(w);
+        let mut w = FrameWriter::resume(dir.path(), &sim, entries, len).unwrap();
+        w.write(&sim).unwrap();
+        sim.advance(10, &mut |_| {}).unwrap();
+        w.write(&sim).unwrap();
+        w.finish().unwrap();
+        let xyz = std::fs::read_to_string(dir.path().join("frames.xyz")).unwrap();
+        let steps: Vec<&str> = xyz
+            .lines()
+            .filter_map(|l| l.split("Step=").nth(1))
+            .map(|s| s.split(' ').next().unwrap())
+            .collect();
+        assert_eq!(steps, ["0", "10"]);
+        let pvd = std::fs::read_to_string(dir.path().join("frames.pvd")).unwrap();
+        assert_eq!(pvd.matches("<DataSet").count(), 2);
+    }
 
     #[test]
     fn outline_lies_on_the_ellipse_and_files_are_well_formed() {
