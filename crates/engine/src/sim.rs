@@ -171,7 +171,7 @@ impl Simulation {
             profiles: Profiles::new(config.run.profile_bins as usize),
             ..Default::default()
         };
-        let obstacle = scene.obstacle.as_ref();
+        let obstacle = scene.obstacle();
         let mut nlist = VerletList::new(
             n,
             s.lx,
@@ -241,15 +241,15 @@ impl Simulation {
     }
     /// The obstacle's shape, if there is an obstacle (`obstacle.shape`).
     pub fn obstacle_shape(&self) -> Option<&Shape> {
-        self.scene.obstacle.as_ref()
+        self.scene.obstacle()
     }
     /// The obstacle if it is the ellipse (`obstacle.shape = "ellipse"`, the default).
     pub fn obstacle(&self) -> Option<&Ellipse> {
-        self.scene.obstacle.as_ref().and_then(Shape::as_ellipse)
+        self.scene.obstacle().and_then(Shape::as_ellipse)
     }
     /// The contact law in force.
     pub fn law(&self) -> &ContactLaw {
-        &self.scene.law
+        self.scene.law()
     }
     /// The threads this simulation steps on (its pool's, `run.threads`; 1 without a pool).
     pub fn threads(&self) -> usize {

@@ -174,7 +174,7 @@ impl Simulation {
         let comp = |k| estimate_with_mean(&m.forces.component(k), m.forces.mean(k));
         let cfg = &self.config;
         let c = &cfg.contact;
-        let g = self.scene.law.normal.gamma_n();
+        let g = self.scene.law().normal.gamma_n();
         let pair = |m_eff: f64| -> Result<PairRestitution, EngineError> {
             let wrap = |source| EngineError::Contact {
                 field: "contact.gamma_n",

@@ -20,21 +20,35 @@ use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
 use granlift_geom::{Ellipse, Point, Rectangle, Shape};
 use serde::{Deserialize, Serialize};
 
-/// The obstacle, the contact law and the tangential guard of a run (module docs).
+/// The obstacle, the contact law and the tangential guard of a run (module docs). Its fields
+/// are private: it is built only by [`Scene::new`], so it always follows from a configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Scene {
-    /// Which law (`contact.law`): names its type for the force loops.
-    pub(crate) kind: ContactLawKind,
-    /// The contact law's parameters (`contact.*`).
-    pub(crate) law: ContactLaw,
-    /// The obstacle, if there is one (`obstacle.*`), centred in the box.
-    pub(crate) obstacle: Option<Shape>,
-    /// `m_t/Δt` for grain–grain and grain–fixed contacts (∞ when `contact.tangential_guard`
-    /// is off): the cap of the tangential damping that keeps it stable (docs/model.md).
-    pub(crate) guard: (f64, f64),
+    kind: ContactLawKind,
+    law: ContactLaw,
+    obstacle: Option<Shape>,
+    guard: (f64, f64),
 }
 
 impl Scene {
+    /// Which law (`contact.law`): names its type for the force loops.
+    pub(crate) fn kind(&self) -> ContactLawKind {
+        self.kind
+    }
+    /// The contact law's parameters (`contact.*`).
+    pub(crate) fn law(&self) -> &ContactLaw {
+        &self.law
+    }
+    /// The obstacle, if there is one (`obstacle.*`), centred in the box.
+    pub(crate) fn obstacle(&self) -> Option<&Shape> {
+        self.obstacle.as_ref()
+    }
+    /// `m_t/Δt` for grain–grain and grain–fixed contacts (∞ when `contact.tangential_guard`
+    /// is off): the cap of the tangential damping that keeps it stable (docs/model.md).
+    pub(crate) fn guard(&self) -> (f64, f64) {
+        self.guard
+    }
+
     /// The scene of `config` (validated by the caller); an error names the key whose value
     /// the contact law or the obstacle refuses.
     pub(crate) fn new(config: &Config) -> Result<Self, EngineError> {

@@ -79,7 +79,7 @@ impl<'a> HistoryView<'a> {
 macro_rules! history_view {
     ($sim:expr, $update:expr) => {
         HistoryView::of(
-            &$sim.scene.law,
+            &$sim.scene.law(),
             &$sim.state.history,
             &$sim.state.ids,
             $sim.config.run.dt,
@@ -727,12 +727,12 @@ impl Simulation {
         let mut by_slab = false;
         if self.config.flow.grain_grain {
             let k = PairKernel {
-                law: self.scene.law,
+                law: *self.scene.law(),
                 lx: self.config.system.lx,
                 ly: self.config.system.ly,
                 px: self.config.flow.boundary_x == crate::config::BoundaryX::Periodic,
                 py: self.config.flow.boundary_y == BoundaryY::Periodic,
-                guard: self.scene.guard.0,
+                guard: self.scene.guard().0,
                 history,
             };
             let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
@@ -743,13 +743,13 @@ impl Simulation {
             if self.scratch.slab_history.len() != slabs {
                 self.scratch.slab_history.resize_with(slabs, Vec::new);
             }
-            let ob = match self.scene.obstacle {
+            let ob = match self.scene.obstacle() {
                 Some(e) if slabs > 0 => {
                     by_slab = true;
                     Some(ObstacleKernel::new(
-                        e,
-                        self.scene.law,
-                        self.scene.guard.1,
+                        *e,
+                        *self.scene.law(),
+                        self.scene.guard().1,
                         (self.measuring, self.scratch.observing),
                         history,
                     ))
@@ -771,7 +771,7 @@ impl Simulation {
                     &mut self.scratch.slab_history[..],
                 ),
             );
-            for_model!(self.scene.kind, M => match (k.px, k.py) {
+            for_model!(self.scene.kind(), M => match (k.px, k.py) {
                 (false, false) => grain_forces::<false, false, M>(args),
                 (false, true) => grain_forces::<false, true, M>(args),
                 (true, false) => grain_forces::<true, false, M>(args),
@@ -784,13 +784,13 @@ impl Simulation {
             }
         }
         self.state.obstacle_force = [0.0; 6];
-        if let Some(e) = self.scene.obstacle {
-            for_model!(self.scene.kind, M => self.obstacle_contacts::<M>(&e, by_slab, stepping));
+        if let Some(&e) = self.scene.obstacle() {
+            for_model!(self.scene.kind(), M => self.obstacle_contacts::<M>(&e, by_slab, stepping));
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
-            for_model!(self.scene.kind, M => self.wall_contacts::<M>(stepping));
+            for_model!(self.scene.kind(), M => self.wall_contacts::<M>(stepping));
         }
-        if stepping && self.scene.law.tangential.kappa_t().is_some() {
+        if stepping && self.scene.law().tangential.kappa_t().is_some() {
             self.state.history.replace(&mut self.scratch.history_writes);
         }
     }
@@ -801,7 +801,7 @@ impl Simulation {
     fn obstacle_contacts<M: Model>(&mut self, e: &Shape, by_slab: bool, stepping: bool) {
         let history = history_view!(self, stepping);
         let flags = (self.measuring, self.scratch.observing);
-        let ob = ObstacleKernel::new(*e, self.scene.law, self.scene.guard.1, flags, history);
+        let ob = ObstacleKernel::new(*e, *self.scene.law(), self.scene.guard().1, flags, history);
         let p = &mut self.state.p;
         let mut total = [0.0; 6];
         let nl = &self.nlist;
@@ -845,8 +845,8 @@ impl Simulation {
 
     fn wall_contacts<M: Model>(&mut self, stepping: bool) {
         let history = history_view!(self, stepping);
-        let law = self.scene.law;
-        let guard = self.scene.guard.1;
+        let law = self.scene.law();
+        let guard = self.scene.guard().1;
         let ly = self.config.system.ly;
         let p = &mut self.state.p;
         let mut max_overlap = self.meas.diagnostics.max_overlap_obstacle;
@@ -869,7 +869,7 @@ impl Simulation {
                 };
                 max_overlap = max_overlap.max(g.overlap);
                 let vi = body_velocity([&p.vx, &p.vy, &p.omega], i);
-                let (f, shear) = fixed_body_force::<M>(&law, &g, &vi, &history, (i, body));
+                let (f, shear) = fixed_body_force::<M>(law, &g, &vi, &history, (i, body));
                 p.fx[i] += f.force.x;
                 p.fy[i] += f.force.y;
                 p.torque[i] += f.torque_i;
@@ -887,9 +887,9 @@ impl Simulation {
     /// grain–wall contacts included), for conservation checks, plus `Σ ½ κ_t |ξ|²` of the
     /// tangential springs with the `"hooke_history"` law. Builds a cell list of its own.
     pub fn potential_energy(&self) -> f64 {
-        let kappa = self.scene.law.normal.kappa();
+        let kappa = self.scene.law().normal.kappa();
         let diam = 2.0 * RADIUS;
-        let mut e = match self.scene.law.tangential.kappa_t() {
+        let mut e = match self.scene.law().tangential.kappa_t() {
             Some(kt) => 0.5 * kt * self.state.history.sum_squares(),
             None => 0.0,
         };
@@ -913,7 +913,7 @@ impl Simulation {
             });
         }
         for i in 0..self.state.p.len() {
-            if let Some(el) = self.scene.obstacle {
+            if let Some(el) = self.scene.obstacle() {
                 let cp = el.closest_point(Point::new(self.state.p.x[i], self.state.p.y[i]));
                 if cp.distance < RADIUS {
                     e += 0.5 * kappa * (RADIUS - cp.distance).powi(2);
