@@ -211,12 +211,7 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
             if write {
                 history.push(r.shear);
             }
-            fx[i] += r.fx;
-            fy[i] += r.fy;
-            fx[j] -= r.fx;
-            fy[j] -= r.fy;
-            tq[i] += r.ti;
-            tq[j] += r.tj;
+            add_pair(&r, i, j, (&mut *fx, &mut *fy, &mut *tq));
         }
     }
     *max_overlap = overlap;
@@ -482,7 +477,7 @@ fn grain_forces<const PX: bool, const PY: bool, M: Model>(
             if write {
                 history.push(r.shear);
             }
-            add_pair(&r, i, j, p);
+            add_pair(&r, i, j, (&mut p.fx, &mut p.fy, &mut p.torque));
         }
     });
 }
@@ -490,13 +485,13 @@ fn grain_forces<const PX: bool, const PY: bool, M: Model>(
 /// Adds a pair's contact to both grains: on `i` the force and its torque, on `j` the reaction
 /// and its own torque.
 #[inline(always)]
-fn add_pair(r: &PairForce, i: usize, j: usize, p: &mut crate::state::particles::Particles) {
-    p.fx[i] += r.fx;
-    p.fy[i] += r.fy;
-    p.fx[j] -= r.fx;
-    p.fy[j] -= r.fy;
-    p.torque[i] += r.ti;
-    p.torque[j] += r.tj;
+fn add_pair(r: &PairForce, i: usize, j: usize, (fx, fy, tq): (&mut [f64], &mut [f64], &mut [f64])) {
+    fx[i] += r.fx;
+    fy[i] += r.fy;
+    fx[j] -= r.fx;
+    fy[j] -= r.fy;
+    tq[i] += r.ti;
+    tq[j] += r.tj;
 }
 
 /// What the grain–obstacle contact needs besides the grain (docs/model.md: broad phase by the
