@@ -182,8 +182,11 @@ fn engine_agrees_with_lammps_within_the_lever_arm_difference() {
 #[test]
 fn history_follows_the_contact_through_rebuilds_and_slabs() {
     let (speed, b, spin) = (1.0, 0.6, 0.0);
-    let plain = engine("hooke_history", speed, b, spin, |_| {});
-    let tiny_skin = |c: &mut Config| c.run.skin = 0.001;
+    // The stepped scheme throughout: under the ballistic one the skin changes how long the
+    // grains fly in closed form, which changes the rounding (≈ 1e-11 here), not the history.
+    let stepped = |c: &mut Config| c.run.ballistic = false;
+    let plain = engine_as("hooke_history", speed, b, spin, stepped, false);
+    let tiny_skin = |c: &mut Config| (c.run.skin, c.run.ballistic) = (0.001, false);
     type Edit<'a> = &'a dyn Fn(&mut Config);
     let variants: [(&str, Edit, bool); 4] = [
         ("rebuilt every step", &tiny_skin, false),

@@ -1,4 +1,5 @@
-//! Golden regression: the mean obstacle force over, and the grain state after, 1000 steps of a seeded small system, pinned bit for
+//! Golden regression: the mean obstacle force over, and the grain state after, 1000 steps of
+//! a seeded small system under the stepped scheme (`run.ballistic = false`), pinned bit for
 //! bit, so that any change of results (summation order, a kernel, the integrator) is visible
 //! and has to be explained. Regenerate after an intended change with
 //! `GRANLIFT_UPDATE_GOLDEN=1 cargo test --test integration golden` and say why in the commit.
@@ -8,8 +9,11 @@ use std::collections::BTreeMap;
 
 const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/small_1000.json");
 
-fn state() -> BTreeMap<String, String> {
+/// The pinned values of the golden case, stepped or under the ballistic scheme
+/// (`engine_ballistic` pins the latter).
+pub(crate) fn state(ballistic: bool) -> BTreeMap<String, String> {
     let mut cfg = Config::default();
+    cfg.run.ballistic = ballistic;
     cfg.system.n = 625;
     cfg.system.lx = 50.0;
     cfg.system.ly = 50.0;
@@ -49,17 +53,21 @@ fn state() -> BTreeMap<String, String> {
     m
 }
 
-#[test]
-fn golden_forces_after_1000_steps() {
-    let got = state();
+/// Compares `got` with the golden `file`, or writes it there under `GRANLIFT_UPDATE_GOLDEN`.
+pub(crate) fn compare(file: &str, got: BTreeMap<String, String>) {
     if std::env::var_os("GRANLIFT_UPDATE_GOLDEN").is_some() {
-        std::fs::write(FILE, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
+        std::fs::write(file, serde_json::to_string_pretty(&got).unwrap() + "\n").unwrap();
         return;
     }
     let want: BTreeMap<String, String> =
-        serde_json::from_str(&std::fs::read_to_string(FILE).expect("golden file")).unwrap();
+        serde_json::from_str(&std::fs::read_to_string(file).expect("golden file")).unwrap();
     assert_eq!(
         got, want,
-        "results changed; if intended, regenerate (see the module doc) and explain"
+        "results changed; if intended, regenerate (see the module doc of engine_golden) and explain"
     );
+}
+
+#[test]
+fn golden_forces_after_1000_steps() {
+    compare(FILE, state(false));
 }

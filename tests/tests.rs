@@ -7,6 +7,7 @@ mod api_props;
 mod contact_collision;
 mod contact_history;
 mod docs;
+mod engine_ballistic;
 mod engine_checkpoint;
 mod engine_conservation;
 mod engine_golden;

@@ -4,9 +4,9 @@
 //!
 //! The state is everything a step reads: the grains (storage order) and their identities, the
 //! generator, the step counter, the neighbour list with its pair order, fresh grains and bands
-//! (its order fixes the order of the force sums), the measurement accumulators and the
-//! configuration. Scratch buffers and the thread pool are not state: they are rebuilt on
-//! restore. Format: the 8 bytes `GRANLIFT`, a little-endian `u32` version ([`VERSION`]), and
+//! (its order fixes the order of the force sums), the ballistic scheme's references and its
+//! active and checked sets, the measurement accumulators and the configuration. Scratch
+//! buffers and the thread pool are not state: they are rebuilt on restore. Format: the 8 bytes `GRANLIFT`, a little-endian `u32` version ([`VERSION`]), and
 //! the state in postcard (serde's compact binary format; f64 stored bit for bit). A restored
 //! checkpoint is validated — its configuration as a new run's, its arrays against each other
 //! — before it is used.
@@ -32,7 +32,7 @@ impl<'de> Deserialize<'de> for Simulation {
 }
 
 /// The format version written; a checkpoint of another version is refused.
-pub const VERSION: u32 = 3;
+pub const VERSION: u32 = 4;
 const MAGIC: &[u8; 8] = b"GRANLIFT";
 
 fn bad(reason: impl Into<String>) -> EngineError {
@@ -97,6 +97,7 @@ impl Simulation {
         let n = sim.config.system.n as usize;
         sim.state.check(n).map_err(bad)?;
         sim.nlist.check(n).map_err(bad)?;
+        sim.ballistic.check(n, sim.nlist.pairs.len()).map_err(bad)?;
         // Rebuilt, not stored.
         sim.scratch = fresh.scratch;
         Ok(sim)

@@ -36,6 +36,7 @@
 //! | `run.skin` | Verlet-list skin (d); speed only | 0.5 |
 //! | `run.threads` | worker threads inside one run; bit-identical results for any value; pays only with `run.reorder = true` (1.2–1.5× with 2 threads on the 2-core machine for N = 10⁴; slower than 1 without it; docs/performance.md) | 1 |
 //! | `run.reorder` | sort grains by cell at each neighbour-list rebuild into one slab per thread (owner computes); changes results in the last bits (sum and reinsertion order), identically for any `run.threads`; same speed as false on one thread | false |
+//! | `run.ballistic` | the ballistic scheme: grains that cannot touch anything before the next neighbour-list rebuild are not stepped but advanced in closed form where read; same physics up to rounding, `diagnostics.missed_contacts` checks it; off with `run.reorder = true` (docs/model.md, "Ballistic stepping") | true |
 //! | `run.checkpoint_every` | write `checkpoint.bin` (the whole state) every this many steps, and when stopped, so that `granlift run --resume` continues bit-identically; 0: only when stopped. The default is a checkpoint every ≈ 30 s of the paper's small system (N = 2500) and ≈ 2 min of the large one (N = 10⁴) on one core; each costs ≈ 45 ms for N = 10⁴ (3 MB, written and fsynced), < 0.1 % of the run | 1000000 |
 //!
 //! Which files a run writes (`[output]`), the file formats and the command line's overrides
@@ -301,6 +302,11 @@ pub struct RunConfig {
     /// the results (the order of pair sums and of reinsertions), identically for every thread
     /// count, so a 1-thread run with it is the reference for a many-thread run with it.
     pub reorder: bool,
+    /// The ballistic scheme: grains that cannot touch anything before the next neighbour-list
+    /// rebuild are not stepped but advanced in closed form where read (docs/model.md,
+    /// "Ballistic stepping"). Same physics up to rounding; with `reorder = true` every grain
+    /// is stepped.
+    pub ballistic: bool,
     /// Steps between checkpoints (0: only when the run is stopped).
     pub checkpoint_every: u64,
 }
@@ -318,6 +324,7 @@ impl Default for RunConfig {
             skin: 0.5,
             threads: 1,
             reorder: false,
+            ballistic: true,
             checkpoint_every: 1_000_000,
         }
     }

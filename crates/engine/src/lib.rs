@@ -70,6 +70,7 @@ pub use measure::observe::{BlockEnd, Observer, ObstacleContact, ObstacleForce};
 pub use measure::summary::Summary;
 pub use sim::Simulation;
 pub use state::particles::{Particles, ParticlesMut};
+pub use stepping::ballistic::BallisticStats;
 pub use stepping::run::Every;
 
 /// Errors of the engine; each names what is wrong.

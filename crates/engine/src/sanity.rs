@@ -168,6 +168,15 @@ pub fn after(cfg: &Config, d: &Diagnostics) -> Vec<Finding> {
             format!("a reinsertion placed a grain {:.3} d into another: the inlet is too crowded (system.n, flow.f or run.insert_tries)", d.max_insertion_overlap)
         },
     );
+    check(
+        &mut out,
+        "missed_contacts",
+        d.missed_contacts as f64,
+        (0.0, 0.0),
+        |_| {
+            format!("the ballistic scheme found {} pairs of grains it believed apart overlapping: a contact was missed; rerun with run.ballistic = false and report it with the configuration", d.missed_contacts)
+        },
+    );
     let contacts = d.obstacle_contacts.max(1) as f64;
     check(
         &mut out,

@@ -15,6 +15,7 @@ use crate::neighbors::VerletList;
 use crate::scene::Scene;
 use crate::state::particles::{Particles, ParticlesMut};
 use crate::state::State;
+use crate::stepping::ballistic::Ballistic;
 use crate::stepping::kick_drift::half_kick;
 use crate::EngineError;
 use granlift_contact::ContactLaw;
@@ -43,6 +44,10 @@ pub struct Simulation {
     /// The neighbour list with its cells, slabs and bands ([`crate::neighbors`]); its pair
     /// order fixes the order of the force sums, so it is state too.
     pub(crate) nlist: VerletList,
+    /// Who is stepped under `run.ballistic`, and the ballistic grains' references
+    /// ([`crate::stepping::ballistic`]).
+    #[serde(default)]
+    pub(crate) ballistic: Ballistic,
     /// The accumulators ([`crate::measure`]).
     pub(crate) meas: Measurements,
     /// Whether the steps are measured (the measurement phase of a run).
@@ -191,6 +196,7 @@ impl Simulation {
             state: State::new(n, s.seed),
             scene,
             nlist,
+            ballistic: Ballistic::new(n),
             meas,
             measuring: false,
             stopped_early: false,
@@ -220,6 +226,9 @@ impl Simulation {
     pub fn particles_mut(&mut self) -> ParticlesMut<'_> {
         self.make_full_step();
         self.nlist.invalidate();
+        // The stored positions are current (every public call leaves them so); the edits
+        // void the ballistic references.
+        self.ballistic.disengage();
         let p = &mut self.state.p;
         ParticlesMut {
             x: &mut p.x,
@@ -261,6 +270,11 @@ impl Simulation {
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.state.step
+    }
+    /// What the ballistic scheme stepped and checked, per step, since this simulation was
+    /// built or restored (`run.ballistic`; zero when it did not run).
+    pub fn ballistic_stats(&self) -> crate::stepping::ballistic::BallisticStats {
+        self.ballistic.stats(self.state.p.len())
     }
     /// Neighbour-list rebuilds so far.
     pub fn neighbor_rebuilds(&self) -> u64 {

@@ -56,6 +56,10 @@ struct Row {
     wall_seconds: f64,
     ns_per_particle_step: f64,
     steps_per_rebuild: f64,
+    /// Under `run.ballistic`: the mean fraction of grains stepped per timed step (0 without).
+    active_fraction: f64,
+    /// Under `run.ballistic`: the mean fraction of grains ballistic but materialised each step.
+    watched_fraction: f64,
 }
 
 /// The configuration of a bench case.
@@ -79,9 +83,16 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
         sims.push(sim);
     }
     let rebuilds0 = sims[0].neighbor_rebuilds();
+    let b0 = sims[0].ballistic_stats();
     let wall = advance_at_once(&mut sims, args.steps)?;
     let n = sims[0].particles().len() as u64;
     let ps = (n * args.steps * threads as u64) as f64;
+    // The timed steps' share of the ballistic counters (means over all steps so far).
+    let b1 = sims[0].ballistic_stats();
+    let timed = |f: fn(&granlift_engine::BallisticStats) -> f64| {
+        let k = (b1.steps - b0.steps).max(1) as f64;
+        (f(&b1) * b1.steps as f64 - f(&b0) * b0.steps as f64) / k
+    };
     Ok(Row {
         case: if large { "large" } else { "small" },
         // The γ_n the runs used, after any --set.
@@ -93,6 +104,8 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
         ns_per_particle_step: wall * 1e9 / ps,
         steps_per_rebuild: args.steps as f64
             / (sims[0].neighbor_rebuilds() - rebuilds0).max(1) as f64,
+        active_fraction: timed(|b| b.active_fraction),
+        watched_fraction: timed(|b| b.watched_fraction),
     })
 }
 
@@ -134,12 +147,21 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
         println!("{}", serde_json::to_string_pretty(&rows)?);
     } else {
         println!(
-            "{:<6} {:>8} {:>6} {:>8} {:>8} {:>10} {:>14} {:>14}",
-            "case", "gamma_n", "N", "threads", "steps", "wall [s]", "ns/part-step", "steps/rebuild"
+            "{:<6} {:>8} {:>6} {:>8} {:>8} {:>10} {:>14} {:>14} {:>7} {:>8}",
+            "case",
+            "gamma_n",
+            "N",
+            "threads",
+            "steps",
+            "wall [s]",
+            "ns/part-step",
+            "steps/rebuild",
+            "active",
+            "watched"
         );
         for r in &rows {
             println!(
-                "{:<6} {:>8} {:>6} {:>8} {:>8} {:>10.3} {:>14.2} {:>14.1}",
+                "{:<6} {:>8} {:>6} {:>8} {:>8} {:>10.3} {:>14.2} {:>14.1} {:>7.3} {:>8.3}",
                 r.case,
                 r.gamma_n,
                 r.n,
@@ -147,7 +169,9 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<ExitCode> {
                 r.steps,
                 r.wall_seconds,
                 r.ns_per_particle_step,
-                r.steps_per_rebuild
+                r.steps_per_rebuild,
+                r.active_fraction,
+                r.watched_fraction
             );
         }
         if args.threads > 1 {

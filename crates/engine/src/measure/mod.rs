@@ -245,6 +245,10 @@ pub struct Diagnostics {
     pub obstacle_contacts: u64,
     /// Of those, at the Coulomb limit.
     pub sliding_contacts: u64,
+    /// Ballistic scheme: listed pairs of grains believed apart (both ballistic since the last
+    /// rebuild) found overlapping at a rebuild — a contact the scheme missed (expected 0).
+    #[serde(default)]
+    pub missed_contacts: u64,
 }
 
 /// Grain–obstacle contacts as events. A contact begins at the first step a grain touches the

@@ -43,7 +43,7 @@ pub(crate) struct SlabPairs {
 /// The neighbour list.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct VerletList {
-    skin: f64,
+    pub(crate) skin: f64,
     pub(crate) cells: CellList,
     /// Listed pairs `(i, j)` (when the grains are not sorted into slabs).
     pub(crate) pairs: Vec<(u32, u32)>,
@@ -71,10 +71,10 @@ pub struct VerletList {
     /// Grains that may touch the obstacle before the next rebuild (index order).
     pub(crate) near_obstacle: Vec<u32>,
     /// Grains that may touch a grain reinserted at the inlet before the next rebuild.
-    band: Vec<u32>,
+    pub(crate) band: Vec<u32>,
     /// Grains within `skin` of a non-periodic edge: the only ones (with the fresh grains) that
     /// can leave the box before the next rebuild.
-    edge: Vec<u32>,
+    pub(crate) edge: Vec<u32>,
     /// Rebuilds so far.
     pub rebuilds: u64,
     /// Tests only: make [`VerletList::exit_candidates`] and [`VerletList::inlet_candidates`]

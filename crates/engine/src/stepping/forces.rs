@@ -10,6 +10,7 @@ use crate::measure::observe::{Observer as _, ObstacleContact};
 use crate::neighbors::min_image;
 use crate::sim::{Simulation, RADIUS};
 use crate::state::history::{body_key, pair_key, ContactHistory, Entry};
+use crate::stepping::classify_args;
 use granlift_contact::{
     BodyVelocity, ContactForce, ContactGeometry, Model, SpringHistory, Vector, Viscous,
 };
@@ -177,6 +178,7 @@ fn body_velocity([vx, vy, om]: [&[f64]; 3], k: usize) -> BodyVelocity {
 fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
+    pairs: &[(u32, u32)],
     p: &mut crate::state::particles::Particles,
     max_overlap: &mut f64,
     history: &mut Vec<Entry>,
@@ -199,7 +201,7 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
     let velocity = |k: usize| body_velocity([vx, vy, om], k);
     let mut overlap = *max_overlap;
     let write = M::KEEPS_HISTORY && writes(&k.history);
-    for &(i, j) in &nl.pairs {
+    for &(i, j) in pairs {
         let (i, j) = (i as usize, j as usize);
         if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
             continue;
@@ -442,6 +444,7 @@ fn fixed_body_force<M: Model>(
 type GrainForceArgs<'a> = (
     &'a PairKernel<'a>,
     &'a crate::neighbors::VerletList,
+    &'a [(u32, u32)],
     &'a mut crate::state::particles::Particles,
     bool,
     &'a mut f64,
@@ -456,7 +459,7 @@ type GrainForceArgs<'a> = (
 /// the integrator in parallel: a pair loop split into chunks and summed in order was slower
 /// than one thread, docs/performance.md.)
 fn grain_forces<const PX: bool, const PY: bool, M: Model>(
-    (k, nl, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_>,
+    (k, nl, pairs, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_>,
 ) {
     let write = M::KEEPS_HISTORY && writes(&k.history);
     if !nl.bounds.is_empty() {
@@ -465,7 +468,7 @@ fn grain_forces<const PX: bool, const PY: bool, M: Model>(
         *max_overlap = max_overlap.max(m);
         return;
     }
-    listed_pairs::<PX, PY, M>(k, nl, p, max_overlap, history);
+    listed_pairs::<PX, PY, M>(k, nl, pairs, p, max_overlap, history);
     let velocity = |p: &crate::state::particles::Particles, k: usize| {
         body_velocity([&p.vx, &p.vy, &p.omega], k)
     };
@@ -708,7 +711,19 @@ impl Simulation {
     /// is a time step's evaluation, which advances the history law's displacements and
     /// replaces its table by this step's contacts.
     pub(crate) fn add_forces(&mut self, parallel: bool, stepping: bool) {
-        if self.nlist.bounds.is_empty() {
+        let ballistic = self.ballistic_on();
+        if ballistic {
+            if self.nlist.is_valid() {
+                let c = classify_args!(self.config, self.nlist);
+                self.ballistic.materialise(&mut self.state.p, false, &c);
+            } else {
+                self.materialise_all();
+                self.nlist
+                    .update(&self.state.p.x, &self.state.p.y, 2.0 * RADIUS);
+                let c = classify_args!(self.config, self.nlist);
+                self.meas.diagnostics.missed_contacts += self.ballistic.classify(&self.state.p, &c);
+            }
+        } else if self.nlist.bounds.is_empty() {
             self.nlist
                 .update(&self.state.p.x, &self.state.p.y, 2.0 * RADIUS);
         } else if !self.nlist.is_valid() {
@@ -753,9 +768,16 @@ impl Simulation {
             };
             // Periodicity and the contact law as compile-time parameters: no minimum-image
             // branch where a direction is not periodic, no history code for a law without.
+            // The ballistic scheme evaluates only the pairs with an active grain.
+            let pairs = if ballistic {
+                &self.ballistic.checked[..]
+            } else {
+                &self.nlist.pairs[..]
+            };
             let args = (
                 &k,
                 &self.nlist,
+                pairs,
                 &mut *p,
                 parallel,
                 &mut max_overlap,
@@ -773,6 +795,10 @@ impl Simulation {
                 (true, true) => grain_forces::<true, true, M>(args),
             });
             self.meas.diagnostics.max_overlap_grain = max_overlap;
+            if ballistic {
+                self.ballistic
+                    .wake_touched(&self.state.p, &self.nlist.pairs);
+            }
             if !self.nlist.bounds.is_empty() {
                 let w = &mut self.scratch.history_writes;
                 self.scratch.slab_history.iter().for_each(|h| w.extend(h));
@@ -783,7 +809,7 @@ impl Simulation {
             for_model!(self.scene.kind(), M => self.obstacle_contacts::<M>(&e, by_slab, stepping));
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
-            for_model!(self.scene.kind(), M => self.wall_contacts::<M>(stepping));
+            for_model!(self.scene.kind(), M => self.wall_contacts::<M>(stepping, ballistic));
         }
         if stepping && self.scene.law().tangential.kappa_t().is_some() {
             self.state.history.replace(&mut self.scratch.history_writes);
@@ -838,7 +864,10 @@ impl Simulation {
         self.state.obstacle_force = total;
     }
 
-    fn wall_contacts<M: Model>(&mut self, stepping: bool) {
+    /// The grain–wall contacts, grain by grain in index order (the active grains in their
+    /// order under the ballistic scheme: a ballistic grain is farther than `d/2 + skin/2`
+    /// from the walls).
+    fn wall_contacts<M: Model>(&mut self, stepping: bool, ballistic: bool) {
         let history = history_view!(self, stepping);
         let law = self.scene.law();
         let guard = self.scene.guard().1;
@@ -850,7 +879,15 @@ impl Simulation {
             (1.0, crate::state::history::WALL_LOW),
             (-1.0, crate::state::history::WALL_HIGH),
         ];
-        for i in 0..p.x.len() {
+        let all = 0..p.x.len() as u32;
+        let active = &self.ballistic.active_list[..];
+        let grains: &mut dyn Iterator<Item = u32> = if ballistic {
+            &mut active.iter().copied()
+        } else {
+            &mut all.into_iter()
+        };
+        for i in grains {
+            let i = i as usize;
             for (dist, (n, body)) in [p.y[i], ly - p.y[i]].into_iter().zip(walls) {
                 let Some(g) = ContactGeometry::disk_surface(
                     dist,
@@ -1059,6 +1096,7 @@ mod tests {
                 listed_pairs::<true, false, Viscous>(
                     &k,
                     &nl,
+                    &nl.pairs,
                     &mut p,
                     &mut overlap,
                     &mut Vec::new(),
@@ -1070,6 +1108,7 @@ mod tests {
                 listed_pairs::<false, false, Viscous>(
                     &k,
                     &nl,
+                    &nl.pairs,
                     &mut p,
                     &mut overlap,
                     &mut Vec::new(),

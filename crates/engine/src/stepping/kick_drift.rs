@@ -281,3 +281,76 @@ fn wrap4(v: f64x4, l: f64x4) -> f64x4 {
     // v + l can round up to l for tiny negative v.
     w.cmp_ge(l).blend(zero, w)
 }
+
+/// [`kick_drift`] of the listed grains only (the ballistic scheme's active grains), one at a
+/// time: each gets exactly the arithmetic of [`kick_drift4`]'s lanes, so an active grain's
+/// trajectory is the stepped scheme's to the bit.
+pub(crate) fn kick_drift_listed(
+    p: &mut Particles,
+    list: &[u32],
+    c: DriftParams,
+) -> (usize, f64, usize) {
+    let n = p.len();
+    let Particles {
+        x,
+        y,
+        vx,
+        vy,
+        omega,
+        fx,
+        fy,
+        torque,
+    } = p;
+    let (x, y, vx, vy, om) = (
+        &mut x[..n],
+        &mut y[..n],
+        &mut vx[..n],
+        &mut vy[..n],
+        &mut omega[..n],
+    );
+    let (fx, fy, tq) = (&mut fx[..n], &mut fy[..n], &mut torque[..n]);
+    let (mut out, mut vmax2, mut check) = (0usize, 0.0f64, 0.0f64);
+    for &i in list {
+        let i = i as usize;
+        if i >= n {
+            continue;
+        }
+        let u = vx[i] + c.h * fx[i];
+        let v = vy[i] + c.h * fy[i];
+        let w = om[i] + c.hi * tq[i];
+        let xi = x[i] + c.dt * u;
+        let yi = y[i] + c.dt * v;
+        vmax2 = vmax2.max(u * u + v * v);
+        check += (u + v + w) * 0.0;
+        x[i] = if c.px {
+            wrap1(xi, c.lx)
+        } else {
+            out += (xi < 0.0 || xi >= c.lx) as usize;
+            xi
+        };
+        y[i] = if c.py {
+            wrap1(yi, c.ly)
+        } else {
+            out += (yi < 0.0 || yi >= c.ly) as usize;
+            yi
+        };
+        vx[i] = u;
+        vy[i] = v;
+        om[i] = w;
+        fx[i] = 0.0;
+        fy[i] = 0.0;
+        tq[i] = 0.0;
+    }
+    (out, vmax2, check.is_nan() as usize)
+}
+
+/// [`wrap4`] of one value.
+#[inline(always)]
+pub(crate) fn wrap1(v: f64, l: f64) -> f64 {
+    let w = v + if v < 0.0 { l } else { 0.0 } - if v >= l { l } else { 0.0 };
+    if w >= l {
+        0.0
+    } else {
+        w
+    }
+}

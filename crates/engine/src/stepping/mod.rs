@@ -14,6 +14,10 @@
 //! (`v(n+½) = v(n−½) + Δt F(n)`, the leapfrog form of the same scheme), so between steps the
 //! stored velocities are the half-step ones; [`Simulation::full_step_state`] forms `v(n)`.
 //!
+//! Under `run.ballistic` ([`ballistic`]) the kick–drift pass visits only the active grains
+//! and the force loop only the listed pairs with an active grain; the other grains fly in
+//! closed form and are materialised where read.
+//!
 //! How the step runs is a separate matter from what it computes: on one thread; with
 //! `run.threads > 1` the kick–drift pass split into fixed pieces; with `run.reorder` the
 //! grains sorted into one slab per thread, each slab's drift, pairs and obstacle contacts on
@@ -22,6 +26,7 @@
 //! the stop check, the thermalise-then-measure run); [`forces`] the force evaluation;
 //! [`kick_drift`] the integrator pass.
 
+pub mod ballistic;
 pub mod forces;
 pub mod kick_drift;
 pub mod run;
@@ -29,7 +34,28 @@ pub mod run;
 use crate::config::{BoundaryX, BoundaryY, Config};
 use crate::sim::{Simulation, INERTIA, MASS, RADIUS};
 use crate::EngineError;
-use kick_drift::{for_lanes, half_kick, kick_drift, DriftParams, Lanes};
+use kick_drift::{for_lanes, half_kick, kick_drift, kick_drift_listed, DriftParams, Lanes};
+
+/// What the ballistic bookkeeping needs of the configuration and the neighbour list
+/// ([`ballistic::Classify`]); a macro, so that it borrows only those two fields.
+macro_rules! classify_args {
+    ($cfg:expr, $nl:expr) => {{
+        let (cfg, nl) = (&$cfg, &$nl);
+        crate::stepping::ballistic::Classify {
+            pairs: &nl.pairs,
+            bands: [&nl.near_obstacle, &nl.band, &nl.edge, &nl.fresh_list],
+            walls: (cfg.flow.boundary_y == crate::config::BoundaryY::Walls)
+                .then_some(cfg.system.ly),
+            skin: nl.skin,
+            dt: cfg.run.dt,
+            lx: cfg.system.lx,
+            ly: cfg.system.ly,
+            px: cfg.flow.boundary_x == crate::config::BoundaryX::Periodic,
+            py: cfg.flow.boundary_y == crate::config::BoundaryY::Periodic,
+        }
+    }};
+}
+pub(crate) use classify_args;
 
 impl Simulation {
     /// Turns the stored half-step velocities into full-step ones.
@@ -43,14 +69,31 @@ impl Simulation {
 
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), EngineError> {
-        match self.scratch.pool.clone() {
+        let r = match self.scratch.pool.clone() {
             // Entering the pool costs a hand-over between threads; `advance` enters it once
             // for many steps.
             Some(pool) if rayon::current_thread_index().is_none() => {
                 pool.install(|| self.step_here())
             }
             _ => self.step_here(),
-        }
+        };
+        // What the caller reads next is the grains where they are (`advance` does this once
+        // per block of steps, not every step).
+        self.materialise_all();
+        r
+    }
+
+    /// Whether the ballistic scheme runs (`run.ballistic`, and the grains not in slabs).
+    pub(crate) fn ballistic_on(&self) -> bool {
+        self.config.run.ballistic && self.nlist.bounds.is_empty()
+    }
+
+    /// Writes every ballistic grain's current position into the stored state, so that what
+    /// reads it (a user, an observer, a snapshot, the fields, a rebuild) sees the grains where
+    /// they are. Changes no state: the references stay.
+    pub(crate) fn materialise_all(&mut self) {
+        let c = classify_args!(self.config, self.nlist);
+        self.ballistic.materialise(&mut self.state.p, true, &c);
     }
 
     /// One step on the current thread (inside the pool when there is one).
@@ -106,10 +149,18 @@ impl Simulation {
             px: cfg.flow.boundary_x == BoundaryX::Periodic,
             py: cfg.flow.boundary_y == BoundaryY::Periodic,
         };
-        let lanes = Lanes::new(&mut self.state.p);
-        let (outside, vmax2, bad) = if self.nlist.bounds.is_empty() {
+        let ballistic = self.ballistic_on() && self.ballistic.engaged;
+        let (outside, vmax2, bad) = if ballistic {
+            let b = &mut self.ballistic;
+            let r = kick_drift_listed(&mut self.state.p, &b.active_list, c);
+            b.since += 1;
+            b.count();
+            (r.0, r.1.max(b.vmax2), r.2)
+        } else if self.nlist.bounds.is_empty() {
+            let lanes = Lanes::new(&mut self.state.p);
             for_lanes(lanes, parallel, &|l| kick_drift(l, c))
         } else {
+            let lanes = Lanes::new(&mut self.state.p);
             // One slab per thread, the same slab on the same thread in every phase.
             crate::neighbors::slabs::over_slabs(
                 lanes,
@@ -122,6 +173,15 @@ impl Simulation {
         };
         self.scratch.nonfinite = bad;
         self.nlist.add_displacement_bound(dt * vmax2.sqrt());
+        if ballistic {
+            if self.ballistic.since >= self.ballistic.horizon {
+                self.nlist.invalidate();
+            }
+            if !self.nlist.is_valid() {
+                // The boundaries and the rebuild read every grain.
+                self.materialise_all();
+            }
+        }
         if outside > 0 {
             self.apply_boundaries();
         }
@@ -129,6 +189,7 @@ impl Simulation {
     }
 
     fn sample_fields(&mut self) {
+        self.materialise_all();
         let p = &self.state.p;
         let h = if self.state.half_step {
             0.5 * self.config.run.dt / MASS

@@ -99,11 +99,14 @@ impl Simulation {
                     crate::neighbors::slabs::keeping_workers_awake(|| {
                         self.steps_here(k, stop, observers)
                     })
-                })?,
+                }),
                 // Enter the pool once per 1000 steps: the hand-over between threads is not free.
-                Some(pool) => pool.install(|| self.steps_here(k, stop, observers))?,
-                None => self.steps_here(k, stop, observers)?,
+                Some(pool) => pool.install(|| self.steps_here(k, stop, observers)),
+                None => self.steps_here(k, stop, observers),
             };
+            // The hooks and the caller read the grains where they are (after an error too).
+            self.materialise_all();
+            let taken = taken?;
             done += taken;
             progress(taken);
             let mut go_on = true;
@@ -128,6 +131,7 @@ impl Simulation {
             let blocks = self.meas.forces.blocks.len();
             self.step_here()?;
             if !observers.is_empty() {
+                self.materialise_all();
                 let mut log = std::mem::take(&mut self.scratch.contact_log);
                 for c in &mut log {
                     c.step = self.state.step;

@@ -1,0 +1,470 @@
+//! The ballistic scheme (`run.ballistic = true`): grains that provably touch nothing before
+//! the next neighbour-list rebuild are not stepped; each keeps its position at the last
+//! rebuild and is advanced in closed form, `x(n₀ + k) = x(n₀) + (kΔt) v`, only where
+//! something reads it (docs/model.md, "Ballistic stepping").
+//!
+//! **Why a free grain moves in a straight line.** In the leapfrog, a grain with no force at
+//! steps n₀ … n₀+k−1 keeps its half-step velocity, and its drifts add `Δt v` each step: the
+//! closed form is the same trajectory up to rounding (one product against k additions).
+//!
+//! **Who is stepped (active).** At every rebuild (positions current), a grain is *active* if
+//! it is near the obstacle, in the inlet band, near a non-periodic edge or a wall (the
+//! neighbour list's bands, each wide enough that a grain outside cannot reach its body
+//! before the next rebuild), or if it and a listed partner that is not active yet would come
+//! within `d` (plus `MARGIN`) of each other on straight lines within the horizon (the most
+//! drifts before the next rebuild, `Ballistic::horizon`); pairs are taken in list order,
+//! and a pair one of whose grains is already active is not predicted. The rest are ballistic.
+//!
+//! **No propagation.** A ballistic grain listed with an active one stays ballistic: the pair
+//! is *checked* each step, the ballistic grain's position materialised (it is *watched*), and
+//! the force loop evaluates it like any pair. A grain that receives a force is *woken*
+//! (materialised at that step and stepped from then on, until the next rebuild), and its
+//! listed pairs with ballistic partners become checked. That is exact: a ballistic grain's
+//! force is zero at every step it stays ballistic, so it moves as the stepped scheme would
+//! move it, and the step it first gets a force is the step the stepped scheme would.
+//!
+//! **Unlisted pairs.** The displacement bound of the Verlet list ([`crate::neighbors`]) adds
+//! each step Δt times the larger of the active grains' largest speed and the ballistic grains'
+//! (fixed until the next rebuild), so the guarantee that no unlisted pair touches before the
+//! rebuild holds as in the stepped scheme. The list is also rebuilt after `horizon` drifts.
+//!
+//! **Checked.** At each rebuild, a listed pair of grains both ballistic through the interval
+//! just ended that overlaps is a missed contact (the prediction promised it apart); it is
+//! counted in `diagnostics.missed_contacts` (expected 0), which the run's checks report.
+//!
+//! The slab layout (`run.reorder = true`) steps every grain: its grains are renumbered at each
+//! rebuild and its pair loop is split by owner, which this bookkeeping does not follow.
+
+use super::kick_drift::wrap1 as wrap;
+use crate::state::particles::Particles;
+use serde::{Deserialize, Serialize};
+
+/// Distance (over d) added to the contact distance when predicting a pair's straight-line
+/// approach: far above the rounding of the closed form (≈ 1e-13), far below a grain's
+/// motion in one step (≈ 1e-2).
+pub(crate) const MARGIN: f64 = 1e-6;
+
+/// Drifts after which the list is rebuilt whatever the displacement bound says (and the
+/// longest horizon a prediction covers): bounds the prediction when the ballistic grains are
+/// nearly at rest.
+pub(crate) const MAX_HORIZON: u64 = 1000;
+
+/// The ballistic grains' references and the bookkeeping of who is stepped. State: its active
+/// and checked sets fix which pairs are evaluated and in what order.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+pub(crate) struct Ballistic {
+    /// Whether the references hold: false until the first classification and after the state
+    /// was edited from outside (then every grain's stored position is current and it is
+    /// stepped).
+    pub(crate) engaged: bool,
+    /// Drifts since the classification.
+    pub(crate) since: u64,
+    /// The number of drifts the classification's prediction covers; the list is rebuilt no
+    /// later.
+    pub(crate) horizon: u64,
+    /// Positions at the classification (every grain's; only the ballistic ones are read).
+    x0: Vec<f64>,
+    y0: Vec<f64>,
+    /// Whether each grain is stepped.
+    pub(crate) active: Vec<bool>,
+    /// The active grains, in index order for those of the classification, then in order of
+    /// waking.
+    pub(crate) active_list: Vec<u32>,
+    /// Whether each grain is ballistic and in a checked pair (materialised every step).
+    watched: Vec<bool>,
+    /// The watched grains (entries that have since woken are skipped).
+    watch_list: Vec<u32>,
+    /// The listed pairs with an active grain: the pairs the force loop evaluates (list order,
+    /// then those added by wakes).
+    pub(crate) checked: Vec<(u32, u32)>,
+    /// The listed pairs of each grain: `pairs_of[start[i]..start[i + 1]]` indexes the list.
+    start: Vec<u32>,
+    pairs_of: Vec<u32>,
+    /// The value of `since` at which every grain was last materialised (a cache flag: the
+    /// stored positions of all ballistic grains are current while it equals `since`).
+    #[serde(skip)]
+    all_at: Option<u64>,
+    /// The ballistic grains' largest squared speed.
+    pub(crate) vmax2: f64,
+    /// Σ over steps of the number of active grains, and the steps counted.
+    pub(crate) active_sum: u64,
+    pub(crate) watched_sum: u64,
+    pub(crate) checked_sum: u64,
+    pub(crate) counted_steps: u64,
+    /// Tests only: skip the course prediction, so that grains about to collide stay
+    /// ballistic (an injected missed contact).
+    #[cfg(test)]
+    #[serde(skip)]
+    pub(crate) no_prediction: bool,
+}
+
+/// What the classification needs from the neighbour list and the box.
+pub(crate) struct Classify<'a> {
+    pub(crate) pairs: &'a [(u32, u32)],
+    /// The bands whose grains are stepped (near obstacle, inlet band, edges, fresh).
+    pub(crate) bands: [&'a [u32]; 4],
+    /// Walls along y: the grains within `d/2 + skin` of either are stepped.
+    pub(crate) walls: Option<f64>,
+    pub(crate) skin: f64,
+    pub(crate) dt: f64,
+    pub(crate) lx: f64,
+    pub(crate) ly: f64,
+    pub(crate) px: bool,
+    pub(crate) py: bool,
+}
+
+/// Whether two grains at relative position `(dx, dy)` moving at relative velocity `(wx, wy)`
+/// come closer than `reach` at some time in `[0, t]` (the closest approach of two straight
+/// lines, clamped to the interval).
+#[inline]
+pub(crate) fn on_course(dx: f64, dy: f64, wx: f64, wy: f64, t: f64, reach: f64) -> bool {
+    let w2 = wx * wx + wy * wy;
+    let s = if w2 > 0.0 {
+        (-(dx * wx + dy * wy) / w2).clamp(0.0, t)
+    } else {
+        0.0
+    };
+    let (cx, cy) = (dx + s * wx, dy + s * wy);
+    // A NaN (non-finite velocity) must count as on course.
+    let r2 = cx * cx + cy * cy;
+    r2.is_nan() || r2 < reach * reach
+}
+
+impl Ballistic {
+    /// Bookkeeping for `n` grains, not engaged.
+    pub(crate) fn new(n: usize) -> Self {
+        Self {
+            x0: vec![0.0; n],
+            y0: vec![0.0; n],
+            active: vec![true; n],
+            watched: vec![false; n],
+            ..Default::default()
+        }
+    }
+
+    /// Gives up the references: every grain's stored position is current (the caller has
+    /// materialised them) and every grain is stepped until the next classification.
+    pub(crate) fn disengage(&mut self) {
+        self.engaged = false;
+    }
+
+    /// Writes the current position of every ballistic grain (`all`) or of the watched ones
+    /// into `p`. Idempotent: the references do not change.
+    pub(crate) fn materialise(&mut self, p: &mut Particles, all: bool, c: &Classify<'_>) {
+        if !self.engaged || self.since == 0 || self.all_at == Some(self.since) {
+            return;
+        }
+        let s = self.since as f64 * c.dt;
+        let n = p.len().min(self.active.len());
+        let (x, y, vx, vy) = (&mut p.x[..n], &mut p.y[..n], &p.vx[..n], &p.vy[..n]);
+        let (x0, y0, active) = (&self.x0[..n], &self.y0[..n], &self.active[..n]);
+        let mut one = |i: usize| {
+            let xi = x0[i] + s * vx[i];
+            let yi = y0[i] + s * vy[i];
+            x[i] = if c.px { wrap(xi, c.lx) } else { xi };
+            y[i] = if c.py { wrap(yi, c.ly) } else { yi };
+        };
+        if all {
+            for (i, _) in active.iter().enumerate().filter(|(_, &a)| !a) {
+                one(i);
+            }
+            self.all_at = Some(self.since);
+        } else {
+            for &i in &self.watch_list {
+                let i = i as usize;
+                if i < n && !active[i] {
+                    one(i);
+                }
+            }
+        }
+    }
+
+    /// After a rebuild, with every position current: counts the missed contacts of the
+    /// interval just ended (returned), then sorts the grains into active and ballistic,
+    /// predicts the listed pairs' courses and lists the checked pairs.
+    pub(crate) fn classify(&mut self, p: &Particles, c: &Classify<'_>) -> u64 {
+        let n = p.len();
+        let (x, y, vx, vy) = (&p.x[..n], &p.y[..n], &p.vx[..n], &p.vy[..n]);
+        let rel = |i: usize, j: usize| {
+            (
+                crate::neighbors::min_image(x[i] - x[j], c.lx, c.px),
+                crate::neighbors::min_image(y[i] - y[j], c.ly, c.py),
+            )
+        };
+        let mut missed = 0;
+        if self.engaged && self.active.len() == n {
+            for &(i, j) in c.pairs {
+                let (i, j) = (i as usize, j as usize);
+                if !self.active[i] && !self.active[j] {
+                    let (dx, dy) = rel(i, j);
+                    if dx * dx + dy * dy < 1.0 {
+                        missed += 1;
+                    }
+                }
+            }
+        }
+        self.active.clear();
+        self.active.resize(n, false);
+        for band in c.bands {
+            for &i in band {
+                self.active[i as usize] = true;
+            }
+        }
+        if let Some(ly) = c.walls {
+            let m = 0.5 + c.skin;
+            for (a, &yi) in self.active.iter_mut().zip(y) {
+                if yi < m || yi > ly - m {
+                    *a = true;
+                }
+            }
+        }
+        // Every grain moves less than skin/2 before the next rebuild, and at least Δt times
+        // the ballistic grains' largest speed is added to the bound per drift: the rebuild
+        // comes within `h` drifts (one more for rounding in the sum).
+        let mut vmax2 = 0.0f64;
+        for i in 0..n {
+            if !self.active[i] {
+                vmax2 = vmax2.max(vx[i] * vx[i] + vy[i] * vy[i]);
+            }
+        }
+        let h = if vmax2 > 0.0 {
+            ((0.5 * c.skin / (c.dt * vmax2.sqrt())).ceil() as u64).saturating_add(1)
+        } else {
+            MAX_HORIZON
+        };
+        self.horizon = h.clamp(1, MAX_HORIZON);
+        let t = self.horizon as f64 * c.dt;
+        let predict = {
+            #[cfg(test)]
+            {
+                !self.no_prediction
+            }
+            #[cfg(not(test))]
+            {
+                true
+            }
+        };
+        if predict {
+            for &(i, j) in c.pairs {
+                let (i, j) = (i as usize, j as usize);
+                if self.active[i] || self.active[j] {
+                    continue;
+                }
+                let (dx, dy) = rel(i, j);
+                if on_course(dx, dy, vx[i] - vx[j], vy[i] - vy[j], t, 1.0 + MARGIN) {
+                    self.active[i] = true;
+                    self.active[j] = true;
+                }
+            }
+        }
+        // The speeds of the grains left ballistic.
+        self.vmax2 = (0..n)
+            .filter(|&i| !self.active[i])
+            .map(|i| vx[i] * vx[i] + vy[i] * vy[i])
+            .fold(0.0, f64::max);
+        self.active_list.clear();
+        self.active_list
+            .extend((0..n as u32).filter(|&i| self.active[i as usize]));
+        self.watched.clear();
+        self.watched.resize(n, false);
+        self.watch_list.clear();
+        self.checked.clear();
+        for &(i, j) in c.pairs {
+            let (a, b) = (self.active[i as usize], self.active[j as usize]);
+            if a || b {
+                self.checked.push((i, j));
+                for (k, on) in [(i, a), (j, b)] {
+                    if !on && !self.watched[k as usize] {
+                        self.watched[k as usize] = true;
+                        self.watch_list.push(k);
+                    }
+                }
+            }
+        }
+        // The pairs of each grain, for waking (a counting sort of the list by grain).
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        for &(i, j) in c.pairs {
+            self.start[i as usize + 1] += 1;
+            self.start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.start[k + 1] += self.start[k];
+        }
+        self.pairs_of.clear();
+        self.pairs_of.resize(2 * c.pairs.len(), 0);
+        let mut fill: Vec<u32> = self.start[..n].to_vec();
+        for (k, &(i, j)) in c.pairs.iter().enumerate() {
+            for g in [i, j] {
+                self.pairs_of[fill[g as usize] as usize] = k as u32;
+                fill[g as usize] += 1;
+            }
+        }
+        self.x0.clear();
+        self.x0.extend_from_slice(x);
+        self.y0.clear();
+        self.y0.extend_from_slice(y);
+        self.since = 0;
+        self.all_at = None;
+        self.engaged = true;
+        missed
+    }
+
+    /// Wakes every watched ballistic grain that received a force at this evaluation: it is
+    /// stepped from now on (its position is current: it was materialised for this step), and
+    /// its listed pairs with ballistic partners become checked (their partners watched).
+    pub(crate) fn wake_touched(&mut self, p: &Particles, pairs: &[(u32, u32)]) {
+        let mut k = 0;
+        while k < self.watch_list.len() {
+            let i = self.watch_list[k] as usize;
+            k += 1;
+            if self.active[i] || (p.fx[i] == 0.0 && p.fy[i] == 0.0 && p.torque[i] == 0.0) {
+                continue;
+            }
+            self.active[i] = true;
+            self.active_list.push(i as u32);
+            let (s, e) = (self.start[i] as usize, self.start[i + 1] as usize);
+            for q in s..e {
+                let (a, b) = pairs[self.pairs_of[q] as usize];
+                let other = if a as usize == i { b } else { a } as usize;
+                if !self.active[other] {
+                    self.checked.push((a, b));
+                    if !self.watched[other] {
+                        self.watched[other] = true;
+                        self.watch_list.push(other as u32);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Counts this step's active, watched and checked sizes.
+    pub(crate) fn count(&mut self) {
+        self.active_sum += self.active_list.len() as u64;
+        self.watched_sum += self.watch_list.len() as u64;
+        self.checked_sum += self.checked.len() as u64;
+        self.counted_steps += 1;
+    }
+
+    /// Checks bookkeeping read back from a checkpoint against `n` grains and `pairs` listed
+    /// pairs.
+    pub(crate) fn check(&self, n: usize, pairs: usize) -> Result<(), String> {
+        if !self.engaged {
+            return Ok(());
+        }
+        let ok = |l: &[u32]| l.iter().all(|&i| (i as usize) < n);
+        let lens = [
+            self.x0.len(),
+            self.y0.len(),
+            self.active.len(),
+            self.watched.len(),
+        ];
+        if lens.iter().any(|&l| l != n)
+            || self.start.len() != n + 1
+            || self.pairs_of.len() != 2 * pairs
+            || self.start.last().map(|&s| s as usize) != Some(2 * pairs)
+            || self.start.windows(2).any(|w| w[0] > w[1])
+        {
+            return Err("its ballistic bookkeeping does not fit its grains".into());
+        }
+        let pairs_ok = self
+            .checked
+            .iter()
+            .all(|&(i, j)| (i as usize) < n && (j as usize) < n);
+        if !(ok(&self.active_list) && ok(&self.watch_list) && pairs_ok)
+            || self.pairs_of.iter().any(|&k| k as usize >= pairs)
+            || self.active_list.iter().any(|&i| !self.active[i as usize])
+            || self.since > self.horizon
+        {
+            return Err("its ballistic bookkeeping has an index out of range".into());
+        }
+        Ok(())
+    }
+}
+
+/// How much of the work the ballistic scheme did, per step, over the steps it ran
+/// ([`crate::Simulation::ballistic_stats`]); all zero when it did not run.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+pub struct BallisticStats {
+    /// Steps counted (those stepped by the ballistic scheme).
+    pub steps: u64,
+    /// Mean fraction of the grains stepped (active).
+    pub active_fraction: f64,
+    /// Mean fraction of the grains ballistic but materialised every step (listed with an
+    /// active grain).
+    pub watched_fraction: f64,
+    /// Mean number of pairs evaluated per grain and step (the listed pairs with an active
+    /// grain).
+    pub checked_pairs_per_grain: f64,
+}
+
+impl Ballistic {
+    /// The counters as means over `n` grains.
+    pub(crate) fn stats(&self, n: usize) -> BallisticStats {
+        let per = |s: u64| s as f64 / (self.counted_steps.max(1) as f64 * n.max(1) as f64);
+        BallisticStats {
+            steps: self.counted_steps,
+            active_fraction: per(self.active_sum),
+            watched_fraction: per(self.watched_sum),
+            checked_pairs_per_grain: per(self.checked_sum),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::on_course;
+    use crate::{Config, Simulation};
+
+    /// A dense small stream: grains collide upstream every few hundred steps.
+    fn sim(predict: bool) -> Simulation {
+        let mut cfg = Config::default();
+        (cfg.system.n, cfg.system.lx, cfg.system.ly, cfg.obstacle.a) = (900, 60.0, 60.0, 6.0);
+        cfg.flow.f = 0.4;
+        cfg.run.ballistic = true;
+        let mut s = Simulation::new(cfg).unwrap();
+        s.ballistic.no_prediction = !predict;
+        s
+    }
+
+    /// The guard of the scheme: with the course prediction switched off, grains about to
+    /// collide are left ballistic, pass into each other unseen, and the rebuild's check counts
+    /// them (and the run's checks report them); with it on, none.
+    #[test]
+    fn an_injected_missed_contact_is_counted() {
+        for predict in [true, false] {
+            let mut s = sim(predict);
+            s.advance(3000, &mut |_| {}).unwrap();
+            let d = &s.meas.diagnostics;
+            if predict {
+                assert_eq!(d.missed_contacts, 0);
+            } else {
+                assert!(d.missed_contacts > 0, "{d:?}");
+                let f = crate::sanity::after(&s.config, d);
+                assert!(f
+                    .iter()
+                    .any(|f| f.code == "missed_contacts"
+                        && f.severity == crate::sanity::Severity::Error));
+            }
+        }
+    }
+
+    /// Head-on, passing, receding and resting pairs against the closest approach worked by
+    /// hand.
+    #[test]
+    fn course_is_the_closest_approach_of_two_lines() {
+        // 3 apart, closing at 1: within reach 1 at t = 2.
+        assert!(on_course(3.0, 0.0, -1.0, 0.0, 2.001, 1.0));
+        assert!(!on_course(3.0, 0.0, -1.0, 0.0, 1.999, 1.0));
+        // Receding: the closest approach is now.
+        assert!(!on_course(1.5, 0.0, 1.0, 0.0, 100.0, 1.0));
+        assert!(on_course(0.9, 0.0, 1.0, 0.0, 100.0, 1.0));
+        // Passing at impact parameter 1.2 or 0.8.
+        assert!(!on_course(5.0, 1.2, -1.0, 0.0, 100.0, 1.0));
+        assert!(on_course(5.0, 0.8, -1.0, 0.0, 100.0, 1.0));
+        // At rest relative to each other.
+        assert!(!on_course(1.1, 0.0, 0.0, 0.0, 100.0, 1.0));
+        // A non-finite velocity is on course (stepped, so that the step reports it).
+        assert!(on_course(5.0, 0.0, f64::NAN, 0.0, 1.0, 1.0));
+    }
+}
