@@ -271,8 +271,8 @@ impl Simulation {
     pub fn steps(&self) -> u64 {
         self.state.step
     }
-    /// What the ballistic scheme stepped and checked, per step, since this simulation was
-    /// built or restored (`run.ballistic`; zero when it did not run).
+    /// What the ballistic scheme stepped and checked, per step, over this simulation's steps
+    /// (kept through checkpoints; zero when it did not run, `run.ballistic`).
     pub fn ballistic_stats(&self) -> crate::stepping::ballistic::BallisticStats {
         self.ballistic.stats(self.state.p.len())
     }

@@ -60,6 +60,8 @@ struct Row {
     active_fraction: f64,
     /// Under `run.ballistic`: the mean fraction of grains ballistic but materialised each step.
     watched_fraction: f64,
+    /// Under `run.ballistic`: ballistic grains woken (touched) per timed step.
+    wakes_per_step: f64,
 }
 
 /// The configuration of a bench case.
@@ -106,6 +108,7 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
             / (sims[0].neighbor_rebuilds() - rebuilds0).max(1) as f64,
         active_fraction: timed(|b| b.active_fraction),
         watched_fraction: timed(|b| b.watched_fraction),
+        wakes_per_step: timed(|b| b.wakes_per_step),
     })
 }
 

@@ -87,6 +87,10 @@ pub struct Perf {
     pub wall_seconds: f64,
     /// `wall_seconds / particle_steps`, in ns.
     pub ns_per_particle_step: f64,
+    /// Under the ballistic scheme (`run.ballistic`), the mean fraction of grains stepped per
+    /// step over the run; `None` when every grain was stepped.
+    #[serde(default)]
+    pub active_fraction: Option<f64>,
 }
 
 /// Everything `summary.json` holds.
@@ -233,6 +237,10 @@ impl Simulation {
                     wall_seconds * 1e9 / particle_steps as f64
                 } else {
                     0.0
+                },
+                active_fraction: {
+                    let b = self.ballistic_stats();
+                    (b.steps > 0).then_some(b.active_fraction)
                 },
             },
             steps: self.state.step,

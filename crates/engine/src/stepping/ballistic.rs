@@ -67,6 +67,9 @@ pub(crate) struct Ballistic {
     y0: Vec<f64>,
     /// Whether each grain is stepped.
     pub(crate) active: Vec<bool>,
+    /// The flags of the interval before (scratch of the classification).
+    #[serde(skip)]
+    was_active: Vec<bool>,
     /// The active grains, in index order for those of the classification, then in order of
     /// waking.
     pub(crate) active_list: Vec<u32>,
@@ -80,6 +83,9 @@ pub(crate) struct Ballistic {
     /// The listed pairs of each grain: `pairs_of[start[i]..start[i + 1]]` indexes the list.
     start: Vec<u32>,
     pairs_of: Vec<u32>,
+    /// Cursors of the counting sort (scratch).
+    #[serde(skip)]
+    fill: Vec<u32>,
     /// The value of `since` at which every grain was last materialised (a cache flag: the
     /// stored positions of all ballistic grains are current while it equals `since`).
     #[serde(skip)]
@@ -91,6 +97,9 @@ pub(crate) struct Ballistic {
     pub(crate) watched_sum: u64,
     pub(crate) checked_sum: u64,
     pub(crate) counted_steps: u64,
+    /// Grains woken so far.
+    #[serde(default)]
+    pub(crate) wakes: u64,
     /// Tests only: skip the course prediction, so that grains about to collide stay
     /// ballistic (an injected missed contact).
     #[cfg(test)]
@@ -165,8 +174,20 @@ impl Ballistic {
             y[i] = if c.py { wrap(yi, c.ly) } else { yi };
         };
         if all {
-            for (i, _) in active.iter().enumerate().filter(|(_, &a)| !a) {
-                one(i);
+            // Every grain, the active ones keeping their value: no branch per grain, so that
+            // the loop vectorises.
+            let grains = x
+                .iter_mut()
+                .zip(y.iter_mut())
+                .zip(x0.iter().zip(y0))
+                .zip(vx.iter().zip(vy))
+                .zip(active);
+            for (((x, y), (&x0, &y0)), (&vx, &vy)) in grains.filter_map(|(g, &a)| (!a).then_some(g))
+            {
+                let xi = x0 + s * vx;
+                let yi = y0 + s * vy;
+                *x = if c.px { wrap(xi, c.lx) } else { xi };
+                *y = if c.py { wrap(yi, c.ly) } else { yi };
             }
             self.all_at = Some(self.since);
         } else {
@@ -191,18 +212,9 @@ impl Ballistic {
                 crate::neighbors::min_image(y[i] - y[j], c.ly, c.py),
             )
         };
-        let mut missed = 0;
-        if self.engaged && self.active.len() == n {
-            for &(i, j) in c.pairs {
-                let (i, j) = (i as usize, j as usize);
-                if !self.active[i] && !self.active[j] {
-                    let (dx, dy) = rel(i, j);
-                    if dx * dx + dy * dy < 1.0 {
-                        missed += 1;
-                    }
-                }
-            }
-        }
+        // The last interval's flags, for the missed-contact check (in the prediction's pass).
+        std::mem::swap(&mut self.active, &mut self.was_active);
+        let check_missed = self.engaged && self.was_active.len() == n;
         self.active.clear();
         self.active.resize(n, false);
         for band in c.bands {
@@ -244,17 +256,21 @@ impl Ballistic {
                 true
             }
         };
-        if predict {
-            for &(i, j) in c.pairs {
-                let (i, j) = (i as usize, j as usize);
-                if self.active[i] || self.active[j] {
-                    continue;
-                }
-                let (dx, dy) = rel(i, j);
-                if on_course(dx, dy, vx[i] - vx[j], vy[i] - vy[j], t, 1.0 + MARGIN) {
-                    self.active[i] = true;
-                    self.active[j] = true;
-                }
+        let mut missed = 0;
+        for &(i, j) in c.pairs {
+            let (i, j) = (i as usize, j as usize);
+            let was_apart = check_missed && !self.was_active[i] && !self.was_active[j];
+            let unsure = predict && !self.active[i] && !self.active[j];
+            if !(was_apart || unsure) {
+                continue;
+            }
+            let (dx, dy) = rel(i, j);
+            if was_apart && dx * dx + dy * dy < 1.0 {
+                missed += 1;
+            }
+            if unsure && on_course(dx, dy, vx[i] - vx[j], vy[i] - vy[j], t, 1.0 + MARGIN) {
+                self.active[i] = true;
+                self.active[j] = true;
             }
         }
         // The speeds of the grains left ballistic.
@@ -293,13 +309,16 @@ impl Ballistic {
         }
         self.pairs_of.clear();
         self.pairs_of.resize(2 * c.pairs.len(), 0);
-        let mut fill: Vec<u32> = self.start[..n].to_vec();
+        let mut fill = std::mem::take(&mut self.fill);
+        fill.clear();
+        fill.extend_from_slice(&self.start[..n]);
         for (k, &(i, j)) in c.pairs.iter().enumerate() {
             for g in [i, j] {
                 self.pairs_of[fill[g as usize] as usize] = k as u32;
                 fill[g as usize] += 1;
             }
         }
+        self.fill = fill;
         self.x0.clear();
         self.x0.extend_from_slice(x);
         self.y0.clear();
@@ -323,6 +342,7 @@ impl Ballistic {
             }
             self.active[i] = true;
             self.active_list.push(i as u32);
+            self.wakes += 1;
             let (s, e) = (self.start[i] as usize, self.start[i + 1] as usize);
             for q in s..e {
                 let (a, b) = pairs[self.pairs_of[q] as usize];
@@ -396,6 +416,8 @@ pub struct BallisticStats {
     /// Mean number of pairs evaluated per grain and step (the listed pairs with an active
     /// grain).
     pub checked_pairs_per_grain: f64,
+    /// Mean number of ballistic grains woken (touched) per step.
+    pub wakes_per_step: f64,
 }
 
 impl Ballistic {
@@ -407,6 +429,7 @@ impl Ballistic {
             active_fraction: per(self.active_sum),
             watched_fraction: per(self.watched_sum),
             checked_pairs_per_grain: per(self.checked_sum),
+            wakes_per_step: self.wakes as f64 / self.counted_steps.max(1) as f64,
         }
     }
 }
