@@ -101,6 +101,53 @@ fn ballistic_and_stepped_agree_to_rounding_from_one_state() {
     }
 }
 
+/// The same agreement with every boundary the scheme must respect: periodic x (ballistic
+/// grains wrapped in closed form), walls (their band), the open y boundary (exits across y),
+/// and the ideal stream (no pairs at all).
+#[test]
+fn ballistic_and_stepped_agree_with_every_boundary() {
+    use granlift::engine::{BoundaryX, BoundaryY};
+    type Edit = fn(&mut Config);
+    let variants: [(&str, Edit); 4] = [
+        ("periodic x", |c| c.flow.boundary_x = BoundaryX::Periodic),
+        ("walls", |c| c.flow.boundary_y = BoundaryY::Walls),
+        ("open y", |c| c.flow.boundary_y = BoundaryY::Reinsert),
+        ("ideal stream", |c| {
+            (c.flow.grain_grain, c.flow.boundary_y) = (false, BoundaryY::Reinsert)
+        }),
+    ];
+    for (what, edit) in variants {
+        let mut warm = config(false);
+        warm.flow.f = 0.4;
+        edit(&mut warm);
+        let mut sim = Simulation::new(warm.clone()).unwrap();
+        sim.advance(3000, &mut |_| {}).unwrap();
+        let start = sim.full_step_state();
+        let mut stepped = Simulation::with_state(warm.clone(), start.clone()).unwrap();
+        let mut cfg = warm;
+        cfg.run.ballistic = true;
+        let mut ballistic = Simulation::with_state(cfg, start).unwrap();
+        stepped.advance(200, &mut |_| {}).unwrap();
+        ballistic.advance(200, &mut |_| {}).unwrap();
+        let worst = largest_difference(&stepped, &ballistic);
+        assert!(
+            worst < 1e-9,
+            "{what}: schemes differ by {worst:e} over 200 steps"
+        );
+        let st = ballistic.ballistic_stats();
+        assert!(st.active_fraction < 0.5, "{what}: {st:?}");
+        let (d, e) = (
+            &ballistic.measurements().diagnostics,
+            &stepped.measurements().diagnostics,
+        );
+        assert_eq!(d.missed_contacts, 0, "{what}");
+        let exits = |d: &granlift::engine::measure::Diagnostics| {
+            (d.downstream_exits, d.upstream_exits, d.lateral_exits)
+        };
+        assert_eq!(exits(d), exits(e), "{what}");
+    }
+}
+
 #[test]
 fn ballistic_runs_miss_no_contact_and_keep_the_measured_physics() {
     let mut sims = [false, true].map(|b| Simulation::new(config(b)).unwrap());
