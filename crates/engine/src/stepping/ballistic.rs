@@ -77,6 +77,9 @@ pub(crate) struct Ballistic {
     watched: Vec<bool>,
     /// The watched grains (entries that have since woken are skipped).
     watch_list: Vec<u32>,
+    /// How many entries of `watch_list` have woken since the classification.
+    #[serde(default)]
+    watch_woken: usize,
     /// The listed pairs with an active grain: the pairs the force loop evaluates (list order,
     /// then those added by wakes).
     pub(crate) checked: Vec<(u32, u32)>,
@@ -284,6 +287,7 @@ impl Ballistic {
         self.watched.clear();
         self.watched.resize(n, false);
         self.watch_list.clear();
+        self.watch_woken = 0;
         self.checked.clear();
         for &(i, j) in c.pairs {
             let (a, b) = (self.active[i as usize], self.active[j as usize]);
@@ -343,6 +347,7 @@ impl Ballistic {
             self.active[i] = true;
             self.active_list.push(i as u32);
             self.wakes += 1;
+            self.watch_woken += 1;
             let (s, e) = (self.start[i] as usize, self.start[i + 1] as usize);
             for q in s..e {
                 let (a, b) = pairs[self.pairs_of[q] as usize];
@@ -361,7 +366,7 @@ impl Ballistic {
     /// Counts this step's active, watched and checked sizes.
     pub(crate) fn count(&mut self) {
         self.active_sum += self.active_list.len() as u64;
-        self.watched_sum += self.watch_list.len() as u64;
+        self.watched_sum += (self.watch_list.len() - self.watch_woken) as u64;
         self.checked_sum += self.checked.len() as u64;
         self.counted_steps += 1;
     }
@@ -395,6 +400,7 @@ impl Ballistic {
             || self.pairs_of.iter().any(|&k| k as usize >= pairs)
             || self.active_list.iter().any(|&i| !self.active[i as usize])
             || self.since > self.horizon
+            || self.watch_woken > self.watch_list.len()
         {
             return Err("its ballistic bookkeeping has an index out of range".into());
         }

@@ -879,15 +879,9 @@ impl Simulation {
             (1.0, crate::state::history::WALL_LOW),
             (-1.0, crate::state::history::WALL_HIGH),
         ];
-        let all = 0..p.x.len() as u32;
-        let active = &self.ballistic.active_list[..];
-        let grains: &mut dyn Iterator<Item = u32> = if ballistic {
-            &mut active.iter().copied()
-        } else {
-            &mut all.into_iter()
-        };
-        for i in grains {
-            let i = i as usize;
+        let n = p.x.len();
+        let histories = &mut self.scratch.history_writes;
+        let mut each = |i: usize| {
             for (dist, (n, body)) in [p.y[i], ly - p.y[i]].into_iter().zip(walls) {
                 let Some(g) = ContactGeometry::disk_surface(
                     dist,
@@ -906,9 +900,17 @@ impl Simulation {
                 p.fy[i] += f.force.y;
                 p.torque[i] += f.torque_i;
                 if write {
-                    self.scratch.history_writes.push(shear);
+                    histories.push(shear);
                 }
             }
+        };
+        if ballistic {
+            self.ballistic
+                .active_list
+                .iter()
+                .for_each(|&i| each(i as usize));
+        } else {
+            (0..n).for_each(&mut each);
         }
         self.meas.diagnostics.max_overlap_obstacle = max_overlap;
     }
