@@ -11,6 +11,7 @@ mod engine_ballistic;
 mod engine_checkpoint;
 mod engine_conservation;
 mod engine_golden;
+mod engine_golden_matrix;
 mod engine_ideal_stream;
 mod engine_neighbors;
 mod engine_observers;
