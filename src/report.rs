@@ -5,34 +5,19 @@
 //! area fraction ν and at the grain–obstacle restitution (`m_eff = m`, exact formula) of the
 //! run's contact law, for point grains (the paper's lift, eq. `lift_AD`) and for the obstacle
 //! enlarged by d/2, the curve that grain centres actually hit. It is assembled here, outside
-//! the engine, so that the engine does not depend on its own oracle.
+//! the engine, so that the engine does not depend on its own oracle, by the theory crate's
+//! `theory_beside`, the one function that sweeps and `granlift reproduce` use too: no theory,
+//! and a note saying why, for a shape it was not derived for.
 
-use granlift_engine::config::ObstacleShape;
+use granlift_engine::config::{Config, ObstacleShape};
 use granlift_engine::sim::{MASS, RADIUS};
 use granlift_engine::Summary;
-use granlift_theory::{dilute_force, Obstacle, Stream, TheoryError};
+use granlift_geom::{Ellipse, Point, Rectangle, Shape};
+use granlift_theory::{Beside, RunStream, TheoryError};
 use serde::{Deserialize, Serialize};
 
-/// The dilute-stream theory beside the measurement.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct TheoryReport {
-    /// Area fraction used (the measured upstream one).
-    pub nu: f64,
-    /// Restitution used (grain–obstacle, exact).
-    pub e: f64,
-    /// Lift, point grains.
-    pub lift: f64,
-    /// Drag, point grains.
-    pub drag: f64,
-    /// Lift, obstacle enlarged by d/2 (equal to `lift` by the parallel-curve theorem).
-    pub lift_enlarged: f64,
-    /// Drag, obstacle enlarged by d/2.
-    pub drag_enlarged: f64,
-    /// Arc AD's lift contribution, point grains.
-    pub lift_ad: f64,
-    /// Arc AC's lift contribution, point grains.
-    pub lift_ac: f64,
-}
+/// The dilute-stream theory beside the measurement (`granlift_theory::TheoryBeside`).
+pub type TheoryReport = granlift_theory::TheoryBeside;
 
 /// Everything `summary.json` holds: the summary's keys, then `theory`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -41,9 +26,10 @@ pub struct RunReport {
     #[serde(flatten)]
     pub summary: Summary,
     /// The theory at the measured ν; `None` without an obstacle, before the first sample of
-    /// ν, or for an obstacle other than the ellipse.
+    /// ν, or where it does not apply (`theory_note`).
     pub theory: Option<TheoryReport>,
-    /// Why there is no theory when the obstacle is not the ellipse; absent otherwise.
+    /// Why there is no theory when that is a property of the run (an obstacle other than the
+    /// ellipse, a contact law without a closed-form restitution); absent otherwise.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub theory_note: Option<String>,
 }
@@ -51,60 +37,53 @@ pub struct RunReport {
 impl RunReport {
     /// The summary with its theory.
     pub fn of(summary: Summary) -> Result<Self, TheoryError> {
-        let theory = theory_beside(&summary)?;
-        let theory_note = theory_note(&summary);
+        let b = beside(&summary)?;
         Ok(Self {
             summary,
-            theory,
-            theory_note,
+            theory: b.theory,
+            theory_note: b.note,
         })
     }
 }
 
-/// Why the run `s` has no theory beside it, when its obstacle is not the ellipse.
-pub fn theory_note(s: &Summary) -> Option<String> {
-    let o = &s.config.obstacle;
-    (o.enabled && o.shape != ObstacleShape::Ellipse).then(|| {
-        format!(
-            "no dilute-stream theory: it is derived for the ellipse, the obstacle is a {}; the arcs AD/AC are the upstream faces split by the sign of the normal's y component (docs/outputs.md)",
-            o.shape.name()
-        )
-    })
+/// The obstacle of a run's configuration, as the engine builds it (`None` without one).
+fn obstacle_of(cfg: &Config) -> Option<Shape> {
+    let o = &cfg.obstacle;
+    let c = Point::new(0.5 * cfg.system.lx, 0.5 * cfg.system.ly);
+    if !o.enabled {
+        return None;
+    }
+    match o.shape {
+        ObstacleShape::Ellipse => Ellipse::from_aspect(o.a, o.k, c, o.phi)
+            .ok()
+            .map(Shape::Ellipse),
+        ObstacleShape::Rectangle => Rectangle::from_aspect(o.a, o.k, c, o.phi)
+            .ok()
+            .map(Shape::Rectangle),
+    }
 }
 
-/// The theory for the run `s` summarises, at its measured ν; `None` without an obstacle,
-/// without a sample of ν, or for an obstacle other than the ellipse.
-pub fn theory_beside(s: &Summary) -> Result<Option<TheoryReport>, TheoryError> {
+/// The theory beside the run `s` summarises, or why there is none
+/// (`granlift_theory::theory_beside` at the run's measured ν and grain–obstacle restitution).
+pub fn beside(s: &Summary) -> Result<Beside, TheoryError> {
     let cfg = &s.config;
-    let (true, ObstacleShape::Ellipse, Some(nu)) = (
-        cfg.obstacle.enabled,
-        cfg.obstacle.shape,
-        s.upstream_area_fraction,
-    ) else {
-        return Ok(None);
-    };
-    let o = Obstacle {
-        a: cfg.obstacle.a,
-        k: cfg.obstacle.k,
-        phi: cfg.obstacle.phi,
-    };
-    let stream = Stream {
-        nu,
+    let stream = RunStream {
+        nu: s.upstream_area_fraction,
         u: cfg.flow.u,
         m: MASS,
         d: 2.0 * RADIUS,
-        e: s.restitution.grain_obstacle.exact,
+        e: Some(s.restitution.grain_obstacle.exact),
     };
-    let p = dilute_force(&o, &stream, 0.0)?;
-    let q = dilute_force(&o, &stream, RADIUS)?;
-    Ok(Some(TheoryReport {
-        nu,
-        e: stream.e,
-        lift: p.lift,
-        drag: p.drag,
-        lift_enlarged: q.lift,
-        drag_enlarged: q.drag,
-        lift_ad: p.lift_ad,
-        lift_ac: p.lift_ac,
-    }))
+    granlift_theory::theory_beside(obstacle_of(cfg).as_ref(), &stream)
+}
+
+/// Why the run `s` has no theory beside it, when that is a property of the run ([`beside`]).
+pub fn theory_note(s: &Summary) -> Option<String> {
+    beside(s).ok().and_then(|b| b.note)
+}
+
+/// The theory for the run `s` summarises, at its measured ν; `None` without an obstacle,
+/// without a sample of ν, or where it does not apply ([`beside`]).
+pub fn theory_beside(s: &Summary) -> Result<Option<TheoryReport>, TheoryError> {
+    Ok(beside(s)?.theory)
 }

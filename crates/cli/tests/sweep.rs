@@ -516,3 +516,42 @@ fn plan_tasks_and_slurm_scripts() {
     assert_eq!(o.status.code(), Some(2));
     let _ = std::fs::remove_dir_all(&d);
 }
+
+/// A sweep over an obstacle the dilute-stream theory was not derived for has no theory and
+/// no ratio in its merged table, as its runs' summary.json have none; the same sweep over the
+/// ellipse has both. (The merge once evaluated the ellipse's theory for any shape: a rectangle
+/// sweep showed theory_lift 36.4 and lift_ratio −0.50.)
+#[test]
+fn no_theory_beside_shapes_it_was_not_derived_for() {
+    let d = scratch("shapes");
+    let sweep = |shape: &str| {
+        format!(
+            r#"
+seeds = 1
+[base]
+system = {{ n = 120, lx = 24.0, ly = 24.0, seed = 9 }}
+obstacle = {{ a = 3.0, k = 0.5, shape = "{shape}" }}
+run = {{ thermal_steps = 200, measure_steps = 1200, block = 600, field_every = 20 }}
+[axes]
+"obstacle.phi" = [-0.7853981633974483]
+"#
+        )
+    };
+    for (shape, has_theory) in [("rectangle", false), ("ellipse", true)] {
+        let dir = d.join(shape);
+        std::fs::create_dir_all(&dir).unwrap();
+        let file = sweep_file(&dir, &sweep(shape));
+        ok(sweep_run(&file, &dir.join("sweep"), &["--quiet"]));
+        ok(merge(&[&dir.join("sweep")], &dir.join("table")));
+        let (h, rows) = points(&dir.join("table"));
+        assert_eq!(rows.len(), 1);
+        for col in ["theory_lift", "theory_drag", "lift_ratio", "drag_ratio"] {
+            let cell = &rows[0][column(&h, col)];
+            assert_eq!(
+                !cell.is_empty(),
+                has_theory,
+                "{shape}: column {col} is {cell:?}"
+            );
+        }
+    }
+}

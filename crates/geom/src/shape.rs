@@ -93,6 +93,14 @@ pub enum Shape {
 }
 
 impl Shape {
+    /// The shape's name, as the engine's `obstacle.shape` key spells it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            Shape::Ellipse(_) => "ellipse",
+            Shape::Rectangle(_) => "rectangle",
+        }
+    }
+
     /// The ellipse, if it is one.
     pub fn as_ellipse(&self) -> Option<&Ellipse> {
         match self {

@@ -21,14 +21,18 @@
 //! restitution of the contact law, for point grains (the paper's eq. `lift_AD`), and
 //! `lift_ratio = mean lift / theory lift`; its error combines the errors of the two
 //! (`lift_ratio_sem`, treating them as independent). Where the theory's lift vanishes by
-//! symmetry (below 10⁻⁹ of its drag: φ = 0 or −π/2, or a circle) there is no lift ratio.
+//! symmetry (below 10⁻⁹ of its drag: φ = 0 or −π/2, or a circle) there is no lift ratio. The
+//! theory comes from `granlift_theory::theory_beside`, as summary.json's does: for an obstacle
+//! it was not derived for (any shape but the ellipse) there is none, and no ratio.
 //!
 //! [`average_tables`] averages per-run tables (fields, profiles) row by row.
 
 use crate::SweepError;
+use granlift_engine::config::{Config, ObstacleShape};
 use granlift_engine::measure::stats::Estimate;
 use granlift_engine::Summary;
-use granlift_theory::{dilute_force, Obstacle, Stream};
+use granlift_geom::{Ellipse, Point, Rectangle, Shape};
+use granlift_theory::{theory_beside, RunStream};
 use serde::Serialize;
 
 /// A quantity over the runs of a point. `None` where there is no data (no run measured it,
@@ -195,41 +199,30 @@ impl PointStats {
             .collect();
         let nu = Quantity::of(&nu_values, &[]);
         let cfg = &first.config;
-        let theory = match nu.mean {
-            Some(nu_mean) if cfg.obstacle.enabled => {
-                let o = Obstacle {
-                    a: cfg.obstacle.a,
-                    k: cfg.obstacle.k,
-                    phi: cfg.obstacle.phi,
-                };
-                let s = Stream {
-                    nu: nu_mean,
-                    u: cfg.flow.u,
-                    m: granlift_engine::sim::MASS,
-                    d: 2.0 * granlift_engine::sim::RADIUS,
-                    e: first.restitution.grain_obstacle.exact,
-                };
-                let wrap = |source| SweepError::Theory {
-                    point: name.to_string(),
-                    source,
-                };
-                let p = dilute_force(&o, &s, 0.0).map_err(wrap)?;
-                let e = dilute_force(&o, &s, granlift_engine::sim::RADIUS).map_err(wrap)?;
-                Some((p.lift, p.drag, e.drag))
-            }
-            _ => None,
+        // The one theory-beside-a-run function: none (and so no ratio) for a shape it was not
+        // derived for, or a law without a closed-form restitution.
+        let stream = RunStream {
+            nu: nu.mean,
+            u: cfg.flow.u,
+            m: granlift_engine::sim::MASS,
+            d: 2.0 * granlift_engine::sim::RADIUS,
+            e: Some(first.restitution.grain_obstacle.exact),
         };
+        let theory = theory_beside(obstacle_of(cfg).as_ref(), &stream)
+            .map_err(|source| SweepError::Theory {
+                point: name.to_string(),
+                source,
+            })?
+            .theory;
         // The theory is ν times a constant: its relative error is ν's.
         let nu_rel = nu.mean.zip(nu.sem).map(|(m, s)| s / m);
         let lift = q(|s| &s.lift);
         let drag = q(|s| &s.drag);
         // Where the theory's lift vanishes by symmetry (φ = 0, −π/2, a circle) it is a
         // rounding residue, and no ratio is formed with it.
-        let theory_lift = theory
-            .map(|t| t.0)
-            .filter(|&l| theory.is_some_and(|t| l.abs() > 1e-9 * t.1.abs()));
+        let theory_lift = theory.and_then(|t| t.lift_for_ratio());
         let (lift_ratio, lift_ratio_sem) = ratio_with_error(lift, theory_lift, nu_rel);
-        let (drag_ratio, drag_ratio_sem) = ratio_with_error(drag, theory.map(|t| t.1), nu_rel);
+        let (drag_ratio, drag_ratio_sem) = ratio_with_error(drag, theory.map(|t| t.drag), nu_rel);
         let (sliding, contacts) = runs.iter().fold((0u64, 0u64), |(s, c), r| {
             (
                 s + r.diagnostics.sliding_contacts,
@@ -260,9 +253,9 @@ impl PointStats {
             drag_normal: q(|s| &s.drag_normal),
             drag_tangential: q(|s| &s.drag_tangential),
             nu,
-            theory_lift: theory.map(|t| t.0),
-            theory_drag: theory.map(|t| t.1),
-            theory_drag_enlarged: theory.map(|t| t.2),
+            theory_lift: theory.map(|t| t.lift),
+            theory_drag: theory.map(|t| t.drag),
+            theory_drag_enlarged: theory.map(|t| t.drag_enlarged),
             lift_ratio,
             lift_ratio_sem,
             drag_ratio,
@@ -282,6 +275,23 @@ impl PointStats {
             ad_ac_mean_vx: ad_vx.zip(ac_vx).and_then(|(a, b)| ratio(a, b)),
             ad_ac_mean_vy: ad_vy.zip(ac_vy).and_then(|(a, b)| ratio(a, b)),
         })
+    }
+}
+
+/// The obstacle of a run's configuration, as the engine builds it (`None` without one).
+fn obstacle_of(cfg: &Config) -> Option<Shape> {
+    let o = &cfg.obstacle;
+    let c = Point::new(0.5 * cfg.system.lx, 0.5 * cfg.system.ly);
+    if !o.enabled {
+        return None;
+    }
+    match o.shape {
+        ObstacleShape::Ellipse => Ellipse::from_aspect(o.a, o.k, c, o.phi)
+            .ok()
+            .map(Shape::Ellipse),
+        ObstacleShape::Rectangle => Rectangle::from_aspect(o.a, o.k, c, o.phi)
+            .ok()
+            .map(Shape::Rectangle),
     }
 }
 

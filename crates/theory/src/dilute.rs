@@ -175,8 +175,52 @@ pub fn dilute_force(
         });
     }
     let e = Ellipse::from_aspect(obstacle.a, obstacle.k, Point::origin(), obstacle.phi)?;
+    Ok(force_on(&e, stream, offset))
+}
+
+/// [`dilute_force`] for an ellipse already built (placed anywhere: the force does not depend
+/// on where its centre is; [`DiluteForce::points`] are those of the same ellipse centred at the
+/// origin). The stream and the offset are validated as by [`dilute_force`]; the ellipse is
+/// checked against the same ranges (`a ≤ 10⁶`, `|φ| ≤ 1000`). An ellipse built by
+/// `Ellipse::from_aspect(a, k, centre, φ)` gives the bits of `dilute_force` for
+/// `Obstacle { a, k, phi: φ }`.
+///
+/// ```
+/// use granlift_geom::{Ellipse, Point};
+/// use granlift_theory::{dilute_force, dilute_force_on, Obstacle, Stream};
+/// let s = Stream::PAPER_FIG2;
+/// let e = Ellipse::from_aspect(10.0, 0.5, Point::new(50.0, 50.0), -0.7).unwrap();
+/// let here = dilute_force_on(&e, &s, 0.0).unwrap();
+/// let there = dilute_force(&Obstacle { a: 10.0, k: 0.5, phi: -0.7 }, &s, 0.0).unwrap();
+/// assert_eq!(here, there);
+/// ```
+pub fn dilute_force_on(
+    ellipse: &Ellipse,
+    stream: &Stream,
+    offset: f64,
+) -> Result<DiluteForce, TheoryError> {
+    stream.validate()?;
+    Obstacle {
+        a: ellipse.a(),
+        k: ellipse.k(),
+        phi: ellipse.phi(),
+    }
+    .validate()?;
+    if !(offset.is_finite() && offset >= 0.0) {
+        return Err(TheoryError::OutOfRange {
+            name: "offset",
+            value: offset,
+            expected: ">= 0",
+        });
+    }
+    let e = Ellipse::new(ellipse.a(), ellipse.b(), Point::origin(), ellipse.phi())?;
+    Ok(force_on(&e, stream, offset))
+}
+
+/// The quadrature of [`dilute_force`] for a validated ellipse centred at the origin.
+fn force_on(e: &Ellipse, stream: &Stream, offset: f64) -> DiluteForce {
     let (a, b) = (e.a(), e.b());
-    let (sp, cp) = obstacle.phi.sin_cos();
+    let (sp, cp) = e.phi().sin_cos();
     let integrand = |t: f64| {
         let (st, ct) = t.sin_cos();
         let (lx, ly) = (b * ct, a * st);
@@ -194,7 +238,7 @@ pub fn dilute_force(
     };
     let ad = part(t_d, t_a);
     let ac = part(t_a, t_c);
-    Ok(DiluteForce {
+    DiluteForce {
         lift: ad[1] + ac[1],
         drag: ad[0] + ac[0],
         lift_ad: ad[1],
@@ -202,7 +246,7 @@ pub fn dilute_force(
         drag_ad: ad[0],
         drag_ac: ac[0],
         points: e.extremal_points(),
-    })
+    }
 }
 
 /// The same force integrated over the normal angle θ ∈ [π/2, 3π/2] with the radius of curvature

@@ -15,12 +15,18 @@
 //! against the circle's closed form, the flat-plate limit, symmetries, a second
 //! parametrisation (by the normal angle θ) and the paper's own α-form with geom's θ–α mapping.
 //!
+//! [`beside::theory_beside`] is the one place that decides whether the theory applies to a run
+//! (its obstacle shape, its contact law) and evaluates it at the run's measured ν: summary.json,
+//! sweeps and the paper reproduction all use it.
+//!
 //! This crate depends on `granlift-geom` only: it is the engine's independent oracle.
 
+pub mod beside;
 pub mod dilute;
 pub mod quadrature;
 
-pub use dilute::{dilute_force, paper_phis, DiluteForce, Obstacle, Stream};
+pub use beside::{theory_beside, Beside, RunStream, TheoryBeside};
+pub use dilute::{dilute_force, dilute_force_on, paper_phis, DiluteForce, Obstacle, Stream};
 
 /// Errors from the theory.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
