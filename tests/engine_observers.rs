@@ -137,3 +137,27 @@ fn built_in_profiles_and_arcs_are_observers_of_the_same_contacts() {
         assert_eq!(m.arcs, arcs, "{threads} thread(s)");
     }
 }
+
+/// The engine's contact events are an observer a user can attach on their own: a fresh
+/// `ContactEvents` watching the whole run (thermalisation included) counts the contacts and
+/// the sliding ones exactly as the engine's, on one thread and on two with slabs.
+#[test]
+fn a_users_contact_events_equal_the_engines() {
+    use granlift::engine::measure::ContactEvents;
+    for (threads, reorder) in [(1, false), (2, true)] {
+        let mut sim = Simulation::new(config(threads, reorder)).unwrap();
+        let mut mine = ContactEvents::default();
+        sim.run_observing(&mut mine).unwrap();
+        let m = sim.measurements();
+        assert!(
+            m.events.contacts > 20,
+            "too few contacts to test: {}",
+            m.events.contacts
+        );
+        assert_eq!(
+            (mine.contacts, mine.sliding),
+            (m.events.contacts, m.events.sliding),
+            "{threads} thread(s)"
+        );
+    }
+}

@@ -379,6 +379,22 @@ impl Config {
         c
     }
 
+    /// A small, short run for examples, doc-tests and first tries (a second or so): 300
+    /// grains in a 36 × 30 box past an ellipse with a = 4, 200 thermalisation and 1000
+    /// measured steps in blocks of 250, every other key at its default.
+    ///
+    /// ```
+    /// let c = granlift_engine::Config::small();
+    /// assert!(c.validate().is_ok());
+    /// assert_eq!((c.system.n, c.run.measure_steps), (300, 1000));
+    /// ```
+    pub fn small() -> Self {
+        let mut c = Self::default();
+        (c.system.n, c.system.lx, c.system.ly, c.obstacle.a) = (300, 36.0, 30.0, 4.0);
+        (c.run.thermal_steps, c.run.measure_steps, c.run.block) = (200, 1_000, 250);
+        c
+    }
+
     /// Parses a JSON document.
     pub fn from_json_str(s: &str) -> Result<Self, EngineError> {
         let de = &mut serde_json::Deserializer::from_str(s);

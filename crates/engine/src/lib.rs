@@ -67,6 +67,7 @@ pub mod stepping;
 
 pub use config::{BoundaryX, BoundaryY, Config, ContactLawKind};
 pub use measure::observe::{BlockEnd, Observer, ObstacleContact, ObstacleForce};
+pub use measure::stats::Estimate;
 pub use measure::summary::Summary;
 pub use sim::Simulation;
 pub use state::particles::{Particles, ParticlesMut};

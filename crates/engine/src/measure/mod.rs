@@ -383,11 +383,24 @@ impl Observer for ArcStats {
 }
 
 /// The step's contacts are collected; the end of the step matches them with the last
-/// step's.
+/// step's. Attached by a user (to [`crate::Simulation::run_observed`] and its variants) it
+/// counts what the engine's own counts: the engine closes its step in the force loop, a
+/// user's closes it in [`Observer::on_step`], and counts only measured steps, forgetting the
+/// contacts of unmeasured ones, so that a contact in progress when measurement starts counts
+/// as new, as the engine's does.
 impl Observer for ContactEvents {
     #[inline]
     fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
         self.now.push((c.grain, c.sliding));
+    }
+
+    fn on_step(&mut self, sim: &crate::Simulation) {
+        if sim.is_measuring() {
+            self.end_step();
+        } else {
+            self.now.clear();
+            self.ongoing.clear();
+        }
     }
 }
 

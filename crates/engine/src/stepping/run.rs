@@ -207,6 +207,33 @@ impl Simulation {
         self.run_observed(progress, stop, hooks, &mut [])
     }
 
+    /// The run of the configuration ([`Simulation::run`]) with one observer watching every
+    /// step, thermalisation included ([`Simulation::is_measuring`] tells which), and its
+    /// summary: the simplest way to add a measurement of one's own.
+    ///
+    /// ```
+    /// use granlift_engine::{Config, Observer, ObstacleContact, Simulation};
+    /// #[derive(Default)]
+    /// struct Hits(u64); // obstacle contact-steps
+    /// impl Observer for Hits {
+    ///     fn on_obstacle_contact(&mut self, _: &ObstacleContact) {
+    ///         self.0 += 1;
+    ///     }
+    /// }
+    /// let mut sim = Simulation::new(Config::small())?;
+    /// let mut hits = Hits::default();
+    /// let summary = sim.run_observing(&mut hits)?;
+    /// assert!(hits.0 > summary.diagnostics.obstacle_contacts); // thermalisation too
+    /// # Ok::<(), granlift_engine::EngineError>(())
+    /// ```
+    pub fn run_observing(
+        &mut self,
+        observer: &mut dyn Observer,
+    ) -> Result<crate::Summary, EngineError> {
+        let (wall, _) = self.run_observed(&mut |_| {}, &|| false, &mut [], &mut [observer])?;
+        self.summary(wall)
+    }
+
     /// [`Simulation::run_with`] with `observers` watching every step ([`crate::measure::observe`]).
     pub fn run_observed(
         &mut self,
