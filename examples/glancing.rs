@@ -18,11 +18,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             .ok_or(format!("`{arg}`: want KEY=VALUE"))?;
         match key {
             "law" => {
-                law = match value {
-                    "hooke" => ContactLawKind::Hooke,
-                    "hooke_history" => ContactLawKind::HookeHistory,
-                    _ => return Err(format!("law `{value}`: hooke or hooke_history").into()),
-                }
+                law = ContactLawKind::from_name(value).ok_or_else(|| {
+                    let names: Vec<_> = ContactLawKind::ALL.map(ContactLawKind::name).into();
+                    format!("law `{value}`: one of {}", names.join(", "))
+                })?
             }
             "speed" => speed = value.parse()?,
             "impact" => impact = value.parse()?,

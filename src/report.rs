@@ -73,13 +73,16 @@ pub fn theory_note(s: &Summary) -> Option<String> {
 }
 
 /// The theory for the run `s` summarises, at its measured ν; `None` without an obstacle,
-/// without a sample of ν, or for an obstacle other than the ellipse.
+/// without a sample of ν, for an obstacle other than the ellipse, or for a contact law without
+/// a closed-form restitution.
 pub fn theory_beside(s: &Summary) -> Result<Option<TheoryReport>, TheoryError> {
     let cfg = &s.config;
-    let (true, ObstacleShape::Ellipse, Some(nu)) = (
+    // No theory for a contact law without a closed-form restitution (its `e` is null).
+    let (true, ObstacleShape::Ellipse, Some(nu), Some(e)) = (
         cfg.obstacle.enabled,
         cfg.obstacle.shape,
         s.upstream_area_fraction,
+        s.restitution.grain_obstacle.exact,
     ) else {
         return Ok(None);
     };
@@ -93,7 +96,7 @@ pub fn theory_beside(s: &Summary) -> Result<Option<TheoryReport>, TheoryError> {
         u: cfg.flow.u,
         m: MASS,
         d: 2.0 * RADIUS,
-        e: s.restitution.grain_obstacle.exact,
+        e,
     };
     let p = dilute_force(&o, &stream, 0.0)?;
     let q = dilute_force(&o, &stream, RADIUS)?;

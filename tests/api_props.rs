@@ -109,7 +109,7 @@ fn finite(s: &Summary) -> Result<(), String> {
         ("max_overlap_grain", Some(d.max_overlap_grain)),
         ("max_overlap_obstacle", Some(d.max_overlap_obstacle)),
         ("max_insertion_overlap", Some(d.max_insertion_overlap)),
-        ("restitution", Some(s.restitution.grain_obstacle.exact)),
+        ("restitution", s.restitution.grain_obstacle.exact),
     ]);
     match nums.iter().find(|(_, v)| v.is_some_and(|x| !x.is_finite())) {
         Some((n, v)) => Err(format!("{n} = {v:?}")),

@@ -119,6 +119,7 @@ fn lammps_like(law: &str, speed: f64, b: f64, spin: f64) -> [f64; 6] {
                 arm_j: n * r,
                 m_eff: 0.5 * m,
                 m_t_over_dt: f64::INFINITY,
+                r_eff: 0.5 * r,
             };
             let body = |k: usize| BodyVelocity {
                 v: v[k],

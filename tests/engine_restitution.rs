@@ -4,6 +4,7 @@
 
 use granlift::contact::restitution::{restitution, RestitutionFormula};
 use granlift::engine::collide::{head_on, Collision, Target};
+use granlift::engine::ContactLawKind;
 
 #[test]
 fn engine_restitution_matches_closed_forms() {
@@ -20,9 +21,10 @@ fn engine_restitution_matches_closed_forms() {
                     dt: 1e-5,
                     speed: 10.0,
                     target,
+                    law: ContactLawKind::Hooke,
                 };
                 let fine = head_on(&c).unwrap();
-                assert_eq!(fine.exact, exact);
+                assert_eq!(fine.exact, Some(exact));
                 assert!(
                     (fine.measured - exact).abs() < 2e-4,
                     "{target:?} γ={gamma_n} clip={clip}: {} vs {exact}",
@@ -50,6 +52,7 @@ fn engine_restitution_matches_closed_forms() {
         dt: 1e-5,
         speed: 10.0,
         target: Target::Obstacle,
+        law: ContactLawKind::Hooke,
     };
     assert!((head_on(&c).unwrap().measured - 0.539).abs() < 1e-3);
 }

@@ -42,6 +42,11 @@ pub struct ContactGeometry {
     /// Tangential effective mass over the time step, `m_t/Δt`; `f64::INFINITY` disables the
     /// no-reversal guard.
     pub m_t_over_dt: f64,
+    /// Effective radius `R_eff = r_i r_j/(r_i + r_j)` of the surfaces at the contact (`r_i`
+    /// against a flat surface, `r_i ρ/(r_i + ρ)` against a fixed body of local radius of
+    /// curvature ρ); read only by a law whose force depends on it
+    /// ([`crate::Model::USES_CURVATURE`]).
+    pub r_eff: f64,
 }
 
 impl ContactGeometry {
@@ -79,6 +84,7 @@ impl ContactGeometry {
             arm_j: normal * (r_j - 0.5 * overlap),
             m_eff,
             m_t_over_dt,
+            r_eff: r_i * r_j / sum,
         })
     }
 
@@ -87,6 +93,8 @@ impl ContactGeometry {
     /// `normal` the surface's outward unit normal at its closest point, and `arm_j` the lever
     /// arm of the surface body from its reference centre to its closest point. `None` when
     /// `distance ≥ r`. A centre behind the surface still gets a finite force along `normal`.
+    /// The surface is taken as flat (`r_eff = r`); [`ContactGeometry::with_curvature`] sets
+    /// its curvature.
     #[inline]
     pub fn disk_surface(
         distance: f64,
@@ -107,7 +115,28 @@ impl ContactGeometry {
             arm_j: arm_j + normal * (0.5 * overlap),
             m_eff: m,
             m_t_over_dt,
+            r_eff: r,
         })
+    }
+
+    /// The contact of a disk of radius `r` with a surface of local radius of curvature `rho`
+    /// (convex, `f64::INFINITY` for flat) instead of a flat one: `r_eff = r ρ/(r + ρ)`.
+    ///
+    /// ```
+    /// use granlift_contact::{ContactGeometry, Vector};
+    /// let g = ContactGeometry::disk_surface(0.4, Vector::new(1.0, 0.0), Vector::zeros(), 0.5, 1.0, 1.0).unwrap();
+    /// assert_eq!(g.r_eff, 0.5);
+    /// assert_eq!(g.with_curvature(0.5, f64::INFINITY).r_eff, 0.5);
+    /// assert_eq!(g.with_curvature(0.5, 0.5).r_eff, 0.25);
+    /// ```
+    #[inline]
+    pub fn with_curvature(self, r: f64, rho: f64) -> Self {
+        let r_eff = if rho.is_finite() {
+            r * rho / (r + rho)
+        } else {
+            r
+        };
+        Self { r_eff, ..self }
     }
 }
 

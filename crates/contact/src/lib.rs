@@ -2,6 +2,10 @@
 //! tangential force or its history variant with a tangential spring (LAMMPS
 //! `gran/hooke/history`), and the restitution coefficient they imply (docs/model.md).
 //!
+//! A law is an evaluator ([`Model`], [`model`]): a type that owns its parameters and gives its
+//! force, energy, name, per-contact state, restitution and resolution; [`laws`] holds the
+//! laws and names them ([`LawKind`], [`Law`]) for the engine.
+//!
 //! Everything here is a pure function of immutable inputs: a validated [`ContactLaw`], a
 //! [`ContactGeometry`] describing one contact and the two bodies' [`BodyVelocity`]; out comes a
 //! [`ContactForce`]. The same code path serves disk–disk, disk–ellipse and disk–wall contacts:
@@ -15,13 +19,15 @@
 pub mod history;
 pub mod kernel;
 pub mod law;
+pub mod laws;
 pub mod model;
 pub mod restitution;
 
 pub use history::contact_force_history;
 pub use kernel::{contact_force, BodyVelocity, ContactForce, ContactGeometry};
 pub use law::{ContactLaw, NormalLaw, TangentialLaw};
-pub use model::{Model, SpringHistory, Viscous};
+pub use laws::*;
+pub use model::{Model, Pair, Resolution, Restitution, Texts};
 
 /// 2D vector in `f64`.
 pub type Vector = nalgebra::Vector2<f64>;
@@ -62,6 +68,24 @@ pub enum ContactError {
         gamma_n: f64,
         /// The critical damping rate `2√(κ/m_eff)`.
         critical: f64,
+    },
+    /// A parameter given to a law that has no use for it.
+    #[error("contact parameter `{name}` = {value} does not apply to the `{law}` law")]
+    Unused {
+        /// Parameter name.
+        name: &'static str,
+        /// Offending value.
+        value: f64,
+        /// The law's name.
+        law: &'static str,
+    },
+    /// A parameter the law needs is missing.
+    #[error("the `{law}` law needs contact parameter `{name}`")]
+    Missing {
+        /// Parameter name.
+        name: &'static str,
+        /// The law's name.
+        law: &'static str,
     },
     /// A restitution coefficient outside `(0, 1]`, or below what the law can deliver.
     #[error("restitution e = {e} is outside the range ({min}, 1] this contact law can deliver")]

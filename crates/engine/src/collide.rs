@@ -5,13 +5,14 @@
 //! ellipse's leftmost point A head-on at speed `V`. The measured restitution is
 //! `e = −(relative normal velocity after)/(before)`. At Δt = 0.001 it depends on where within a
 //! step the contact starts, so the collision is repeated for [`PHASES`] evenly spaced start
-//! offsets; `measured` is their mean, with the spread beside it.
+//! offsets; `measured` is their mean, with the spread beside it. Any contact law
+//! (`contact.law`), with γ_n in the law's own damping convention (LAMMPS'); the closed forms
+//! beside the measurement are the law's, where it has them.
 
-use crate::config::{BoundaryX, Config};
+use crate::config::{BoundaryX, Config, ContactLawKind, GRAIN_GRAIN};
 use crate::sim::{Simulation, RADIUS};
 use crate::state::particles::Particles;
 use crate::EngineError;
-use granlift_contact::restitution::{restitution, RestitutionFormula};
 use serde::{Deserialize, Serialize};
 
 /// Number of contact-start phases sampled.
@@ -42,6 +43,9 @@ pub struct Collision {
     pub speed: f64,
     /// What is hit.
     pub target: Target,
+    /// The contact law (`contact.law`; κ_t its default 2κ/7 for a history law).
+    #[serde(default)]
+    pub law: ContactLawKind,
 }
 
 /// Measured and closed-form restitution.
@@ -53,10 +57,10 @@ pub struct CollisionResult {
     pub measured_min: f64,
     /// Largest measured value.
     pub measured_max: f64,
-    /// Exact damped-oscillator value (follows `clip`).
-    pub exact: f64,
-    /// Silbert's approximation.
-    pub approx: f64,
+    /// Exact damped-oscillator value (follows `clip`); `None` for a law without a closed form.
+    pub exact: Option<f64>,
+    /// Silbert's approximation; `None` for a law without a closed form.
+    pub approx: Option<f64>,
     /// Reduced mass of the contact.
     pub m_eff: f64,
     /// Steps the contact lasted (first phase).
@@ -72,6 +76,7 @@ fn base_config(c: &Collision) -> Config {
     cfg.contact.kappa = c.kappa;
     cfg.contact.gamma_n = Some(c.gamma_n);
     cfg.contact.clip = c.clip;
+    cfg.contact.law = c.law;
     cfg.run.dt = c.dt;
     cfg.obstacle.enabled = c.target == Target::Obstacle;
     cfg.obstacle.a = 5.0;
@@ -96,8 +101,10 @@ pub fn head_on(c: &Collision) -> Result<CollisionResult, EngineError> {
             reason: "must be a finite number > 0",
         });
     }
+    let cfg = base_config(c);
+    let law = cfg.law()?;
     // Steps per contact: the run ends after the contact, whose length is about t_c.
-    let t_c = std::f64::consts::PI / (c.kappa / 0.5).sqrt();
+    let t_c = law.resolution(&GRAIN_GRAIN, c.speed).contact_time;
     if c.dt.is_finite() && c.dt > 0.0 && t_c / c.dt > 1e6 {
         return Err(EngineError::InvalidConfig {
             field: "dt",
@@ -105,25 +112,16 @@ pub fn head_on(c: &Collision) -> Result<CollisionResult, EngineError> {
             reason: "is so small that a contact would take more than 10^6 steps",
         });
     }
-    let cfg = base_config(c);
     let m_eff = match c.target {
         Target::Disk => 0.5,
         Target::Obstacle => 1.0,
     };
-    let wrap = |source| EngineError::Contact {
-        field: "contact.gamma_n",
-        source,
-    };
-    let exact =
-        restitution(c.kappa, c.gamma_n, m_eff, RestitutionFormula::Exact, c.clip).map_err(wrap)?;
-    let approx = restitution(
-        c.kappa,
-        c.gamma_n,
-        m_eff,
-        RestitutionFormula::Approx,
-        c.clip,
-    )
-    .map_err(wrap)?;
+    let closed = law
+        .restitution(m_eff)
+        .map_err(|source| EngineError::Contact {
+            field: "contact.gamma_n",
+            source,
+        })?;
     let mut values = Vec::with_capacity(PHASES);
     let mut contact_steps = 0;
     for k in 0..PHASES {
@@ -153,8 +151,8 @@ pub fn head_on(c: &Collision) -> Result<CollisionResult, EngineError> {
         measured: mean,
         measured_min: values.iter().cloned().fold(f64::MAX, f64::min),
         measured_max: values.iter().cloned().fold(f64::MIN, f64::max),
-        exact,
-        approx,
+        exact: closed.map(|r| r.exact),
+        approx: closed.map(|r| r.approx),
         m_eff,
         contact_steps,
     })

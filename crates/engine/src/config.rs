@@ -12,15 +12,15 @@
 //! | `obstacle.a` | major semi-axis a (d); the rectangle's long half-side | 10 |
 //! | `obstacle.k` | aspect ratio k = b/a ∈ (0, 1] | 0.8 |
 //! | `obstacle.phi` | tilt φ (rad) of the major axis from +x | −π/4 |
-//! | `contact.kappa` | spring constant κ | 50000 |
-//! | `contact.gamma_n` | normal damping rate γ_n (damping γ_n m_eff v_n) | 10 |
-//! | `contact.e` | grain–grain restitution instead of γ_n (exact formula, m_eff = m/2) | — |
+//! | `contact.kappa` | normal spring constant κ (its units depend on `contact.law`: see "Contact laws") | 50000 |
+//! | `contact.gamma_n` | normal damping rate γ_n (damping γ_n m_eff v_n for the linear laws; each law's convention under "Contact laws") | 10 |
+//! | `contact.e` | grain–grain restitution instead of γ_n (exact formula, m_eff = m/2; only for a law with a closed-form restitution) | — |
 //! | `contact.gamma_t` | tangential damping rate γ_t | 0.1 |
 //! | `contact.mu` | Coulomb coefficient μ | 1 |
 //! | `contact.clip` | clip the normal force at zero | false |
 //! | `contact.tangential_guard` | cap friction so it cannot reverse sliding within a step (the `hooke` law only) | true |
-//! | `contact.law` | `"hooke"` (viscous friction, LAMMPS `gran/hooke`) or `"hooke_history"` (a tangential spring κ_t on each contact's elastic displacement, capped by Coulomb, LAMMPS `gran/hooke/history`; docs/model.md) | `"hooke"` |
-//! | `contact.kappa_t` | tangential spring constant κ_t of `"hooke_history"` (only with that law) | 2κ/7 |
+//! | `contact.law` | the contact law, by the name it has under "Contact laws" (docs/model.md) | `"hooke"` |
+//! | `contact.kappa_t` | tangential spring constant κ_t of a history law (only with one) | 2κ/7 |
 //! | `flow.u` | stream speed U | 10 |
 //! | `flow.f` | reinsertion u_y uniform in [−fU, fU] | 0.1 |
 //! | `flow.boundary_x` | `"reinsert"` or `"periodic"` | `"reinsert"` |
@@ -166,42 +166,23 @@ pub struct ContactConfig {
     /// Limit friction so it cannot reverse the sliding velocity within one step (the
     /// viscous law only).
     pub tangential_guard: bool,
-    /// The tangential law: viscous, or with a spring on each contact's history.
+    /// The contact law ([`granlift_contact::laws`]).
     pub law: ContactLawKind,
-    /// Tangential spring constant κ_t of [`ContactLawKind::HookeHistory`]; `None`: 2κ/7, as
-    /// LAMMPS' `gran/hooke/history` with `Kt = NULL`.
+    /// Tangential spring constant κ_t of a history law ([`ContactLawKind::keeps_history`]);
+    /// `None`: 2κ/7, as LAMMPS' `gran/hooke/history` with `Kt = NULL`.
     pub kappa_t: Option<f64>,
 }
 
-/// `contact.law`: which tangential force law the contacts follow (docs/model.md).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
-#[serde(rename_all = "snake_case")]
-pub enum ContactLawKind {
-    /// `|F_t| = min(γ_t m_eff |v_t|, μ|F_n|)`, LAMMPS `gran/hooke` (the paper's).
-    #[default]
-    Hooke,
-    /// `F_t = −(κ_t ξ + γ_t m_eff v_t)` capped at `μ|F_n|`, with the elastic tangential
-    /// displacement `ξ` kept per contact, LAMMPS `gran/hooke/history`.
-    HookeHistory,
-}
-
-impl ContactLawKind {
-    /// The name used in configuration files.
-    pub fn name(self) -> &'static str {
-        match self {
-            ContactLawKind::Hooke => "hooke",
-            ContactLawKind::HookeHistory => "hooke_history",
-        }
-    }
-}
+/// `contact.law`: which contact law the contacts follow (docs/model.md), named in
+/// [`granlift_contact::laws`].
+pub use granlift_contact::LawKind as ContactLawKind;
 
 impl ContactConfig {
-    /// κ_t of the history law (given, or 2κ/7); `None` for the viscous law.
+    /// κ_t of a history law (given, or 2κ/7); `None` for a law without tangential spring.
     pub fn kappa_t(&self) -> Option<f64> {
-        match self.law {
-            ContactLawKind::Hooke => None,
-            ContactLawKind::HookeHistory => Some(self.kappa_t.unwrap_or(2.0 * self.kappa / 7.0)),
-        }
+        self.law
+            .keeps_history()
+            .then(|| self.kappa_t.unwrap_or(2.0 * self.kappa / 7.0))
     }
 }
 
@@ -340,6 +321,20 @@ fn path_error<E: std::fmt::Display>(e: serde_path_to_error::Error<E>) -> EngineE
     }
 }
 
+/// A grain–grain contact of two disks (diameter 1, mass 1, disk inertia) for the law's checks.
+pub(crate) const GRAIN_GRAIN: granlift_contact::Pair = granlift_contact::Pair {
+    m_eff: 0.5,
+    r_eff: 0.25,
+    inv_m_t: 6.0,
+};
+
+/// A grain–obstacle (or wall) contact for the law's checks, the surface taken as flat.
+pub(crate) const GRAIN_OBSTACLE: granlift_contact::Pair = granlift_contact::Pair {
+    m_eff: 1.0,
+    r_eff: 0.5,
+    inv_m_t: 3.0,
+};
+
 fn invalid(field: &'static str, value: impl ToString, reason: &'static str) -> EngineError {
     EngineError::InvalidConfig {
         field,
@@ -402,6 +397,25 @@ impl Config {
         c
     }
 
+    /// The contact law of this configuration with its parameters (`contact.*`); an error
+    /// names the key whose value the law refuses.
+    pub fn law(&self) -> Result<granlift_contact::Law, EngineError> {
+        let c = &self.contact;
+        let contact = |source| EngineError::Contact {
+            field: "contact",
+            source,
+        };
+        let normal =
+            granlift_contact::NormalLaw::new(c.kappa, self.gamma_n()?, c.clip).map_err(contact)?;
+        let tangential = match c.kappa_t() {
+            None => granlift_contact::TangentialLaw::new(c.gamma_t, c.mu),
+            Some(kt) => granlift_contact::TangentialLaw::with_spring(c.gamma_t, c.mu, kt),
+        }
+        .map_err(contact)?;
+        granlift_contact::Law::new(c.law, granlift_contact::ContactLaw { normal, tangential })
+            .map_err(contact)
+    }
+
     /// The damping rate γ_n in force: given directly, or from the grain–grain restitution `e`
     /// by the exact formula with `m_eff = m/2`; 10 when neither is given.
     pub fn gamma_n(&self) -> Result<f64, EngineError> {
@@ -412,17 +426,21 @@ impl Config {
                 "give either contact.gamma_n or contact.e, not both",
             )),
             (Some(g), None) => Ok(g),
-            (None, Some(e)) => granlift_contact::restitution::gamma_n_for(
-                e,
-                self.contact.kappa,
-                0.5,
-                granlift_contact::restitution::RestitutionFormula::Exact,
-                self.contact.clip,
-            )
-            .map_err(|source| EngineError::Contact {
-                field: "contact.e",
-                source,
-            }),
+            (None, Some(e)) => self
+                .contact
+                .law
+                .gamma_n_for(e, self.contact.kappa, 0.5, self.contact.clip)
+                .map_err(|source| EngineError::Contact {
+                    field: "contact.e",
+                    source,
+                })?
+                .ok_or_else(|| {
+                    invalid(
+                        "contact.e",
+                        e,
+                        "has no closed form to give gamma_n under this contact.law: give contact.gamma_n instead",
+                    )
+                }),
             (None, None) => Ok(10.0),
         }
     }
@@ -493,26 +511,26 @@ impl Config {
             }
         }
         let g = self.gamma_n()?;
-        // Against a fixed body m_eff = m = 1: the dashpot must stay underdamped there too.
-        let crit = 2.0 * c.kappa.sqrt();
-        if g >= crit {
-            return Err(invalid(
-                "contact.gamma_n",
-                g,
-                "is at or above critical damping 2*sqrt(kappa*m) for grain-obstacle contacts",
-            ));
-        }
         non_negative("contact.gamma_t", c.gamma_t)?;
         non_negative("contact.mu", c.mu)?;
         if let Some(kt) = c.kappa_t {
-            if c.law != ContactLawKind::HookeHistory {
+            if !c.law.keeps_history() {
                 return Err(invalid(
                     "contact.kappa_t",
                     kt,
-                    "applies only with contact.law = \"hooke_history\" (the hooke law has no tangential spring)",
+                    "applies only with a contact.law that has a tangential spring (a history law)",
                 ));
             }
             positive("contact.kappa_t", kt)?;
+        }
+        let law = self.law()?;
+        let texts = law.texts();
+        // Against a fixed body m_eff = m = 1: the dashpot must stay underdamped there too.
+        let at_u = |pair| law.resolution(&pair, self.flow.u);
+        if let Some(crit) = at_u(GRAIN_OBSTACLE).critical_gamma_n {
+            if g >= crit {
+                return Err(invalid("contact.gamma_n", g, texts.critical_reason));
+            }
         }
         let f = &self.flow;
         if !(f.u.is_finite() && f.u > 0.0) {
@@ -525,11 +543,14 @@ impl Config {
         non_negative("flow.f", f.f)?;
         let r = &self.run;
         positive("run.dt", r.dt)?;
-        // At least four steps per undamped grain-grain contact (ω₀ = √(2κ/m)); the paper's
-        // Δt = 0.001 gives ten.
-        let t_c = std::f64::consts::PI / (2.0 * c.kappa).sqrt();
+        // At least four steps per undamped contact at the stream speed, grain–grain or
+        // grain–obstacle, whichever is shorter (the linear laws: grain–grain, ω₀ = √(2κ/m); the
+        // paper's Δt = 0.001 gives ten).
+        let t_c = at_u(GRAIN_GRAIN)
+            .contact_time
+            .min(at_u(GRAIN_OBSTACLE).contact_time);
         if r.dt > t_c / 4.0 {
-            return Err(invalid("run.dt", r.dt, "is above a quarter of the grain-grain contact time pi/sqrt(2 kappa/m); contacts would be unresolved"));
+            return Err(invalid("run.dt", r.dt, texts.dt_reason));
         }
         if r.measure_steps < 1 {
             return Err(invalid(

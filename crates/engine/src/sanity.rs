@@ -21,11 +21,14 @@
 //! | `failed_insertions` | reinsertions without a free place, over all | 0 | 0.01 | 0 |
 //! | `upstream_exits` | grains leaving upstream, over those leaving downstream (with grain–grain contacts on; in the ideal stream they leave upstream by design) | 0 | 0.01 | 0 |
 //!
+//! The quantities that depend on the contact law (impact overlap, steps per contact, the
+//! tangential spring's swing) are the law's own ([`granlift_contact::Model::resolution`], at
+//! the stream speed U); the formulas above are those of the linear laws.
+//!
 //! A run with an error finding is not *valid* (`summary.json`: `"valid": false`).
 
-use crate::config::Config;
+use crate::config::{Config, GRAIN_GRAIN, GRAIN_OBSTACLE};
 use crate::measure::Diagnostics;
-use crate::sim::MASS;
 use serde::{Deserialize, Serialize};
 
 /// How serious a finding is.
@@ -88,19 +91,28 @@ fn check(
 /// The checks that need only the configuration (validated).
 pub fn before(cfg: &Config) -> Vec<Finding> {
     let mut out = Vec::new();
-    let (u, f, dt, kappa) = (cfg.flow.u, cfg.flow.f, cfg.run.dt, cfg.contact.kappa);
+    let (u, f, dt) = (cfg.flow.u, cfg.flow.f, cfg.run.dt);
     let drift = u * (1.0 + f) * dt;
     check(&mut out, "drift_per_step", drift, (0.05, 0.2), |_| {
         format!("the fastest grain moves {} d per step (U(1 + f)Δt): contacts start too deep and grains can pass through each other; lower run.dt or flow.u", num(drift))
     });
+    // The configuration is validated, so its law builds; the law's checks need it.
+    let Ok(law) = cfg.law() else {
+        return out;
+    };
+    let texts = law.texts();
+    let (grain, obstacle) = (
+        law.resolution(&GRAIN_GRAIN, u),
+        law.resolution(&GRAIN_OBSTACLE, u),
+    );
     if cfg.obstacle.enabled || cfg.flow.grain_grain {
-        let depth = u * (1.0 / kappa).sqrt();
+        let depth = obstacle.max_overlap;
         check(&mut out, "impact_overlap", depth, (0.1, 0.3), |_| {
-            format!("an impact at U = {} on the obstacle overlaps it by about {} d (U√(m/κ)): the spring is too soft for the stream; raise contact.kappa or lower flow.u", num(u), num(depth))
+            format!("an impact at U = {} on the obstacle overlaps it by about {} d ({}): the spring is too soft for the stream; raise contact.kappa or lower flow.u", num(u), num(depth), texts.impact_overlap)
         });
     }
     // Fewer steps per contact is worse: checked the other way round.
-    let steps = std::f64::consts::PI / (2.0 * kappa).sqrt() / dt;
+    let steps = grain.contact_time / dt;
     if steps < 8.0 {
         out.push(Finding {
             code: "contact_steps".into(),
@@ -110,10 +122,10 @@ pub fn before(cfg: &Config) -> Vec<Finding> {
             message: format!("a grain–grain contact lasts only {steps:.1} steps: the collision and its restitution are coarsely resolved; lower run.dt"),
         });
     }
-    if let Some(kt) = cfg.contact.kappa_t() {
+    if let (Some(kt), Some(omega_t)) = (cfg.contact.kappa_t(), grain.tangential_frequency) {
         // A sticking grain–grain contact oscillates tangentially at ω_t = √(κ_t/m_t), with the
         // tangential mass 1/m_t = 2(1/m + R²/I) = 6/m; the leapfrog is unstable for ω_t Δt > 2.
-        let omega_dt = (6.0 * kt / MASS).sqrt() * dt;
+        let omega_dt = omega_t * dt;
         let steps = std::f64::consts::PI / omega_dt;
         let severity = if omega_dt >= 2.0 {
             Some(Severity::Error)
@@ -128,7 +140,7 @@ pub fn before(cfg: &Config) -> Vec<Finding> {
                 severity,
                 value: steps,
                 limit: 8.0,
-                message: format!("a sticking contact's tangential spring (contact.kappa_t = {}) swings in {steps:.1} steps (π√(m/6κ_t)/Δt; unstable below π/2): lower contact.kappa_t or run.dt", num(kt)),
+                message: format!("a sticking contact's tangential spring (contact.kappa_t = {}) swings in {steps:.1} steps ({}): lower contact.kappa_t or run.dt", num(kt), texts.tangential_steps),
             });
         }
     }

@@ -18,7 +18,7 @@ use crate::state::State;
 use crate::stepping::ballistic::Ballistic;
 use crate::stepping::kick_drift::half_kick;
 use crate::EngineError;
-use granlift_contact::ContactLaw;
+use granlift_contact::Law;
 use granlift_geom::{Ellipse, Obstacle as _, Shape};
 use serde::{Deserialize, Serialize};
 
@@ -243,8 +243,8 @@ impl Simulation {
         self.nlist.invalidate();
         self.compute_forces(false);
     }
-    /// The number of contacts whose tangential history the `"hooke_history"` law holds (those
-    /// that touched at the last step); 0 for the `"hooke"` law.
+    /// The number of contacts whose tangential history a history law holds (those that
+    /// touched at the last step); 0 for a law without history.
     pub fn history_contacts(&self) -> usize {
         self.state.history.len()
     }
@@ -256,8 +256,8 @@ impl Simulation {
     pub fn obstacle(&self) -> Option<&Ellipse> {
         self.scene.obstacle().and_then(Shape::as_ellipse)
     }
-    /// The contact law in force.
-    pub fn law(&self) -> &ContactLaw {
+    /// The contact law in force, with its parameters (`law.params()`).
+    pub fn law(&self) -> &Law {
         self.scene.law()
     }
     /// The threads this simulation steps on (its pool's, `run.threads`; 1 without a pool).

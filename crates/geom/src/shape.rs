@@ -24,6 +24,13 @@ pub trait Obstacle {
     fn closest_point(&self, p: Point) -> ClosestPoint;
     /// `m` points around the boundary, counter-clockwise, for a closed outline.
     fn outline(&self, m: usize) -> Vec<Point>;
+    /// The local radius of curvature ρ of the boundary at its point `q` (a point of
+    /// [`Obstacle::closest_point`]); `f64::INFINITY` where it is flat, the default (a contact
+    /// law that depends on the curvature takes the effective radius `r ρ/(r + ρ)` from it).
+    fn radius_of_curvature(&self, q: Point) -> f64 {
+        let _ = q;
+        f64::INFINITY
+    }
     /// Whether the paper's arcs and its dilute-stream theory (both for the ellipse) apply.
     fn is_ellipse(&self) -> bool;
     /// The arc of a contact with outward normal `n`: the upstream faces (`n_x < 0`) split by
@@ -57,6 +64,14 @@ impl Obstacle for Ellipse {
     }
     fn is_ellipse(&self) -> bool {
         true
+    }
+    /// `ρ = a² b² (x'²/a⁴ + y'²/b⁴)^{3/2}` at the local point `(x', y')` of `q`: `b²/a` at
+    /// the ends of the major axis, `a²/b` at those of the minor, `a` for a circle.
+    fn radius_of_curvature(&self, q: Point) -> f64 {
+        let l = self.point_to_local(q);
+        let (a2, b2) = (self.a() * self.a(), self.b() * self.b());
+        let s = l.x * l.x / (a2 * a2) + l.y * l.y / (b2 * b2);
+        a2 * b2 * s * s.sqrt()
     }
 }
 
@@ -137,5 +152,12 @@ impl Obstacle for Shape {
     }
     fn is_ellipse(&self) -> bool {
         matches!(self, Shape::Ellipse(_))
+    }
+    #[inline]
+    fn radius_of_curvature(&self, q: Point) -> f64 {
+        match self {
+            Shape::Ellipse(s) => Obstacle::radius_of_curvature(s, q),
+            Shape::Rectangle(s) => Obstacle::radius_of_curvature(s, q),
+        }
     }
 }

@@ -195,8 +195,9 @@ impl PointStats {
             .collect();
         let nu = Quantity::of(&nu_values, &[]);
         let cfg = &first.config;
-        let theory = match nu.mean {
-            Some(nu_mean) if cfg.obstacle.enabled => {
+        // No theory for a contact law without a closed-form restitution.
+        let theory = match (nu.mean, first.restitution.grain_obstacle.exact) {
+            (Some(nu_mean), Some(e)) if cfg.obstacle.enabled => {
                 let o = Obstacle {
                     a: cfg.obstacle.a,
                     k: cfg.obstacle.k,
@@ -207,7 +208,7 @@ impl PointStats {
                     u: cfg.flow.u,
                     m: granlift_engine::sim::MASS,
                     d: 2.0 * granlift_engine::sim::RADIUS,
-                    e: first.restitution.grain_obstacle.exact,
+                    e,
                 };
                 let wrap = |source| SweepError::Theory {
                     point: name.to_string(),

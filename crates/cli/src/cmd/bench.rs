@@ -98,7 +98,7 @@ fn time_case(large: bool, gamma_n: f64, args: &BenchArgs) -> anyhow::Result<Row>
     Ok(Row {
         case: if large { "large" } else { "small" },
         // The γ_n the runs used, after any --set.
-        gamma_n: sims[0].law().normal.gamma_n(),
+        gamma_n: sims[0].law().params().normal.gamma_n(),
         n,
         threads,
         steps: args.steps,

@@ -1,8 +1,9 @@
 //! `granlift collide`: the restitution the engine's integrator delivers in a head-on
 //! collision, beside the closed forms.
 
+use clap::builder::PossibleValuesParser;
 use clap::{Args, ValueEnum};
-use granlift_contact::restitution::{gamma_n_for, RestitutionFormula};
+use granlift_contact::LawKind;
 use granlift_engine::collide::{head_on, Collision, Target};
 use std::process::ExitCode;
 
@@ -19,7 +20,8 @@ pub enum Against {
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct CollideArgs {
-    /// Normal damping rate γ_n (damping force γ_n m_eff v_n) [default: 10].
+    /// Normal damping rate γ_n, in the law's convention as LAMMPS' (γ_n m_eff v_n for the
+    /// linear laws) [default: 10].
     #[arg(long, conflicts_with = "e")]
     gamma_n: Option<f64>,
     /// Target restitution instead of γ_n, converted with the exact formula for this pair.
@@ -40,6 +42,9 @@ pub struct CollideArgs {
     /// Clip the normal force at zero.
     #[arg(long)]
     clip: bool,
+    /// The contact law (`contact.law`; a history law with κ_t = 2κ/7).
+    #[arg(long, default_value = "hooke", value_parser = PossibleValuesParser::new(LawKind::ALL.map(LawKind::name)))]
+    law: String,
     /// Print JSON.
     #[arg(long)]
     json: bool,
@@ -56,9 +61,18 @@ pub fn run(args: &CollideArgs) -> anyhow::Result<ExitCode> {
     } else {
         1.0
     };
+    let law = LawKind::from_name(&args.law)
+        .ok_or_else(|| anyhow::anyhow!("unknown contact law `{}`", args.law))?;
     let gamma_n = match (args.gamma_n, args.e) {
         (Some(g), _) => g,
-        (None, Some(e)) => gamma_n_for(e, args.kappa, m_eff, RestitutionFormula::Exact, args.clip)?,
+        (None, Some(e)) => law
+            .gamma_n_for(e, args.kappa, m_eff, args.clip)?
+            .ok_or_else(|| {
+                anyhow::anyhow!(
+                    "--e: the {} law has no closed-form restitution to convert it with; give --gamma-n",
+                    law.name()
+                )
+            })?,
         (None, None) => 10.0,
     };
     let c = Collision {
@@ -68,6 +82,7 @@ pub fn run(args: &CollideArgs) -> anyhow::Result<ExitCode> {
         dt: args.dt,
         speed: args.speed,
         target,
+        law,
     };
     let r = head_on(&c)?;
     if args.json {
@@ -76,19 +91,22 @@ pub fn run(args: &CollideArgs) -> anyhow::Result<ExitCode> {
             "exact": r.exact, "approx": r.approx, "m_eff": r.m_eff, "contact_steps": r.contact_steps,
             "gamma_n": gamma_n, "kappa": args.kappa, "dt": args.dt, "speed": args.speed,
             "against": format!("{:?}", args.against).to_lowercase(), "clip": args.clip,
+            "law": law.name(),
         });
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else {
         println!(
-            "head-on collision against {:?} (m_eff = {}), kappa = {}, gamma_n = {}, dt = {}, speed = {}{}",
-            args.against, r.m_eff, args.kappa, gamma_n, args.dt, args.speed, if args.clip { ", clipped" } else { "" }
+            "head-on collision against {:?} (m_eff = {}), {} law, kappa = {}, gamma_n = {} (damping {}), dt = {}, speed = {}{}",
+            args.against, r.m_eff, law.name(), args.kappa, gamma_n, law.damping(), args.dt, args.speed, if args.clip { ", clipped" } else { "" }
         );
         println!("measured e = {:.6}  (range {:.6} .. {:.6} over contact-start phases, {} steps in contact)", r.measured, r.measured_min, r.measured_max, r.contact_steps);
-        println!("exact    e = {:.6}", r.exact);
-        println!(
-            "approx   e = {:.6}  (Silbert: exp(-gamma_n t_c/2), undamped t_c)",
-            r.approx
-        );
+        match (r.exact, r.approx) {
+            (Some(exact), Some(approx)) => {
+                println!("exact    e = {exact:.6}");
+                println!("approx   e = {approx:.6}  (Silbert: exp(-gamma_n t_c/2), undamped t_c)");
+            }
+            _ => println!("no closed-form restitution for the {} law", law.name()),
+        }
     }
     Ok(ExitCode::SUCCESS)
 }

@@ -13,18 +13,18 @@ use crate::measure::stats::{estimate_with_mean, Estimate};
 use crate::measure::{ArcSums, Diagnostics};
 use crate::sim::{Simulation, MASS};
 use crate::EngineError;
-use granlift_contact::restitution::{restitution, RestitutionFormula};
 use serde::{Deserialize, Serialize};
 
-/// Restitution of one kind of contact.
+/// Restitution of one kind of contact; `exact` and `approx` are `None` (`null`) for a law
+/// without a closed-form restitution ([`granlift_contact::Model::restitution`]).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct PairRestitution {
     /// Reduced mass of the pair.
     pub m_eff: f64,
     /// Exact damped-oscillator value (follows `contact.clip`).
-    pub exact: f64,
+    pub exact: Option<f64>,
     /// Silbert et al.'s approximation `exp(−γ_n t_c/2)`, undamped `t_c`.
-    pub approx: f64,
+    pub approx: Option<f64>,
 }
 
 /// Restitution coefficients of the contact law in force.
@@ -178,18 +178,19 @@ impl Simulation {
         let comp = |k| estimate_with_mean(&m.forces.component(k), m.forces.mean(k));
         let cfg = &self.config;
         let c = &cfg.contact;
-        let g = self.scene.law().normal.gamma_n();
+        let law = self.scene.law();
+        let g = law.params().normal.gamma_n();
         let pair = |m_eff: f64| -> Result<PairRestitution, EngineError> {
-            let wrap = |source| EngineError::Contact {
-                field: "contact.gamma_n",
-                source,
-            };
+            let r = law
+                .restitution(m_eff)
+                .map_err(|source| EngineError::Contact {
+                    field: "contact.gamma_n",
+                    source,
+                })?;
             Ok(PairRestitution {
                 m_eff,
-                exact: restitution(c.kappa, g, m_eff, RestitutionFormula::Exact, c.clip)
-                    .map_err(wrap)?,
-                approx: restitution(c.kappa, g, m_eff, RestitutionFormula::Approx, c.clip)
-                    .map_err(wrap)?,
+                exact: r.map(|r| r.exact),
+                approx: r.map(|r| r.approx),
             })
         };
         let rest = RestitutionReport {

@@ -13,10 +13,10 @@
 
 pub mod boundaries;
 
-use crate::config::{Config, ContactLawKind, ObstacleShape};
+use crate::config::{Config, ObstacleShape};
 use crate::sim::MASS;
 use crate::EngineError;
-use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
+use granlift_contact::Law;
 use granlift_geom::{Ellipse, Point, Rectangle, Shape};
 use serde::{Deserialize, Serialize};
 
@@ -24,19 +24,16 @@ use serde::{Deserialize, Serialize};
 /// are private: it is built only by [`Scene::new`], so it always follows from a configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Scene {
-    kind: ContactLawKind,
-    law: ContactLaw,
+    /// Serialised as its kind and parameters (the fields `kind`, `law` of format 4).
+    law: Law,
     obstacle: Option<Shape>,
     guard: (f64, f64),
 }
 
 impl Scene {
-    /// Which law (`contact.law`): names its type for the force loops.
-    pub(crate) fn kind(&self) -> ContactLawKind {
-        self.kind
-    }
-    /// The contact law's parameters (`contact.*`).
-    pub(crate) fn law(&self) -> &ContactLaw {
+    /// The contact law with its parameters (`contact.*`), whose type the force loops are
+    /// compiled for (`granlift_contact::for_law!`).
+    pub(crate) fn law(&self) -> &Law {
         &self.law
     }
     /// The obstacle, if there is one (`obstacle.*`), centred in the box.
@@ -53,16 +50,7 @@ impl Scene {
     /// the contact law or the obstacle refuses.
     pub(crate) fn new(config: &Config) -> Result<Self, EngineError> {
         let c = &config.contact;
-        let contact = |source| EngineError::Contact {
-            field: "contact",
-            source,
-        };
-        let normal = NormalLaw::new(c.kappa, config.gamma_n()?, c.clip).map_err(contact)?;
-        let tangential = match c.kappa_t() {
-            None => TangentialLaw::new(c.gamma_t, c.mu),
-            Some(kt) => TangentialLaw::with_spring(c.gamma_t, c.mu, kt),
-        }
-        .map_err(contact)?;
+        let law = config.law()?;
         let s = &config.system;
         let obstacle = if config.obstacle.enabled {
             let (o, c) = (&config.obstacle, Point::new(0.5 * s.lx, 0.5 * s.ly));
@@ -83,8 +71,7 @@ impl Scene {
             (f64::INFINITY, f64::INFINITY)
         };
         Ok(Self {
-            kind: c.law,
-            law: ContactLaw { normal, tangential },
+            law,
             obstacle,
             guard,
         })

@@ -79,11 +79,6 @@ impl ContactHistory {
         self.entries.len()
     }
 
-    /// `Σ |ξ|²` over the contacts held.
-    pub(crate) fn sum_squares(&self) -> f64 {
-        self.entries.iter().map(|(_, [x, y])| x * x + y * y).sum()
-    }
-
     /// Checks a restored table: keys sorted and unique, grain identities below `n`,
     /// displacements finite.
     pub(crate) fn check(&self, n: usize) -> Result<(), String> {

@@ -5,15 +5,13 @@
 //! Sums run in a fixed order (the list's pair order, then the fresh grains' pairs), so the
 //! result is a deterministic function of the state.
 
-use crate::config::{BoundaryY, ContactLawKind};
+use crate::config::BoundaryY;
 use crate::measure::observe::{Observer as _, ObstacleContact};
 use crate::neighbors::min_image;
 use crate::sim::{Simulation, RADIUS};
 use crate::state::history::{body_key, pair_key, ContactHistory, Entry};
 use crate::stepping::classify_args;
-use granlift_contact::{
-    BodyVelocity, ContactForce, ContactGeometry, Model, SpringHistory, Vector, Viscous,
-};
+use granlift_contact::{BodyVelocity, ContactForce, ContactGeometry, Model, Vector};
 use granlift_geom::{Obstacle as _, Point, Shape};
 
 /// The result of one grain–grain contact: forces on `i` (and `−` on `j`), torques, overlap.
@@ -40,16 +38,17 @@ pub(crate) struct HistoryView<'a> {
 }
 
 impl<'a> HistoryView<'a> {
-    /// The view of a simulation's `table` for one force evaluation, if its `law` keeps a
-    /// history (fields, not the simulation, so that the caller can still write the others).
+    /// The view of a simulation's `table` for one force evaluation, if its law keeps a
+    /// history (`keeps`; fields, not the simulation, so that the caller can still write the
+    /// others).
     fn of(
-        law: &granlift_contact::ContactLaw,
+        keeps: bool,
         table: &'a ContactHistory,
         ids: &'a [u32],
         dt: f64,
         update: bool,
     ) -> Option<Self> {
-        law.tangential.kappa_t().map(|_| Self {
+        keeps.then_some(Self {
             table,
             ids,
             dt,
@@ -62,7 +61,7 @@ impl<'a> HistoryView<'a> {
     #[inline]
     fn force<M: Model>(
         &self,
-        law: &granlift_contact::ContactLaw,
+        law: &M,
         g: &ContactGeometry,
         vi: &BodyVelocity,
         vj: &BodyVelocity,
@@ -70,7 +69,7 @@ impl<'a> HistoryView<'a> {
     ) -> (ContactForce, Entry) {
         let [sx, sy] = self.table.get(key);
         let xi = Vector::new(sign * sx, sign * sy);
-        let (f, xi) = M::force(law, g, vi, vj, xi, self.dt, self.update);
+        let (f, xi) = law.force(g, vi, vj, xi, self.dt, self.update);
         (f, (key, [sign * xi.x, sign * xi.y]))
     }
 }
@@ -80,30 +79,12 @@ impl<'a> HistoryView<'a> {
 macro_rules! history_view {
     ($sim:expr, $update:expr) => {
         HistoryView::of(
-            &$sim.scene.law(),
+            $sim.scene.law().keeps_history(),
             &$sim.state.history,
             &$sim.state.ids,
             $sim.config.run.dt,
             $update,
         )
-    };
-}
-
-/// Runs `$body` with `$m` the contact law's type ([`granlift_contact::Model`]) for the scene's
-/// `contact.law`: the one place where a law's name meets its type, so that a new law is its
-/// module in `granlift-contact` plus one arm here (and its name in `config::ContactLawKind`).
-macro_rules! for_model {
-    ($kind:expr, $m:ident => $body:expr) => {
-        match $kind {
-            ContactLawKind::Hooke => {
-                type $m = Viscous;
-                $body
-            }
-            ContactLawKind::HookeHistory => {
-                type $m = SpringHistory;
-                $body
-            }
-        }
     };
 }
 
@@ -113,10 +94,12 @@ fn writes(h: &Option<HistoryView<'_>>) -> bool {
     matches!(h, Some(h) if h.update)
 }
 
-/// What the grain–grain kernel needs besides the state.
+/// What the grain–grain kernel needs besides the state; `M` the contact law
+/// ([`granlift_contact::Model`]), a type, so that a law without per-contact state compiles to
+/// loops with no trace of the bookkeeping.
 #[derive(Clone, Copy)]
-struct PairKernel<'a> {
-    law: granlift_contact::ContactLaw,
+struct PairKernel<'a, M> {
+    law: M,
     lx: f64,
     ly: f64,
     px: bool,
@@ -126,14 +109,13 @@ struct PairKernel<'a> {
     history: Option<HistoryView<'a>>,
 }
 
-impl PairKernel<'_> {
+impl<M: Model> PairKernel<'_, M> {
     /// The contact of grains `i` and `j` (storage indices) at separation
     /// `(dx, dy) = r_i − r_j`, if they touch. The velocities
     /// are read only for a contact: most listed pairs do not touch, and their velocities would
-    /// be three more cache lines each. `M`: the contact law, a type, so that a law
-    /// without per-contact state compiles to loops with no trace of the bookkeeping.
+    /// be three more cache lines each.
     #[inline(always)]
-    fn force<M: Model>(
+    fn force(
         &self,
         i: usize,
         j: usize,
@@ -147,8 +129,8 @@ impl PairKernel<'_> {
         let g = ContactGeometry::disk_disk(Vector::new(dx, dy), RADIUS, RADIUS, 0.5, self.guard)?;
         let (vi, vj) = velocities();
         let (f, shear) = match (M::KEEPS_HISTORY, &self.history) {
-            (true, Some(h)) => h.force::<M>(&self.law, &g, &vi, &vj, pair_key(h.ids[i], h.ids[j])),
-            _ => (stateless::<M>(&self.law, &g, &vi, &vj), (0, [0.0; 2])),
+            (true, Some(h)) => h.force(&self.law, &g, &vi, &vj, pair_key(h.ids[i], h.ids[j])),
+            _ => (stateless(&self.law, &g, &vi, &vj), (0, [0.0; 2])),
         };
         Some(PairForce {
             fx: f.force.x,
@@ -176,7 +158,7 @@ fn body_velocity([vx, vy, om]: [&[f64]; 3], k: usize) -> BodyVelocity {
 /// loop of the slabs, [`owned_pairs`], does the same arithmetic; run over all grains it costs
 /// the default path 12 % more instructions (docs/performance.md), hence this second loop.
 fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
-    k: &PairKernel,
+    k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     pairs: &[(u32, u32)],
     p: &mut crate::state::particles::Particles,
@@ -208,7 +190,7 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
         }
         let dx = min_image(x[i] - x[j], k.lx, PX);
         let dy = min_image(y[i] - y[j], k.ly, PY);
-        if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
+        if let Some(r) = k.force(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             if write {
                 history.push(r.shear);
@@ -226,11 +208,11 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
 /// history of the contacts whose first grain it owns into its buffer of `history` (a pair
 /// across a slab boundary is evaluated by both slabs, identically, and written by one).
 fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
-    k: &PairKernel,
+    k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     p: &mut crate::state::particles::Particles,
     parallel: bool,
-    ob: Option<&ObstacleKernel>,
+    ob: Option<&ObstacleKernel<M>>,
     hits: &mut [Vec<ObstacleHit>],
     history: &mut [Vec<Entry>],
 ) -> f64 {
@@ -285,7 +267,7 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
             }
             let dx = min_image(x[i] - x[j], k.lx, PX);
             let dy = min_image(y[i] - y[j], k.ly, PY);
-            if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
+            if let Some(r) = k.force(i, j, dx, dy, || (velocity(i), velocity(j))) {
                 overlap = overlap.max(r.overlap);
                 if write && li < m {
                     history.push(r.shear);
@@ -304,7 +286,7 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
                 if nl.fresh[i] {
                     continue;
                 }
-                if let Some(h) = ob.hit::<M>(i, x[i], y[i], || [vx[i], vy[i], om[i]]) {
+                if let Some(h) = ob.hit(i, x[i], y[i], || [vx[i], vy[i], om[i]]) {
                     let l = i - b0;
                     fx[l] += h.grain[0];
                     fy[l] += h.grain[1];
@@ -340,7 +322,7 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
 /// per index, as in [`listed_pairs`].
 #[inline(always)]
 fn owned_pairs<const PX: bool, const PY: bool, M: Model>(
-    k: &PairKernel,
+    k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     list: &[(u32, u32)],
     [x, y, vx, vy, om]: [&[f64]; 5],
@@ -363,7 +345,7 @@ fn owned_pairs<const PX: bool, const PY: bool, M: Model>(
         }
         let dx = min_image(x[i] - x[j], k.lx, PX);
         let dy = min_image(y[i] - y[j], k.ly, PY);
-        if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
+        if let Some(r) = k.force(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             if let Some(h) = history.as_deref_mut() {
                 h.push(r.shear);
@@ -403,12 +385,12 @@ fn add_owned(
 /// evaluation's fallback).
 #[inline(always)]
 fn stateless<M: Model>(
-    law: &granlift_contact::ContactLaw,
+    law: &M,
     g: &ContactGeometry,
     vi: &BodyVelocity,
     vj: &BodyVelocity,
 ) -> ContactForce {
-    M::force(law, g, vi, vj, Vector::zeros(), 0.0, false).0
+    law.force(g, vi, vj, Vector::zeros(), 0.0, false).0
 }
 
 /// The contact of a grain of velocity `vi` with the fixed body `body` (a history code) by law
@@ -416,24 +398,21 @@ fn stateless<M: Model>(
 /// force.
 #[inline]
 fn fixed_body_force<M: Model>(
-    law: &granlift_contact::ContactLaw,
+    law: &M,
     g: &ContactGeometry,
     vi: &BodyVelocity,
     history: &Option<HistoryView<'_>>,
     (i, body): (usize, u32),
 ) -> (ContactForce, Entry) {
     match history {
-        Some(h) if M::KEEPS_HISTORY => h.force::<M>(
+        Some(h) if M::KEEPS_HISTORY => h.force(
             law,
             g,
             vi,
             &BodyVelocity::FIXED,
             (body_key(h.ids[i], body), 1.0),
         ),
-        _ => (
-            stateless::<M>(law, g, vi, &BodyVelocity::FIXED),
-            (0, [0.0; 2]),
-        ),
+        _ => (stateless(law, g, vi, &BodyVelocity::FIXED), (0, [0.0; 2])),
     }
 }
 
@@ -441,14 +420,14 @@ fn fixed_body_force<M: Model>(
 /// running maximum overlap, and for grains sorted into slabs the obstacle kernel (if the
 /// obstacle's contacts are to be found slab by slab) and one buffer of contacts per slab; the
 /// history entries' buffers, all grains' and one per slab.
-type GrainForceArgs<'a> = (
-    &'a PairKernel<'a>,
+type GrainForceArgs<'a, M> = (
+    &'a PairKernel<'a, M>,
     &'a crate::neighbors::VerletList,
     &'a [(u32, u32)],
     &'a mut crate::state::particles::Particles,
     bool,
     &'a mut f64,
-    Option<&'a ObstacleKernel<'a>>,
+    Option<&'a ObstacleKernel<'a, M>>,
     &'a mut [Vec<ObstacleHit>],
     (&'a mut Vec<Entry>, &'a mut [Vec<Entry>]),
 );
@@ -459,7 +438,7 @@ type GrainForceArgs<'a> = (
 /// the integrator in parallel: a pair loop split into chunks and summed in order was slower
 /// than one thread, docs/performance.md.)
 fn grain_forces<const PX: bool, const PY: bool, M: Model>(
-    (k, nl, pairs, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_>,
+    (k, nl, pairs, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_, M>,
 ) {
     let write = M::KEEPS_HISTORY && writes(&k.history);
     if !nl.bounds.is_empty() {
@@ -475,7 +454,7 @@ fn grain_forces<const PX: bool, const PY: bool, M: Model>(
     nl.fresh_pairs(|i, j| {
         let dx = min_image(p.x[i] - p.x[j], k.lx, PX);
         let dy = min_image(p.y[i] - p.y[j], k.ly, PY);
-        if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(p, i), velocity(p, j))) {
+        if let Some(r) = k.force(i, j, dx, dy, || (velocity(p, i), velocity(p, j))) {
             *max_overlap = max_overlap.max(r.overlap);
             if write {
                 history.push(r.shear);
@@ -499,9 +478,9 @@ fn add_pair(r: &PairForce, i: usize, j: usize, (fx, fy, tq): (&mut [f64], &mut [
 
 /// What the grain–obstacle contact needs besides the grain (docs/model.md: broad phase by the
 /// circumscribed circle, narrow phase by the closest point on the ellipse).
-pub(crate) struct ObstacleKernel<'a> {
+pub(crate) struct ObstacleKernel<'a, M> {
     e: Shape,
-    law: granlift_contact::ContactLaw,
+    law: M,
     guard: f64,
     reach2: f64,
     /// Whether the contacts feed the measurements.
@@ -537,10 +516,10 @@ pub(crate) struct ObstacleHit {
     tangential: f64,
 }
 
-impl<'a> ObstacleKernel<'a> {
+impl<'a, M: Model> ObstacleKernel<'a, M> {
     fn new(
         e: Shape,
-        law: granlift_contact::ContactLaw,
+        law: M,
         guard: f64,
         (measuring, observing): (bool, bool),
         history: Option<HistoryView<'a>>,
@@ -561,7 +540,7 @@ impl<'a> ObstacleKernel<'a> {
     /// `(vx, vy, ω)`, read only for a grain that passes the broad phase (most of the near list
     /// does not).
     #[inline]
-    fn hit<M: Model>(
+    fn hit(
         &self,
         i: usize,
         x: f64,
@@ -582,13 +561,19 @@ impl<'a> ObstacleKernel<'a> {
             1.0,
             self.guard,
         )?;
+        // The curvature only for a law that reads it (a constant: no trace in the others).
+        let g = if M::USES_CURVATURE {
+            g.with_curvature(RADIUS, e.radius_of_curvature(cp.point))
+        } else {
+            g
+        };
         let [vx, vy, om] = velocity();
         let vi = BodyVelocity {
             v: Vector::new(vx, vy),
             omega: om,
         };
         let body = (i, crate::state::history::OBSTACLE);
-        let (f, shear) = fixed_body_force::<M>(&self.law, &g, &vi, &self.history, body);
+        let (f, shear) = fixed_body_force(&self.law, &g, &vi, &self.history, body);
         // α and the arc, for the measurements or an observer.
         let (alpha, arc) = if self.measuring || self.observing {
             let v = cp.point - c;
@@ -625,14 +610,14 @@ impl<'a> ObstacleKernel<'a> {
 /// Grain `i`'s obstacle contact, if any, applied to it and recorded.
 #[inline]
 fn apply_hit<M: Model>(
-    ob: &ObstacleKernel,
+    ob: &ObstacleKernel<M>,
     p: &mut crate::state::particles::Particles,
     i: usize,
     meas: &mut crate::measure::Measurements,
     total: &mut [f64; 6],
     (log, history): (&mut Vec<ObstacleContact>, &mut Vec<Entry>),
 ) {
-    if let Some(h) = ob.hit::<M>(i, p.x[i], p.y[i], || [p.vx[i], p.vy[i], p.omega[i]]) {
+    if let Some(h) = ob.hit(i, p.x[i], p.y[i], || [p.vx[i], p.vy[i], p.omega[i]]) {
         p.fx[i] += h.grain[0];
         p.fy[i] += h.grain[1];
         p.torque[i] += h.grain[2];
@@ -649,11 +634,11 @@ fn apply_hit<M: Model>(
 /// watches (the grain named by its storage index, the step left for the caller to set); its
 /// history entry to `history` when the history law writes one.
 #[inline]
-fn record_hit(
+fn record_hit<M: Model>(
     meas: &mut crate::measure::Measurements,
     total: &mut [f64; 6],
     h: &ObstacleHit,
-    ob: &ObstacleKernel,
+    ob: &ObstacleKernel<M>,
     (log, history): (&mut Vec<ObstacleContact>, &mut Vec<Entry>),
 ) {
     if writes(&ob.history) {
@@ -731,20 +716,17 @@ impl Simulation {
         }
         let p = &mut self.state.p;
         let history = history_view!(self, stepping);
+        // The law, by value: its type is the force loops' (one arm per law).
+        let law = *self.scene.law();
         // Obstacle and wall contacts append theirs below.
         self.scratch.history_writes.clear();
         // Whether the obstacle contacts of the listed grains were found slab by slab.
         let mut by_slab = false;
         if self.config.flow.grain_grain {
-            let k = PairKernel {
-                law: *self.scene.law(),
-                lx: self.config.system.lx,
-                ly: self.config.system.ly,
-                px: self.config.flow.boundary_x == crate::config::BoundaryX::Periodic,
-                py: self.config.flow.boundary_y == BoundaryY::Periodic,
-                guard: self.scene.guard().0,
-                history,
-            };
+            let (lx, ly) = (self.config.system.lx, self.config.system.ly);
+            let px = self.config.flow.boundary_x == crate::config::BoundaryX::Periodic;
+            let py = self.config.flow.boundary_y == BoundaryY::Periodic;
+            let guard = self.scene.guard().0;
             let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
             let slabs = self.nlist.slabs.len();
             if self.scratch.obstacle_hits.len() != slabs {
@@ -753,19 +735,6 @@ impl Simulation {
             if self.scratch.slab_history.len() != slabs {
                 self.scratch.slab_history.resize_with(slabs, Vec::new);
             }
-            let ob = match self.scene.obstacle() {
-                Some(e) if slabs > 0 => {
-                    by_slab = true;
-                    Some(ObstacleKernel::new(
-                        *e,
-                        *self.scene.law(),
-                        self.scene.guard().1,
-                        (self.measuring, self.scratch.observing),
-                        history,
-                    ))
-                }
-                _ => None,
-            };
             // Periodicity and the contact law as compile-time parameters: no minimum-image
             // branch where a direction is not periodic, no history code for a law without.
             // The ballistic scheme evaluates only the pairs with an active grain.
@@ -774,25 +743,49 @@ impl Simulation {
             } else {
                 &self.nlist.pairs[..]
             };
-            let args = (
-                &k,
-                &self.nlist,
-                pairs,
-                &mut *p,
-                parallel,
-                &mut max_overlap,
-                ob.as_ref(),
-                &mut self.scratch.obstacle_hits[..],
-                (
-                    &mut self.scratch.history_writes,
-                    &mut self.scratch.slab_history[..],
-                ),
-            );
-            for_model!(self.scene.kind(), M => match (k.px, k.py) {
-                (false, false) => grain_forces::<false, false, M>(args),
-                (false, true) => grain_forces::<false, true, M>(args),
-                (true, false) => grain_forces::<true, false, M>(args),
-                (true, true) => grain_forces::<true, true, M>(args),
+            granlift_contact::for_law!(law, l => {
+                let k = PairKernel {
+                    law: l,
+                    lx,
+                    ly,
+                    px,
+                    py,
+                    guard,
+                    history,
+                };
+                let ob = match self.scene.obstacle() {
+                    Some(e) if slabs > 0 => {
+                        by_slab = true;
+                        Some(ObstacleKernel::new(
+                            *e,
+                            l,
+                            self.scene.guard().1,
+                            (self.measuring, self.scratch.observing),
+                            history,
+                        ))
+                    }
+                    _ => None,
+                };
+                let args = (
+                    &k,
+                    &self.nlist,
+                    pairs,
+                    &mut *p,
+                    parallel,
+                    &mut max_overlap,
+                    ob.as_ref(),
+                    &mut self.scratch.obstacle_hits[..],
+                    (
+                        &mut self.scratch.history_writes,
+                        &mut self.scratch.slab_history[..],
+                    ),
+                );
+                match (k.px, k.py) {
+                    (false, false) => grain_forces::<false, false, _>(args),
+                    (false, true) => grain_forces::<false, true, _>(args),
+                    (true, false) => grain_forces::<true, false, _>(args),
+                    (true, true) => grain_forces::<true, true, _>(args),
+                }
             });
             self.meas.diagnostics.max_overlap_grain = max_overlap;
             if ballistic {
@@ -806,12 +799,12 @@ impl Simulation {
         }
         self.state.obstacle_force = [0.0; 6];
         if let Some(&e) = self.scene.obstacle() {
-            for_model!(self.scene.kind(), M => self.obstacle_contacts::<M>(&e, by_slab, stepping));
+            granlift_contact::for_law!(law, l => self.obstacle_contacts(l, &e, by_slab, stepping));
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
-            for_model!(self.scene.kind(), M => self.wall_contacts::<M>(stepping, ballistic));
+            granlift_contact::for_law!(law, l => self.wall_contacts(l, stepping, ballistic));
         }
-        if stepping && self.scene.law().tangential.kappa_t().is_some() {
+        if stepping && law.keeps_history() {
             self.state.history.replace(&mut self.scratch.history_writes);
         }
     }
@@ -819,10 +812,10 @@ impl Simulation {
     /// The grain–obstacle contacts, in the order of the near-obstacle list and then of the
     /// fresh grains. `by_slab`: those of the listed grains were found and applied in the slab
     /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
-    fn obstacle_contacts<M: Model>(&mut self, e: &Shape, by_slab: bool, stepping: bool) {
+    fn obstacle_contacts<M: Model>(&mut self, law: M, e: &Shape, by_slab: bool, stepping: bool) {
         let history = history_view!(self, stepping);
         let flags = (self.measuring, self.scratch.observing);
-        let ob = ObstacleKernel::new(*e, *self.scene.law(), self.scene.guard().1, flags, history);
+        let ob = ObstacleKernel::new(*e, law, self.scene.guard().1, flags, history);
         let p = &mut self.state.p;
         let mut total = [0.0; 6];
         let nl = &self.nlist;
@@ -837,11 +830,11 @@ impl Simulation {
             }
         } else {
             for &i in nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]) {
-                apply_hit::<M>(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
+                apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
             }
         }
         for &i in &nl.fresh_list {
-            apply_hit::<M>(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
+            apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
         }
         if ob.observing {
             for c in log.iter_mut() {
@@ -867,9 +860,8 @@ impl Simulation {
     /// The grain–wall contacts, grain by grain in index order (the active grains in their
     /// order under the ballistic scheme: a ballistic grain is farther than `d/2 + skin/2`
     /// from the walls).
-    fn wall_contacts<M: Model>(&mut self, stepping: bool, ballistic: bool) {
+    fn wall_contacts<M: Model>(&mut self, law: M, stepping: bool, ballistic: bool) {
         let history = history_view!(self, stepping);
-        let law = self.scene.law();
         let guard = self.scene.guard().1;
         let ly = self.config.system.ly;
         let p = &mut self.state.p;
@@ -895,7 +887,7 @@ impl Simulation {
                 };
                 max_overlap = max_overlap.max(g.overlap);
                 let vi = body_velocity([&p.vx, &p.vy, &p.omega], i);
-                let (f, shear) = fixed_body_force::<M>(law, &g, &vi, &history, (i, body));
+                let (f, shear) = fixed_body_force(&law, &g, &vi, &history, (i, body));
                 p.fx[i] += f.force.x;
                 p.fy[i] += f.force.y;
                 p.torque[i] += f.torque_i;
@@ -917,46 +909,72 @@ impl Simulation {
 }
 
 impl Simulation {
-    /// Elastic energy `Σ ½ κ δ²` of all current grain–grain contacts (grain–obstacle and
-    /// grain–wall contacts included), for conservation checks, plus `Σ ½ κ_t |ξ|²` of the
-    /// tangential springs with the `"hooke_history"` law. Builds a cell list of its own.
+    /// Elastic energy of all current contacts (grain–grain, grain–obstacle and grain–wall),
+    /// each by the contact law's [`Model::energy`] (`½ κ δ²` for the linear laws, plus
+    /// `½ κ_t |ξ|²` of the tangential spring of a history law, with the displacement stored
+    /// for the contact), for conservation checks. Builds a cell list of its own.
     pub fn potential_energy(&self) -> f64 {
-        let kappa = self.scene.law().normal.kappa();
+        let law = *self.scene.law();
+        granlift_contact::for_law!(law, l => self.potential_energy_of(&l))
+    }
+
+    /// [`Simulation::potential_energy`] with the law `law`.
+    fn potential_energy_of<M: Model>(&self, law: &M) -> f64 {
         let diam = 2.0 * RADIUS;
-        let mut e = match self.scene.law().tangential.kappa_t() {
-            Some(kt) => 0.5 * kt * self.state.history.sum_squares(),
-            None => 0.0,
+        let (p, ids, table) = (&self.state.p, &self.state.ids, &self.state.history);
+        // The stored displacement of a contact, turned to the order asked for.
+        let shear = |(key, sign): (u64, f64)| {
+            let [sx, sy] = table.get(key);
+            Vector::new(sign * sx, sign * sy)
         };
+        let id = |i: usize| ids.get(i).copied().unwrap_or(i as u32);
+        let mut e = 0.0;
         if self.config.flow.grain_grain {
             let (s, flow) = (&self.config.system, &self.config.flow);
             let mut cells = crate::neighbors::cells::CellList::new(
-                self.state.p.len(),
+                p.len(),
                 s.lx,
                 s.ly,
                 diam,
                 flow.boundary_x == crate::config::BoundaryX::Periodic,
                 flow.boundary_y == BoundaryY::Periodic,
             );
-            cells.build(&self.state.p.x, &self.state.p.y);
-            cells.for_each_candidate(&self.state.p.x, &self.state.p.y, |_, _, dx, dy| {
-                let r2 = dx * dx + dy * dy;
-                if r2 < diam * diam {
-                    let d = diam - r2.sqrt();
-                    e += 0.5 * kappa * d * d;
+            cells.build(&p.x, &p.y);
+            cells.for_each_candidate(&p.x, &p.y, |i, j, dx, dy| {
+                let delta = Vector::new(dx, dy);
+                if let Some(g) = ContactGeometry::disk_disk(delta, RADIUS, RADIUS, 0.5, 1.0) {
+                    e += law.energy(&g, shear(pair_key(id(i), id(j))));
                 }
             });
         }
-        for i in 0..self.state.p.len() {
+        let fixed = |distance: f64, normal: Vector, arm: Vector| {
+            ContactGeometry::disk_surface(distance, normal, arm, RADIUS, 1.0, 1.0)
+        };
+        for i in 0..p.len() {
             if let Some(el) = self.scene.obstacle() {
-                let cp = el.closest_point(Point::new(self.state.p.x[i], self.state.p.y[i]));
-                if cp.distance < RADIUS {
-                    e += 0.5 * kappa * (RADIUS - cp.distance).powi(2);
+                let cp = el.closest_point(Point::new(p.x[i], p.y[i]));
+                if let Some(g) = fixed(cp.distance, cp.normal, cp.point - el.centre()) {
+                    let g = if M::USES_CURVATURE {
+                        g.with_curvature(RADIUS, el.radius_of_curvature(cp.point))
+                    } else {
+                        g
+                    };
+                    let key = body_key(id(i), crate::state::history::OBSTACLE);
+                    e += law.energy(&g, shear((key, 1.0)));
                 }
             }
             if self.config.flow.boundary_y == BoundaryY::Walls {
-                for dist in [self.state.p.y[i], self.config.system.ly - self.state.p.y[i]] {
-                    if dist < RADIUS {
-                        e += 0.5 * kappa * (RADIUS - dist).powi(2);
+                let walls = [
+                    (p.y[i], 1.0, crate::state::history::WALL_LOW),
+                    (
+                        self.config.system.ly - p.y[i],
+                        -1.0,
+                        crate::state::history::WALL_HIGH,
+                    ),
+                ];
+                for (dist, n, body) in walls {
+                    if let Some(g) = fixed(dist, Vector::new(0.0, n), Vector::zeros()) {
+                        e += law.energy(&g, shear((body_key(id(i), body), 1.0)));
                     }
                 }
             }
@@ -997,12 +1015,12 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use granlift_contact::ContactLaw;
+    use granlift_contact::{ContactLaw, Hooke, HookeHistory};
     use granlift_geom::{Ellipse, Rectangle};
 
-    fn kernel(px: bool) -> PairKernel<'static> {
+    fn kernel(px: bool) -> PairKernel<'static, Hooke> {
         PairKernel {
-            law: ContactLaw::paper(10.0).unwrap(),
+            law: Hooke::from_params(ContactLaw::paper(10.0).unwrap()).unwrap(),
             lx: 20.0,
             ly: 20.0,
             px,
@@ -1020,14 +1038,14 @@ mod tests {
         let still = || (BodyVelocity::FIXED, BodyVelocity::FIXED);
         for (dx, dy) in [(0.9, 0.0), (0.0, -0.95), (0.6, 0.6)] {
             let r = f64::hypot(dx, dy);
-            let f = k.force::<Viscous>(0, 1, dx, dy, still).unwrap();
+            let f = k.force(0, 1, dx, dy, still).unwrap();
             let want = 50_000.0 * (1.0 - r);
             assert!((f.fx - want * dx / r).abs() < 1e-9 && (f.fy - want * dy / r).abs() < 1e-9);
             assert_eq!((f.ti, f.tj), (0.0, 0.0));
             assert!((f.overlap - (1.0 - r)).abs() < 1e-15);
         }
-        assert!(k.force::<Viscous>(0, 1, 1.0, 0.0, still).is_none());
-        assert!(k.force::<Viscous>(0, 1, 0.8, 0.7, still).is_none());
+        assert!(k.force(0, 1, 1.0, 0.0, still).is_none());
+        assert!(k.force(0, 1, 0.8, 0.7, still).is_none());
     }
 
     /// With the history law, the pair seen as (i, j) or as (j, i) is the same contact: the
@@ -1035,20 +1053,23 @@ mod tests {
     /// entry written is the same.
     #[test]
     fn history_pair_is_the_same_contact_in_either_order() {
-        use granlift_contact::{NormalLaw, TangentialLaw};
-        let law = granlift_contact::ContactLaw {
-            normal: NormalLaw::new(5e4, 10.0, false).unwrap(),
-            tangential: TangentialLaw::with_spring(0.1, 1.0, 1e4).unwrap(),
-        };
+        use granlift_contact::NormalLaw;
+        let law =
+            HookeHistory::new(NormalLaw::new(5e4, 10.0, false).unwrap(), 0.1, 1.0, 1e4).unwrap();
         let mut table = ContactHistory::default();
         let (key, sign) = pair_key(7, 3);
         table.replace(&mut vec![(key, [sign * 0.001, sign * -0.002])]);
         let ids = [7, 3];
         for update in [false, true] {
+            let base = kernel(false);
             let k = PairKernel {
                 law,
-                history: Some(HistoryView::of(&law, &table, &ids, 1e-3, update).unwrap()),
-                ..kernel(false)
+                history: Some(HistoryView::of(true, &table, &ids, 1e-3, update).unwrap()),
+                lx: base.lx,
+                ly: base.ly,
+                px: base.px,
+                py: base.py,
+                guard: base.guard,
             };
             let (a, b) = (
                 BodyVelocity::FIXED,
@@ -1057,12 +1078,8 @@ mod tests {
                     omega: 2.0,
                 },
             );
-            let ij = k
-                .force::<SpringHistory>(0, 1, 0.6, 0.78, || (a, b))
-                .unwrap();
-            let ji = k
-                .force::<SpringHistory>(1, 0, -0.6, -0.78, || (b, a))
-                .unwrap();
+            let ij = k.force(0, 1, 0.6, 0.78, || (a, b)).unwrap();
+            let ji = k.force(1, 0, -0.6, -0.78, || (b, a)).unwrap();
             assert!((ij.fx + ji.fx).abs() < 1e-12 && (ij.fy + ji.fy).abs() < 1e-12);
             assert!((ij.ti - ji.tj).abs() < 1e-12 && (ij.tj - ji.ti).abs() < 1e-12);
             assert_eq!(ij.shear.0, ji.shear.0);
@@ -1071,12 +1088,10 @@ mod tests {
             // The stored displacement matters: without it the force is another.
             let empty = ContactHistory::default();
             let k0 = PairKernel {
-                history: Some(HistoryView::of(&law, &empty, &ids, 1e-3, update).unwrap()),
+                history: Some(HistoryView::of(true, &empty, &ids, 1e-3, update).unwrap()),
                 ..k
             };
-            let fresh = k0
-                .force::<SpringHistory>(0, 1, 0.6, 0.78, || (a, b))
-                .unwrap();
+            let fresh = k0.force(0, 1, 0.6, 0.78, || (a, b)).unwrap();
             assert!((fresh.fx - ij.fx).abs() > 1.0);
         }
     }
@@ -1095,7 +1110,7 @@ mod tests {
             nl.update(&p.x, &p.y, 1.0);
             let (k, mut overlap) = (kernel(periodic), 0.0);
             if periodic {
-                listed_pairs::<true, false, Viscous>(
+                listed_pairs::<true, false, Hooke>(
                     &k,
                     &nl,
                     &nl.pairs,
@@ -1107,7 +1122,7 @@ mod tests {
                 assert!((p.fx[0] - 50_000.0 * 0.2).abs() < 1e-9 && p.fx[1] == -p.fx[0]);
                 assert!((overlap - 0.2).abs() < 1e-12 && p.fy[0] == 0.0);
             } else {
-                listed_pairs::<false, false, Viscous>(
+                listed_pairs::<false, false, Hooke>(
                     &k,
                     &nl,
                     &nl.pairs,
@@ -1132,7 +1147,7 @@ mod tests {
         for s in shapes {
             let ob = ObstacleKernel::new(
                 s,
-                ContactLaw::paper(10.0).unwrap(),
+                Hooke::from_params(ContactLaw::paper(10.0).unwrap()).unwrap(),
                 f64::INFINITY,
                 (true, false),
                 None,
@@ -1140,7 +1155,7 @@ mod tests {
             // A point 0.4 out along the normal at the end of the major axis (a vertex of both).
             let n = Vector::new(0.3f64.cos(), 0.3f64.sin());
             let p = c + n * 4.4;
-            let h = ob.hit::<Viscous>(0, p.x, p.y, || [0.0; 3]).unwrap();
+            let h = ob.hit(0, p.x, p.y, || [0.0; 3]).unwrap();
             let want = 50_000.0 * (RADIUS - 0.4);
             assert!(
                 (h.grain[0] - want * n.x).abs() < 1e-6 && (h.grain[1] - want * n.y).abs() < 1e-6
@@ -1148,7 +1163,7 @@ mod tests {
             assert_eq!([h.on[0], h.on[1]], [-h.grain[0], -h.grain[1]]);
             assert!((h.outward[0] - n.x).abs() < 1e-12 && !h.inside);
             assert!(ob
-                .hit::<Viscous>(0, c.x + 4.6 * n.x, c.y + 4.6 * n.y, || [0.0; 3])
+                .hit(0, c.x + 4.6 * n.x, c.y + 4.6 * n.y, || [0.0; 3])
                 .is_none());
         }
     }
