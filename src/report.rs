@@ -72,7 +72,7 @@ pub fn beside(s: &Summary) -> Result<Beside, TheoryError> {
         u: cfg.flow.u,
         m: MASS,
         d: 2.0 * RADIUS,
-        e: Some(s.restitution.grain_obstacle.exact),
+        e: s.restitution.grain_obstacle.exact,
     };
     granlift_theory::theory_beside(obstacle_of(cfg).as_ref(), &stream)
 }

@@ -206,7 +206,7 @@ impl PointStats {
             u: cfg.flow.u,
             m: granlift_engine::sim::MASS,
             d: 2.0 * granlift_engine::sim::RADIUS,
-            e: Some(first.restitution.grain_obstacle.exact),
+            e: first.restitution.grain_obstacle.exact,
         };
         let theory = theory_beside(obstacle_of(cfg).as_ref(), &stream)
             .map_err(|source| SweepError::Theory {
