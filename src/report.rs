@@ -9,10 +9,8 @@
 //! `theory_beside`, the one function that sweeps and `granlift reproduce` use too: no theory,
 //! and a note saying why, for a shape it was not derived for.
 
-use granlift_engine::config::{Config, ObstacleShape};
 use granlift_engine::sim::{MASS, RADIUS};
 use granlift_engine::Summary;
-use granlift_geom::{Ellipse, Point, Rectangle, Shape};
 use granlift_theory::{Beside, RunStream, TheoryError};
 use serde::{Deserialize, Serialize};
 
@@ -46,23 +44,6 @@ impl RunReport {
     }
 }
 
-/// The obstacle of a run's configuration, as the engine builds it (`None` without one).
-fn obstacle_of(cfg: &Config) -> Option<Shape> {
-    let o = &cfg.obstacle;
-    let c = Point::new(0.5 * cfg.system.lx, 0.5 * cfg.system.ly);
-    if !o.enabled {
-        return None;
-    }
-    match o.shape {
-        ObstacleShape::Ellipse => Ellipse::from_aspect(o.a, o.k, c, o.phi)
-            .ok()
-            .map(Shape::Ellipse),
-        ObstacleShape::Rectangle => Rectangle::from_aspect(o.a, o.k, c, o.phi)
-            .ok()
-            .map(Shape::Rectangle),
-    }
-}
-
 /// The theory beside the run `s` summarises, or why there is none
 /// (`granlift_theory::theory_beside` at the run's measured ν and grain–obstacle restitution).
 pub fn beside(s: &Summary) -> Result<Beside, TheoryError> {
@@ -74,7 +55,7 @@ pub fn beside(s: &Summary) -> Result<Beside, TheoryError> {
         d: 2.0 * RADIUS,
         e: s.restitution.grain_obstacle.exact,
     };
-    granlift_theory::theory_beside(obstacle_of(cfg).as_ref(), &stream)
+    granlift_theory::theory_beside(cfg.obstacle_shape().ok().flatten().as_ref(), &stream)
 }
 
 /// Why the run `s` has no theory beside it, when that is a property of the run ([`beside`]).

@@ -28,10 +28,8 @@
 //! [`average_tables`] averages per-run tables (fields, profiles) row by row.
 
 use crate::SweepError;
-use granlift_engine::config::{Config, ObstacleShape};
 use granlift_engine::measure::stats::Estimate;
 use granlift_engine::Summary;
-use granlift_geom::{Ellipse, Point, Rectangle, Shape};
 use granlift_theory::{theory_beside, RunStream};
 use serde::Serialize;
 
@@ -208,7 +206,7 @@ impl PointStats {
             d: 2.0 * granlift_engine::sim::RADIUS,
             e: first.restitution.grain_obstacle.exact,
         };
-        let theory = theory_beside(obstacle_of(cfg).as_ref(), &stream)
+        let theory = theory_beside(cfg.obstacle_shape().ok().flatten().as_ref(), &stream)
             .map_err(|source| SweepError::Theory {
                 point: name.to_string(),
                 source,
@@ -275,23 +273,6 @@ impl PointStats {
             ad_ac_mean_vx: ad_vx.zip(ac_vx).and_then(|(a, b)| ratio(a, b)),
             ad_ac_mean_vy: ad_vy.zip(ac_vy).and_then(|(a, b)| ratio(a, b)),
         })
-    }
-}
-
-/// The obstacle of a run's configuration, as the engine builds it (`None` without one).
-fn obstacle_of(cfg: &Config) -> Option<Shape> {
-    let o = &cfg.obstacle;
-    let c = Point::new(0.5 * cfg.system.lx, 0.5 * cfg.system.ly);
-    if !o.enabled {
-        return None;
-    }
-    match o.shape {
-        ObstacleShape::Ellipse => Ellipse::from_aspect(o.a, o.k, c, o.phi)
-            .ok()
-            .map(Shape::Ellipse),
-        ObstacleShape::Rectangle => Rectangle::from_aspect(o.a, o.k, c, o.phi)
-            .ok()
-            .map(Shape::Rectangle),
     }
 }
 
