@@ -13,8 +13,11 @@ use std::collections::BTreeMap;
 
 const FILE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/golden/matrix_600.json");
 
-/// The cases: a name and the change from the golden base configuration.
-fn cases() -> Vec<(&'static str, fn(&mut Config))> {
+/// A case: a name and the change from the golden base configuration.
+type Case = (&'static str, fn(&mut Config));
+
+/// The cases.
+fn cases() -> Vec<Case> {
     vec![
         ("hooke", |_| {}),
         ("hooke_clip", |c| c.contact.clip = true),
