@@ -108,6 +108,7 @@ fn finite(s: &Summary) -> Result<(), String> {
     nums.extend([
         ("max_overlap_grain", Some(d.max_overlap_grain)),
         ("max_overlap_obstacle", Some(d.max_overlap_obstacle)),
+        ("max_overlap_wall", Some(d.max_overlap_wall)),
         ("max_insertion_overlap", Some(d.max_insertion_overlap)),
         ("restitution", Some(s.restitution.grain_obstacle.exact)),
     ]);

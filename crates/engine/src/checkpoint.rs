@@ -32,7 +32,7 @@ impl<'de> Deserialize<'de> for Simulation {
 }
 
 /// The format version written; a checkpoint of another version is refused.
-pub const VERSION: u32 = 4;
+pub const VERSION: u32 = 5;
 const MAGIC: &[u8; 8] = b"GRANLIFT";
 
 fn bad(reason: impl Into<String>) -> EngineError {

@@ -24,7 +24,7 @@
 //! | `flow.u` | stream speed U | 10 |
 //! | `flow.f` | reinsertion u_y uniform in [−fU, fU] | 0.1 |
 //! | `flow.boundary_x` | `"reinsert"` or `"periodic"` | `"reinsert"` |
-//! | `flow.boundary_y` | `"periodic"`, `"walls"` or `"reinsert"` (open) | `"periodic"` |
+//! | `flow.boundary_y` | the boundary across the flow, one of the values listed under "Boundaries" below the table | `"periodic"` |
 //! | `flow.grain_grain` | grain–grain contacts on (false: ideal stream) | true |
 //! | `run.dt` | time step Δt | 0.001 |
 //! | `run.thermal_steps` | steps before measuring | 20000 |
@@ -47,6 +47,7 @@
 //! The paper's full study uses `thermal_steps = 100000`, `measure_steps = 1000000`; the
 //! defaults are shorter so that a default run takes well under a minute.
 
+pub use crate::scene::boundary::{BoundaryX, BoundaryY};
 use crate::EngineError;
 use serde::{Deserialize, Serialize};
 
@@ -219,31 +220,6 @@ impl Default for ContactConfig {
             kappa_t: None,
         }
     }
-}
-
-/// Boundary along the flow.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BoundaryX {
-    /// Grains leaving at either edge are reinserted at the inlet.
-    Reinsert,
-    /// Periodic in x.
-    Periodic,
-}
-
-/// Boundary across the flow.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BoundaryY {
-    /// Periodic in y.
-    Periodic,
-    /// Flat rigid walls at y = 0 and y = L_Y (same contact law).
-    Walls,
-    /// Open: a grain leaving through y = 0 or y = L_Y is reinserted at the inlet, like one
-    /// leaving downstream. With the ideal stream this is the dilute-stream limit proper: in a
-    /// periodic box the grains reflected off the obstacle recirculate across y and strike it
-    /// again (see docs/model.md).
-    Reinsert,
 }
 
 /// `[flow]`.

@@ -23,7 +23,8 @@
 //! ```text
 //! config     the typed configuration and its validation; sanity: findings before a run
 //! scene      obstacle (a granlift_geom::Shape) and contact law, fixed for the run;
-//!            scene::boundaries: placement, periodic wrap, reinsertion at the inlet
+//!            scene::boundary: the boundaries as types (wrap, exit, wall, mirror);
+//!            scene::boundaries: placement, reinsertion at the inlet
 //! state      grains in storage order (state::particles), identities, generator, step
 //!            counter, per-contact history of the history law (state::history)
 //! neighbors  the Verlet list and its rebuild rule; neighbors::cells, neighbors::slabs

@@ -156,7 +156,16 @@ pub fn after(cfg: &Config, d: &Diagnostics) -> Vec<Finding> {
         d.max_overlap_obstacle,
         (0.1, 0.3),
         |_| {
-            format!("a grain overlapped the obstacle or a wall by {:.3} d: the impact is not resolved (U·Δt or U√(m/κ) too large)", d.max_overlap_obstacle)
+            format!("a grain overlapped the obstacle by {:.3} d: the impact is not resolved (U·Δt or U√(m/κ) too large)", d.max_overlap_obstacle)
+        },
+    );
+    check(
+        &mut out,
+        "wall_overlap",
+        d.max_overlap_wall,
+        (0.1, 0.3),
+        |_| {
+            format!("a grain overlapped a wall by {:.3} d: the impact is not resolved (U·Δt or U√(m/κ) too large)", d.max_overlap_wall)
         },
     );
     check(

@@ -8,7 +8,7 @@
 //! step reuses and a checkpoint does not keep. The stepping scheme that advances them is
 //! [`crate::stepping`].
 
-use crate::config::{BoundaryX, BoundaryY, Config};
+use crate::config::Config;
 use crate::measure::observe::{ObstacleContact, ObstacleForce};
 use crate::measure::{Fields, ForceBlocks, Measurements, Profiles};
 use crate::neighbors::VerletList;
@@ -177,14 +177,15 @@ impl Simulation {
             ..Default::default()
         };
         let obstacle = scene.obstacle();
+        let edges = crate::scene::boundary::Edges::of(&config);
         let mut nlist = VerletList::new(
             n,
             s.lx,
             s.ly,
             2.0 * RADIUS,
             config.run.skin,
-            config.flow.boundary_x == BoundaryX::Periodic,
-            config.flow.boundary_y == BoundaryY::Periodic,
+            edges.x.periodic,
+            edges.y.periodic,
             config.flow.grain_grain,
             obstacle.map(|e| (e.centre().x, e.centre().y, e.circumradius() + RADIUS)),
         );
@@ -360,6 +361,7 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::config::{BoundaryX, BoundaryY};
 
     /// A grain with nothing to touch flies straight: its velocity and spin keep their bits
     /// and its position after n steps is x₀ + n v Δt (wrapped into the periodic box), the

@@ -237,7 +237,7 @@ pub struct Diagnostics {
     pub failed_insertions: u64,
     /// Largest grain–grain overlap seen, over d.
     pub max_overlap_grain: f64,
-    /// Largest grain–obstacle or grain–wall overlap seen, over d.
+    /// Largest grain–obstacle overlap seen, over d.
     pub max_overlap_obstacle: f64,
     /// Largest overlap created by a reinsertion, over d.
     pub max_insertion_overlap: f64,
@@ -249,6 +249,8 @@ pub struct Diagnostics {
     /// rebuild) found overlapping at a rebuild — a contact the scheme missed (expected 0).
     #[serde(default)]
     pub missed_contacts: u64,
+    /// Largest grain–wall overlap seen, over d (`flow.boundary_y = "walls"`).
+    pub max_overlap_wall: f64,
 }
 
 /// Grain–obstacle contacts as events. A contact begins at the first step a grain touches the

@@ -13,7 +13,7 @@
 //!
 //! Every draw comes from the simulation's seeded PCG64 stream, in a fixed order.
 
-use crate::config::{BoundaryX, BoundaryY};
+use crate::scene::boundary::Edges;
 use crate::sim::{Simulation, RADIUS};
 use crate::EngineError;
 use granlift_geom::Obstacle as _;
@@ -23,32 +23,22 @@ use rand::Rng;
 const PLACE_TRIES: usize = 100_000;
 
 impl Simulation {
+    /// The range of grain centres along y (`Boundary::centres` of the y boundary).
     fn y_range(&self) -> (f64, f64) {
-        let ly = self.config.system.ly;
-        match self.config.flow.boundary_y {
-            BoundaryY::Periodic | BoundaryY::Reinsert => (0.0, ly),
-            BoundaryY::Walls => (RADIUS, ly - RADIUS),
-        }
+        Edges::of(&self.config).y.centres
     }
 
     #[inline]
-    fn min_image_dy(&self, dy: f64) -> f64 {
-        crate::neighbors::min_image(
-            dy,
-            self.config.system.ly,
-            self.config.flow.boundary_y == BoundaryY::Periodic,
-        )
+    fn min_image_dy(&self, dy: f64, periodic: bool) -> f64 {
+        crate::neighbors::min_image(dy, self.config.system.ly, periodic)
     }
 
     pub(crate) fn place_initial(&mut self) -> Result<(), EngineError> {
         let s = self.config.system.clone();
         let n = s.n as usize;
-        let (y0, y1) = self.y_range();
-        let (x0, x1) = match self.config.flow.boundary_x {
-            BoundaryX::Periodic => (0.0, s.lx),
-            BoundaryX::Reinsert => (RADIUS, s.lx - RADIUS),
-        };
-        let periodic_x = self.config.flow.boundary_x == BoundaryX::Periodic;
+        let edges = Edges::of(&self.config);
+        let ((x0, x1), (y0, y1)) = (edges.x.centres, edges.y.centres);
+        let (periodic_x, periodic_y) = (edges.x.periodic, edges.y.periodic);
         // A placement grid of unit cells holding the grains placed so far (setup only).
         let gx = (s.lx.floor() as usize).max(1);
         let gy = (s.ly.floor() as usize).max(1);
@@ -80,7 +70,7 @@ impl Simulation {
                         } else {
                             nx
                         };
-                        let ny = if self.config.flow.boundary_y == BoundaryY::Periodic {
+                        let ny = if periodic_y {
                             ny.rem_euclid(gy as isize)
                         } else {
                             ny
@@ -95,7 +85,7 @@ impl Simulation {
                                 s.lx,
                                 periodic_x,
                             );
-                            let dy = self.min_image_dy(y - self.state.p.y[j]);
+                            let dy = self.min_image_dy(y - self.state.p.y[j], periodic_y);
                             if dx * dx + dy * dy < 4.0 * RADIUS * RADIUS {
                                 free = false;
                                 break 'search;
@@ -125,15 +115,16 @@ impl Simulation {
         Ok(())
     }
 
-    /// Reinserts the grains that left through a non-periodic edge (the periodic directions are
-    /// wrapped during the drift): lateral exits first, then those along x, each in index order.
+    /// Reinserts the grains that left through an edge they exit by (`Boundary::EXITS`; the
+    /// drift has done what the other boundaries do): lateral exits first, then those along x,
+    /// each in index order.
     /// The grains looked at come from the neighbour list's edge band when it is current (every
     /// grain outside the box is in it), else from all grains; sorted, they are visited in the
     /// same order either way, so the random draws and the result do not depend on the choice.
     pub(crate) fn apply_boundaries(&mut self) {
         let (lx, ly) = (self.config.system.lx, self.config.system.ly);
-        let lateral = self.config.flow.boundary_y == BoundaryY::Reinsert;
-        let along = self.config.flow.boundary_x == BoundaryX::Reinsert;
+        let edges = Edges::of(&self.config);
+        let (lateral, along) = (edges.y.exits, edges.x.exits);
         let mut exits = std::mem::take(&mut self.scratch.exits);
         exits.clear();
         {
@@ -194,6 +185,7 @@ impl Simulation {
                 .extend((0..x.len()).filter(|&j| near(j)).map(|j| j as u32)),
         }
         let (y0, y1) = self.y_range();
+        let periodic_y = Edges::of(&self.config).y.periodic;
         let mut best = (f64::MIN, 0.0);
         let tries = self.config.run.insert_tries as usize;
         let mut found = false;
@@ -203,7 +195,7 @@ impl Simulation {
             for &j in &self.scratch.inlet {
                 let j = j as usize;
                 let dx = x_new - self.state.p.x[j];
-                let dy = self.min_image_dy(y - self.state.p.y[j]);
+                let dy = self.min_image_dy(y - self.state.p.y[j], periodic_y);
                 min_d2 = min_d2.min(dx * dx + dy * dy);
             }
             if min_d2 > best.0 {

@@ -3,15 +3,17 @@
 //!
 //! `Scene` is built by `Scene::new` from a validated [`Config`] (box and boundary flags
 //! stay in the configuration's `system` and `flow` sections, which every part reads); a
-//! restored checkpoint's scene must equal the one its configuration builds. [`boundaries`]
-//! holds what the boundaries do to the state: the initial placement, the periodic wrap and
-//! the reinsertion at the inlet (docs/model.md, "Boundaries").
+//! restored checkpoint's scene must equal the one its configuration builds. [`boundary`] holds
+//! the boundaries as types (what an edge does to a grain that reaches it, its wall force, its
+//! minimum image), [`boundaries`] the initial placement and the reinsertion at the inlet
+//! (docs/model.md, "Boundaries").
 //!
 //! An obstacle shape is a `granlift_geom::Shape` (the ellipse or the rectangle, through the
 //! `granlift_geom::Obstacle` trait); a new shape is its module in `geom` and its arm in
 //! `Scene::new` (docs/architecture.md, "Where each kind of change goes").
 
 pub mod boundaries;
+pub mod boundary;
 
 use crate::config::{Config, ContactLawKind, ObstacleShape};
 use crate::sim::MASS;

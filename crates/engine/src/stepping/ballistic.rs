@@ -35,7 +35,7 @@
 //! The slab layout (`run.reorder = true`) steps every grain: its grains are renumbered at each
 //! rebuild and its pair loop is split by owner, which this bookkeeping does not follow.
 
-use super::kick_drift::wrap1 as wrap;
+use crate::scene::boundary::wrap1 as wrap;
 use crate::state::particles::Particles;
 use serde::{Deserialize, Serialize};
 
@@ -115,12 +115,14 @@ pub(crate) struct Classify<'a> {
     pub(crate) pairs: &'a [(u32, u32)],
     /// The bands whose grains are stepped (near obstacle, inlet band, edges, fresh).
     pub(crate) bands: [&'a [u32]; 4],
-    /// Walls along y: the grains within `d/2 + skin` of either are stepped.
+    /// Walls along y (`Boundary::WALL`): the grains within `d/2 + skin` of either are stepped
+    /// (those near any other edge that is not periodic are in the edge band).
     pub(crate) walls: Option<f64>,
     pub(crate) skin: f64,
     pub(crate) dt: f64,
     pub(crate) lx: f64,
     pub(crate) ly: f64,
+    /// Whether x and y are periodic (`Boundary::PERIODIC`): the closed form wraps.
     pub(crate) px: bool,
     pub(crate) py: bool,
 }

@@ -5,9 +5,10 @@
 //! Sums run in a fixed order (the list's pair order, then the fresh grains' pairs), so the
 //! result is a deterministic function of the state.
 
-use crate::config::{BoundaryY, ContactLawKind};
+use crate::config::ContactLawKind;
 use crate::measure::observe::{Observer as _, ObstacleContact};
 use crate::neighbors::min_image;
+use crate::scene::boundary::{for_boundaries, Boundary, Edges};
 use crate::sim::{Simulation, RADIUS};
 use crate::state::history::{body_key, pair_key, ContactHistory, Entry};
 use crate::stepping::classify_args;
@@ -119,8 +120,6 @@ struct PairKernel<'a> {
     law: granlift_contact::ContactLaw,
     lx: f64,
     ly: f64,
-    px: bool,
-    py: bool,
     guard: f64,
     /// The history law's state, `None` for the viscous law.
     history: Option<HistoryView<'a>>,
@@ -175,7 +174,7 @@ fn body_velocity([vx, vy, om]: [&[f64]; 3], k: usize) -> BodyVelocity {
 /// it, which lets the compiler drop the other bounds checks of the loop. The owner-computes
 /// loop of the slabs, [`owned_pairs`], does the same arithmetic; run over all grains it costs
 /// the default path 12 % more instructions (docs/performance.md), hence this second loop.
-fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
+fn listed_pairs<X: Boundary, Y: Boundary, M: Model>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     pairs: &[(u32, u32)],
@@ -206,8 +205,8 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
         if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
             continue;
         }
-        let dx = min_image(x[i] - x[j], k.lx, PX);
-        let dy = min_image(y[i] - y[j], k.ly, PY);
+        let dx = X::separation(x[i] - x[j], k.lx);
+        let dy = Y::separation(y[i] - y[j], k.ly);
         if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             if write {
@@ -225,7 +224,7 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
 /// whole list. Returns the largest overlap seen. With the history law, each slab writes the
 /// history of the contacts whose first grain it owns into its buffer of `history` (a pair
 /// across a slab boundary is evaluated by both slabs, identically, and written by one).
-fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
+fn slab_pairs<X: Boundary, Y: Boundary, M: Model>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     p: &mut crate::state::particles::Particles,
@@ -270,7 +269,7 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
             };
             let own = (&mut *fx, &mut *fy, &mut *tq);
             let h = (write && s == t).then_some(&mut *history);
-            overlap = overlap.max(owned_pairs::<PX, PY, M>(k, nl, list, state, b0, own, h));
+            overlap = overlap.max(owned_pairs::<X, Y, M>(k, nl, list, state, b0, own, h));
         }
         // Then, in the serial order, the fresh grains' pairs and the obstacle: each thread
         // evaluates all fresh pairs (a few hundred distance checks) and keeps its grains'
@@ -283,8 +282,8 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
             if li >= m && lj >= m {
                 return;
             }
-            let dx = min_image(x[i] - x[j], k.lx, PX);
-            let dy = min_image(y[i] - y[j], k.ly, PY);
+            let dx = X::separation(x[i] - x[j], k.lx);
+            let dy = Y::separation(y[i] - y[j], k.ly);
             if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
                 overlap = overlap.max(r.overlap);
                 if write && li < m {
@@ -339,7 +338,7 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
 /// slice of one length, so that the loop keeps them in registers and needs one bounds check
 /// per index, as in [`listed_pairs`].
 #[inline(always)]
-fn owned_pairs<const PX: bool, const PY: bool, M: Model>(
+fn owned_pairs<X: Boundary, Y: Boundary, M: Model>(
     k: &PairKernel,
     nl: &crate::neighbors::VerletList,
     list: &[(u32, u32)],
@@ -361,8 +360,8 @@ fn owned_pairs<const PX: bool, const PY: bool, M: Model>(
         if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
             continue;
         }
-        let dx = min_image(x[i] - x[j], k.lx, PX);
-        let dy = min_image(y[i] - y[j], k.ly, PY);
+        let dx = X::separation(x[i] - x[j], k.lx);
+        let dy = Y::separation(y[i] - y[j], k.ly);
         if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             if let Some(h) = history.as_deref_mut() {
@@ -458,23 +457,23 @@ type GrainForceArgs<'a> = (
 /// listed pairs in list order, then the fresh grains' pairs. (Threads without slabs run only
 /// the integrator in parallel: a pair loop split into chunks and summed in order was slower
 /// than one thread, docs/performance.md.)
-fn grain_forces<const PX: bool, const PY: bool, M: Model>(
+fn grain_forces<X: Boundary, Y: Boundary, M: Model>(
     (k, nl, pairs, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_>,
 ) {
     let write = M::KEEPS_HISTORY && writes(&k.history);
     if !nl.bounds.is_empty() {
         // The fresh grains' pairs (and the obstacle, when given) are done per slab too.
-        let m = slab_pairs::<PX, PY, M>(k, nl, p, parallel, obstacle, hits, slab_history);
+        let m = slab_pairs::<X, Y, M>(k, nl, p, parallel, obstacle, hits, slab_history);
         *max_overlap = max_overlap.max(m);
         return;
     }
-    listed_pairs::<PX, PY, M>(k, nl, pairs, p, max_overlap, history);
+    listed_pairs::<X, Y, M>(k, nl, pairs, p, max_overlap, history);
     let velocity = |p: &crate::state::particles::Particles, k: usize| {
         body_velocity([&p.vx, &p.vy, &p.omega], k)
     };
     nl.fresh_pairs(|i, j| {
-        let dx = min_image(p.x[i] - p.x[j], k.lx, PX);
-        let dy = min_image(p.y[i] - p.y[j], k.ly, PY);
+        let dx = X::separation(p.x[i] - p.x[j], k.lx);
+        let dy = Y::separation(p.y[i] - p.y[j], k.ly);
         if let Some(r) = k.force::<M>(i, j, dx, dy, || (velocity(p, i), velocity(p, j))) {
             *max_overlap = max_overlap.max(r.overlap);
             if write {
@@ -703,14 +702,15 @@ impl Simulation {
         p.fx.iter_mut().for_each(|v| *v = 0.0);
         p.fy.iter_mut().for_each(|v| *v = 0.0);
         p.torque.iter_mut().for_each(|v| *v = 0.0);
-        self.add_forces(parallel, false);
+        for_boundaries!(&self.config.flow, X, Y => self.add_forces::<X, Y>(parallel, false));
     }
 
     /// Adds all forces to the force and torque arrays, which the caller has zeroed (the step
     /// zeroes them in the drift pass, where they are read for the last time). `stepping`: this
     /// is a time step's evaluation, which advances the history law's displacements and
-    /// replaces its table by this step's contacts.
-    pub(crate) fn add_forces(&mut self, parallel: bool, stepping: bool) {
+    /// replaces its table by this step's contacts. `X`, `Y`: the boundaries (their minimum
+    /// image in the pair loops, the walls' contacts).
+    pub(crate) fn add_forces<X: Boundary, Y: Boundary>(&mut self, parallel: bool, stepping: bool) {
         let ballistic = self.ballistic_on();
         if ballistic {
             if self.nlist.is_valid() {
@@ -740,8 +740,6 @@ impl Simulation {
                 law: *self.scene.law(),
                 lx: self.config.system.lx,
                 ly: self.config.system.ly,
-                px: self.config.flow.boundary_x == crate::config::BoundaryX::Periodic,
-                py: self.config.flow.boundary_y == BoundaryY::Periodic,
                 guard: self.scene.guard().0,
                 history,
             };
@@ -766,7 +764,7 @@ impl Simulation {
                 }
                 _ => None,
             };
-            // Periodicity and the contact law as compile-time parameters: no minimum-image
+            // The boundaries and the contact law as compile-time parameters: no minimum-image
             // branch where a direction is not periodic, no history code for a law without.
             // The ballistic scheme evaluates only the pairs with an active grain.
             let pairs = if ballistic {
@@ -788,12 +786,7 @@ impl Simulation {
                     &mut self.scratch.slab_history[..],
                 ),
             );
-            for_model!(self.scene.kind(), M => match (k.px, k.py) {
-                (false, false) => grain_forces::<false, false, M>(args),
-                (false, true) => grain_forces::<false, true, M>(args),
-                (true, false) => grain_forces::<true, false, M>(args),
-                (true, true) => grain_forces::<true, true, M>(args),
-            });
+            for_model!(self.scene.kind(), M => grain_forces::<X, Y, M>(args));
             self.meas.diagnostics.max_overlap_grain = max_overlap;
             if ballistic {
                 self.ballistic
@@ -808,7 +801,7 @@ impl Simulation {
         if let Some(&e) = self.scene.obstacle() {
             for_model!(self.scene.kind(), M => self.obstacle_contacts::<M>(&e, by_slab, stepping));
         }
-        if self.config.flow.boundary_y == BoundaryY::Walls {
+        if Y::WALL {
             for_model!(self.scene.kind(), M => self.wall_contacts::<M>(stepping, ballistic));
         }
         if stepping && self.scene.law().tangential.kappa_t().is_some() {
@@ -873,7 +866,7 @@ impl Simulation {
         let guard = self.scene.guard().1;
         let ly = self.config.system.ly;
         let p = &mut self.state.p;
-        let mut max_overlap = self.meas.diagnostics.max_overlap_obstacle;
+        let mut max_overlap = self.meas.diagnostics.max_overlap_wall;
         let write = writes(&history);
         let walls = [
             (1.0, crate::state::history::WALL_LOW),
@@ -912,7 +905,7 @@ impl Simulation {
         } else {
             (0..n).for_each(&mut each);
         }
-        self.meas.diagnostics.max_overlap_obstacle = max_overlap;
+        self.meas.diagnostics.max_overlap_wall = max_overlap;
     }
 }
 
@@ -928,14 +921,14 @@ impl Simulation {
             None => 0.0,
         };
         if self.config.flow.grain_grain {
-            let (s, flow) = (&self.config.system, &self.config.flow);
+            let (s, edges) = (&self.config.system, Edges::of(&self.config));
             let mut cells = crate::neighbors::cells::CellList::new(
                 self.state.p.len(),
                 s.lx,
                 s.ly,
                 diam,
-                flow.boundary_x == crate::config::BoundaryX::Periodic,
-                flow.boundary_y == BoundaryY::Periodic,
+                edges.x.periodic,
+                edges.y.periodic,
             );
             cells.build(&self.state.p.x, &self.state.p.y);
             cells.for_each_candidate(&self.state.p.x, &self.state.p.y, |_, _, dx, dy| {
@@ -953,7 +946,7 @@ impl Simulation {
                     e += 0.5 * kappa * (RADIUS - cp.distance).powi(2);
                 }
             }
-            if self.config.flow.boundary_y == BoundaryY::Walls {
+            if Edges::of(&self.config).y.wall {
                 for dist in [self.state.p.y[i], self.config.system.ly - self.state.p.y[i]] {
                     if dist < RADIUS {
                         e += 0.5 * kappa * (RADIUS - dist).powi(2);
@@ -971,8 +964,8 @@ impl Simulation {
     /// grains' pairs), sorted. A diagnostic for tests against a brute-force search; allocates.
     pub fn touching_pairs(&self) -> Vec<(usize, usize)> {
         let (lx, ly) = (self.config.system.lx, self.config.system.ly);
-        let px = self.config.flow.boundary_x == crate::config::BoundaryX::Periodic;
-        let py = self.config.flow.boundary_y == BoundaryY::Periodic;
+        let edges = Edges::of(&self.config);
+        let (px, py) = (edges.x.periodic, edges.y.periodic);
         let (x, y) = (&self.state.p.x, &self.state.p.y);
         let mut out = Vec::new();
         let mut visit = |i: usize, j: usize| {
@@ -997,16 +990,15 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::boundary::{Open, Periodic};
     use granlift_contact::ContactLaw;
     use granlift_geom::{Ellipse, Rectangle};
 
-    fn kernel(px: bool) -> PairKernel<'static> {
+    fn kernel() -> PairKernel<'static> {
         PairKernel {
             law: ContactLaw::paper(10.0).unwrap(),
             lx: 20.0,
             ly: 20.0,
-            px,
-            py: false,
             guard: f64::INFINITY,
             history: None,
         }
@@ -1016,7 +1008,7 @@ mod tests {
     /// centres, with no torque; apart, nothing.
     #[test]
     fn pair_force_at_rest_is_the_spring_along_the_line_of_centres() {
-        let k = kernel(false);
+        let k = kernel();
         let still = || (BodyVelocity::FIXED, BodyVelocity::FIXED);
         for (dx, dy) in [(0.9, 0.0), (0.0, -0.95), (0.6, 0.6)] {
             let r = f64::hypot(dx, dy);
@@ -1048,7 +1040,7 @@ mod tests {
             let k = PairKernel {
                 law,
                 history: Some(HistoryView::of(&law, &table, &ids, 1e-3, update).unwrap()),
-                ..kernel(false)
+                ..kernel()
             };
             let (a, b) = (
                 BodyVelocity::FIXED,
@@ -1093,9 +1085,9 @@ mod tests {
                 2, 20.0, 20.0, 1.0, 0.5, periodic, false, true, None,
             );
             nl.update(&p.x, &p.y, 1.0);
-            let (k, mut overlap) = (kernel(periodic), 0.0);
+            let (k, mut overlap) = (kernel(), 0.0);
             if periodic {
-                listed_pairs::<true, false, Viscous>(
+                listed_pairs::<Periodic, Open, Viscous>(
                     &k,
                     &nl,
                     &nl.pairs,
@@ -1107,7 +1099,7 @@ mod tests {
                 assert!((p.fx[0] - 50_000.0 * 0.2).abs() < 1e-9 && p.fx[1] == -p.fx[0]);
                 assert!((overlap - 0.2).abs() < 1e-12 && p.fy[0] == 0.0);
             } else {
-                listed_pairs::<false, false, Viscous>(
+                listed_pairs::<Open, Open, Viscous>(
                     &k,
                     &nl,
                     &nl.pairs,

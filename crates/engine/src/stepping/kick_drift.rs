@@ -1,9 +1,12 @@
-//! The integrator pass: the full kick of the leapfrog, the drift and the periodic wrap of every
-//! grain in one pass over the arrays, four grains at a time in explicit SIMD, with the checks
-//! the step needs (grains outside the box, the largest speed, non-finite velocities).
+//! The integrator pass: the full kick of the leapfrog, the drift and the boundaries' act on
+//! every grain (`Boundary::drift`: the periodic wrap, the exit count, a mirror) in one pass
+//! over the arrays, four grains at a time in explicit SIMD, with the checks the step needs
+//! (grains outside the box, the largest speed, non-finite velocities). Generic over the two
+//! boundaries ([`crate::scene::boundary`]), so that each pair of them compiles to its own pass.
 
+use crate::scene::boundary::Boundary;
 use crate::state::particles::Particles;
-use wide::{f64x4, CmpGe, CmpLt};
+use wide::f64x4;
 
 /// `v += hv F`, `ω += hw τ` for every grain: the half kick that converts between the stored
 /// half-step velocities and full-step ones (negative factors go back).
@@ -95,8 +98,6 @@ pub(crate) struct DriftParams {
     pub(crate) dt: f64,
     pub(crate) lx: f64,
     pub(crate) ly: f64,
-    pub(crate) px: bool,
-    pub(crate) py: bool,
 }
 
 /// Grains per task when the integrator runs on several threads.
@@ -121,20 +122,12 @@ pub(crate) fn for_lanes(
     (ra.0 + rb.0, ra.1.max(rb.1), ra.2 + rb.2)
 }
 
-/// First half kick, drift and wrap of the periodic directions on one range of grains.
-/// Returns the number of grains that left a non-periodic edge (to be reinserted), the
-/// largest squared drift speed (for the neighbour list's displacement bound) and whether a
-/// velocity became non-finite (1) or not (0).
-pub(crate) fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64, usize) {
-    match (c.px, c.py) {
-        (false, false) => kick_drift_in::<false, false>(l, c),
-        (false, true) => kick_drift_in::<false, true>(l, c),
-        (true, false) => kick_drift_in::<true, false>(l, c),
-        (true, true) => kick_drift_in::<true, true>(l, c),
-    }
-}
-
-/// [`kick_drift`] for fixed periodicity: one pass over the arrays, so that each grain's eight
+/// First half kick, drift and the boundaries `X`, `Y` on one range of grains.
+/// Returns the number of grains that left the box through an edge they exit by (to be
+/// reinserted), the largest squared drift speed (for the neighbour list's displacement bound)
+/// and whether a velocity became non-finite (1) or not (0).
+///
+/// One pass over the arrays, so that each grain's eight
 /// values are loaded and stored once per step, four grains at a time in explicit SIMD
 /// (`wide`, portable SSE2 here). The compiler does not vectorise the fused loop by itself, and
 /// with the five separate loops it does vectorise the whole step took 107 instructions per
@@ -143,7 +136,7 @@ pub(crate) fn kick_drift(l: Lanes<'_>, c: DriftParams) -> (usize, f64, usize) {
 /// those of a plain loop, whatever the SIMD width. The forces are read here for the last time,
 /// so they are zeroed for the next evaluation in the same pass.
 #[inline(always)]
-fn kick_drift_in<const PX: bool, const PY: bool>(
+pub(crate) fn kick_drift<X: Boundary, Y: Boundary>(
     l: Lanes<'_>,
     c: DriftParams,
 ) -> (usize, f64, usize) {
@@ -167,7 +160,7 @@ fn kick_drift_in<const PX: bool, const PY: bool>(
         .zip(fy[..full].chunks_exact_mut(4))
         .zip(tq[..full].chunks_exact_mut(4));
     for (((((((x, y), vx), vy), om), fx), fy), tq) in groups {
-        let g = kick_drift4::<PX, PY>(
+        let g = kick_drift4::<X, Y>(
             [ld(x), ld(y), ld(vx), ld(vy), ld(om), ld(fx), ld(fy), ld(tq)],
             c,
             &mut acc,
@@ -201,7 +194,7 @@ fn kick_drift_in<const PX: bool, const PY: bool>(
             t[..a.len()].copy_from_slice(a);
             *v = f64x4::new(t);
         }
-        let new = kick_drift4::<PX, PY>(g, c, &mut acc);
+        let new = kick_drift4::<X, Y>(g, c, &mut acc);
         for (k, a) in arrays.into_iter().enumerate() {
             let v = if k < 5 { new[k] } else { f64x4::ZERO };
             let m = a.len();
@@ -233,15 +226,15 @@ struct DriftAcc {
     /// sum overflows, which is as fatal), so this sum is NaN exactly when some grain's
     /// velocity is not finite.
     check: f64x4,
-    /// Grains outside the box along a non-periodic direction (exact small integers).
+    /// Grains that left the box through an edge they exit by (exact small integers).
     out: f64x4,
 }
 
-/// Kick, drift, wrap and the checks of four grains: takes `x, y, vx, vy, ω, fx, fy, τ`, one
-/// SIMD vector each, and returns the new `x, y, vx, vy, ω` (the forces are to be zeroed). By
-/// value, so that the eight vectors stay in registers.
+/// Kick, drift, boundaries and the checks of four grains: takes `x, y, vx, vy, ω, fx, fy, τ`,
+/// one SIMD vector each, and returns the new `x, y, vx, vy, ω` (the forces are to be zeroed).
+/// By value, so that the eight vectors stay in registers.
 #[inline(always)]
-fn kick_drift4<const PX: bool, const PY: bool>(
+fn kick_drift4<X: Boundary, Y: Boundary>(
     [x, y, vx, vy, om, fx, fy, tq]: [f64x4; 8],
     c: DriftParams,
     acc: &mut DriftAcc,
@@ -256,36 +249,15 @@ fn kick_drift4<const PX: bool, const PY: bool>(
     let yi = y + dt * v;
     acc.vmax2 = acc.vmax2.fast_max(u * u + v * v);
     acc.check += (u + v + w) * zero;
-    let one = f64x4::ONE;
-    let xn = if PX {
-        wrap4(xi, lx)
-    } else {
-        acc.out += (xi.cmp_lt(zero) | xi.cmp_ge(lx)).blend(one, zero);
-        xi
-    };
-    let yn = if PY {
-        wrap4(yi, ly)
-    } else {
-        acc.out += (yi.cmp_lt(zero) | yi.cmp_ge(ly)).blend(one, zero);
-        yi
-    };
+    let (xn, u) = X::drift4(xi, u, lx, &mut acc.out);
+    let (yn, v) = Y::drift4(yi, v, ly, &mut acc.out);
     [xn, yn, u, v, w]
-}
-
-/// Wraps coordinates that left `[0, l)` by less than `l` back into it, lane by lane, as
-/// selects rather than branches.
-#[inline(always)]
-fn wrap4(v: f64x4, l: f64x4) -> f64x4 {
-    let zero = f64x4::ZERO;
-    let w = v + v.cmp_lt(zero).blend(l, zero) - v.cmp_ge(l).blend(l, zero);
-    // v + l can round up to l for tiny negative v.
-    w.cmp_ge(l).blend(zero, w)
 }
 
 /// [`kick_drift`] of the listed grains only (the ballistic scheme's active grains), one at a
 /// time: each gets exactly the arithmetic of [`kick_drift4`]'s lanes, so an active grain's
 /// trajectory is the stepped scheme's to the bit.
-pub(crate) fn kick_drift_listed(
+pub(crate) fn kick_drift_listed<X: Boundary, Y: Boundary>(
     p: &mut Particles,
     list: &[u32],
     c: DriftParams,
@@ -322,18 +294,10 @@ pub(crate) fn kick_drift_listed(
         let yi = y[i] + c.dt * v;
         vmax2 = vmax2.max(u * u + v * v);
         check += (u + v + w) * 0.0;
-        x[i] = if c.px {
-            wrap1(xi, c.lx)
-        } else {
-            out += (xi < 0.0 || xi >= c.lx) as usize;
-            xi
-        };
-        y[i] = if c.py {
-            wrap1(yi, c.ly)
-        } else {
-            out += (yi < 0.0 || yi >= c.ly) as usize;
-            yi
-        };
+        let (xn, u) = X::drift(xi, u, c.lx, &mut out);
+        let (yn, v) = Y::drift(yi, v, c.ly, &mut out);
+        x[i] = xn;
+        y[i] = yn;
         vx[i] = u;
         vy[i] = v;
         om[i] = w;
@@ -342,15 +306,4 @@ pub(crate) fn kick_drift_listed(
         tq[i] = 0.0;
     }
     (out, vmax2, check.is_nan() as usize)
-}
-
-/// [`wrap4`] of one value.
-#[inline(always)]
-pub(crate) fn wrap1(v: f64, l: f64) -> f64 {
-    let w = v + if v < 0.0 { l } else { 0.0 } - if v >= l { l } else { 0.0 };
-    if w >= l {
-        0.0
-    } else {
-        w
-    }
 }

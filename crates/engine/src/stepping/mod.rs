@@ -5,7 +5,7 @@
 //!
 //! ```text
 //! v ← v + Δt F/m,  ω ← ω + Δt τ/I,  x ← x + Δt v        (kick_drift: one SIMD pass)
-//! boundaries: wrap periodic directions, reinsert grains that left along x   (crate::scene)
+//! boundaries: wrap, mirror (in the same pass); reinsert grains that exited  (crate::scene)
 //! F, τ ← forces(x, v)                                    (forces; v the half-step velocity)
 //! when measuring: the force block, every run.field_every steps the fields  (crate::measure)
 //! ```
@@ -31,7 +31,8 @@ pub mod forces;
 pub mod kick_drift;
 pub mod run;
 
-use crate::config::{BoundaryX, BoundaryY, Config};
+use crate::config::Config;
+use crate::scene::boundary::{for_boundaries, Boundary};
 use crate::sim::{Simulation, INERTIA, MASS, RADIUS};
 use crate::EngineError;
 use kick_drift::{for_lanes, half_kick, kick_drift, kick_drift_listed, DriftParams, Lanes};
@@ -41,17 +42,17 @@ use kick_drift::{for_lanes, half_kick, kick_drift, kick_drift_listed, DriftParam
 macro_rules! classify_args {
     ($cfg:expr, $nl:expr) => {{
         let (cfg, nl) = (&$cfg, &$nl);
+        let edges = crate::scene::boundary::Edges::of(cfg);
         crate::stepping::ballistic::Classify {
             pairs: &nl.pairs,
             bands: [&nl.near_obstacle, &nl.band, &nl.edge, &nl.fresh_list],
-            walls: (cfg.flow.boundary_y == crate::config::BoundaryY::Walls)
-                .then_some(cfg.system.ly),
+            walls: edges.y.wall.then_some(cfg.system.ly),
             skin: nl.skin,
             dt: cfg.run.dt,
             lx: cfg.system.lx,
             ly: cfg.system.ly,
-            px: cfg.flow.boundary_x == crate::config::BoundaryX::Periodic,
-            py: cfg.flow.boundary_y == crate::config::BoundaryY::Periodic,
+            px: edges.x.periodic,
+            py: edges.y.periodic,
         }
     }};
 }
@@ -101,7 +102,9 @@ impl Simulation {
         let dt = self.config.run.dt;
         let h = 0.5 * dt;
         let hi = h / INERTIA;
-        self.step_body(dt, h, hi, self.scratch.pool.is_some());
+        let parallel = self.scratch.pool.is_some();
+        // The step compiled for the configuration's boundaries.
+        for_boundaries!(&self.config.flow, X, Y => self.step_body::<X, Y>(dt, h, hi, parallel));
         let ok = self.scratch.nonfinite == 0;
         self.state.step += 1;
         if !ok {
@@ -133,7 +136,7 @@ impl Simulation {
     /// start of the next) are one full kick `v(n + ½) = v(n − ½) + Δt F(n)` and one pass over
     /// the arrays. The trajectory is the same algorithm; full-step velocities are formed when
     /// needed ([`Simulation::full_step_state`], field sampling).
-    fn step_body(&mut self, dt: f64, h: f64, hi: f64, parallel: bool) {
+    fn step_body<X: Boundary, Y: Boundary>(&mut self, dt: f64, h: f64, hi: f64, parallel: bool) {
         if !self.state.half_step {
             // v(n − ½) = v(n) − Δt/2 F(n).
             half_kick(&mut self.state.p, -h, -hi);
@@ -146,19 +149,17 @@ impl Simulation {
             dt,
             lx: cfg.system.lx,
             ly: cfg.system.ly,
-            px: cfg.flow.boundary_x == BoundaryX::Periodic,
-            py: cfg.flow.boundary_y == BoundaryY::Periodic,
         };
         let ballistic = self.ballistic_on() && self.ballistic.engaged;
         let (outside, vmax2, bad) = if ballistic {
             let b = &mut self.ballistic;
-            let r = kick_drift_listed(&mut self.state.p, &b.active_list, c);
+            let r = kick_drift_listed::<X, Y>(&mut self.state.p, &b.active_list, c);
             b.since += 1;
             b.count();
             (r.0, r.1.max(b.vmax2), r.2)
         } else if self.nlist.bounds.is_empty() {
             let lanes = Lanes::new(&mut self.state.p);
-            for_lanes(lanes, parallel, &|l| kick_drift(l, c))
+            for_lanes(lanes, parallel, &|l| kick_drift::<X, Y>(l, c))
         } else {
             let lanes = Lanes::new(&mut self.state.p);
             // One slab per thread, the same slab on the same thread in every phase.
@@ -167,7 +168,7 @@ impl Simulation {
                 &self.nlist.bounds,
                 0,
                 parallel,
-                &|_, l| kick_drift(l, c),
+                &|_, l| kick_drift::<X, Y>(l, c),
                 &|a, b| (a.0 + b.0, a.1.max(b.1), a.2 + b.2),
             )
         };
@@ -185,7 +186,7 @@ impl Simulation {
         if outside > 0 {
             self.apply_boundaries();
         }
-        self.add_forces(parallel, true);
+        self.add_forces::<X, Y>(parallel, true);
     }
 
     fn sample_fields(&mut self) {
