@@ -64,7 +64,7 @@ fn ballistic_and_stepped_agree_to_rounding_from_one_state() {
         let mut cfg = warm.clone();
         cfg.run.ballistic = true;
         let mut ballistic = Simulation::with_state(cfg, start).unwrap();
-        let (mut worst, mut reference) = (0.0f64, 0.0f64);
+        let (mut worst, mut reference, mut strict_checks) = (0.0f64, 0.0f64, 0);
         for _ in 0..6 {
             for s in [&mut stepped, &mut ballistic, &mut rounding] {
                 s.advance(50, &mut |_| {}).unwrap();
@@ -72,17 +72,29 @@ fn ballistic_and_stepped_agree_to_rounding_from_one_state() {
             worst = worst.max(largest_difference(&stepped, &ballistic));
             reference = reference.max(largest_difference(&stepped, &rounding));
             let steps = stepped.steps();
-            // Within 1e-9 while rounding is small, and never beyond what rounding's own
-            // growth (the one-ulp nudge) makes of it.
-            assert!(
-                steps > 200 || worst < 1e-9,
-                "{law:?}: schemes differ by {worst:e} after {steps} steps"
-            );
+            // Over the first 200 steps: within 1e-9, and rounding's own growth (the one-ulp
+            // nudge) below 1e-9 too (≈ 3e-10 at step 200), so that this state can test the
+            // bound. At every check: never beyond what that growth makes of it.
+            if steps <= 200 {
+                strict_checks += 1;
+                assert!(
+                    reference < 1e-9,
+                    "{law:?}: rounding alone grew to {reference:e} by step {steps}"
+                );
+                assert!(
+                    worst < 1e-9,
+                    "{law:?}: schemes differ by {worst:e} after {steps} steps"
+                );
+            }
             assert!(
                 worst < 50.0 * reference + 1e-10,
                 "{law:?}: schemes differ by {worst:e} after {steps} steps, rounding by {reference:e}"
             );
         }
+        assert_eq!(
+            strict_checks, 4,
+            "{law:?}: the 1e-9 bound checked at steps 50 to 200"
+        );
         let st = ballistic.ballistic_stats();
         assert_eq!(st.steps, 300);
         assert!(
