@@ -5,9 +5,9 @@
 //! Sums run in a fixed order (the list's pair order, then the fresh grains' pairs), so the
 //! result is a deterministic function of the state.
 
-use crate::config::BoundaryY;
 use crate::measure::observe::{Observer as _, ObstacleContact};
 use crate::neighbors::min_image;
+use crate::scene::boundary::{for_boundaries, Boundary, Edges};
 use crate::sim::{Simulation, RADIUS};
 use crate::state::history::{body_key, pair_key, ContactHistory, Entry};
 use crate::stepping::classify_args;
@@ -102,8 +102,6 @@ struct PairKernel<'a, M> {
     law: M,
     lx: f64,
     ly: f64,
-    px: bool,
-    py: bool,
     guard: f64,
     /// The history law's state, `None` for the viscous law.
     history: Option<HistoryView<'a>>,
@@ -157,7 +155,7 @@ fn body_velocity([vx, vy, om]: [&[f64]; 3], k: usize) -> BodyVelocity {
 /// it, which lets the compiler drop the other bounds checks of the loop. The owner-computes
 /// loop of the slabs, [`owned_pairs`], does the same arithmetic; run over all grains it costs
 /// the default path 12 % more instructions (docs/performance.md), hence this second loop.
-fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
+fn listed_pairs<X: Boundary, Y: Boundary, M: Model>(
     k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     pairs: &[(u32, u32)],
@@ -188,8 +186,8 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
         if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
             continue;
         }
-        let dx = min_image(x[i] - x[j], k.lx, PX);
-        let dy = min_image(y[i] - y[j], k.ly, PY);
+        let dx = X::separation(x[i] - x[j], k.lx);
+        let dy = Y::separation(y[i] - y[j], k.ly);
         if let Some(r) = k.force(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             if write {
@@ -207,7 +205,7 @@ fn listed_pairs<const PX: bool, const PY: bool, M: Model>(
 /// whole list. Returns the largest overlap seen. With the history law, each slab writes the
 /// history of the contacts whose first grain it owns into its buffer of `history` (a pair
 /// across a slab boundary is evaluated by both slabs, identically, and written by one).
-fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
+fn slab_pairs<X: Boundary, Y: Boundary, M: Model>(
     k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     p: &mut crate::state::particles::Particles,
@@ -252,7 +250,7 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
             };
             let own = (&mut *fx, &mut *fy, &mut *tq);
             let h = (write && s == t).then_some(&mut *history);
-            overlap = overlap.max(owned_pairs::<PX, PY, M>(k, nl, list, state, b0, own, h));
+            overlap = overlap.max(owned_pairs::<X, Y, M>(k, nl, list, state, b0, own, h));
         }
         // Then, in the serial order, the fresh grains' pairs and the obstacle: each thread
         // evaluates all fresh pairs (a few hundred distance checks) and keeps its grains'
@@ -265,8 +263,8 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
             if li >= m && lj >= m {
                 return;
             }
-            let dx = min_image(x[i] - x[j], k.lx, PX);
-            let dy = min_image(y[i] - y[j], k.ly, PY);
+            let dx = X::separation(x[i] - x[j], k.lx);
+            let dy = Y::separation(y[i] - y[j], k.ly);
             if let Some(r) = k.force(i, j, dx, dy, || (velocity(i), velocity(j))) {
                 overlap = overlap.max(r.overlap);
                 if write && li < m {
@@ -321,7 +319,7 @@ fn slab_pairs<const PX: bool, const PY: bool, M: Model>(
 /// slice of one length, so that the loop keeps them in registers and needs one bounds check
 /// per index, as in [`listed_pairs`].
 #[inline(always)]
-fn owned_pairs<const PX: bool, const PY: bool, M: Model>(
+fn owned_pairs<X: Boundary, Y: Boundary, M: Model>(
     k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     list: &[(u32, u32)],
@@ -343,8 +341,8 @@ fn owned_pairs<const PX: bool, const PY: bool, M: Model>(
         if i >= n || j >= n || (any_fresh && (fresh[i] || fresh[j])) {
             continue;
         }
-        let dx = min_image(x[i] - x[j], k.lx, PX);
-        let dy = min_image(y[i] - y[j], k.ly, PY);
+        let dx = X::separation(x[i] - x[j], k.lx);
+        let dy = Y::separation(y[i] - y[j], k.ly);
         if let Some(r) = k.force(i, j, dx, dy, || (velocity(i), velocity(j))) {
             overlap = overlap.max(r.overlap);
             if let Some(h) = history.as_deref_mut() {
@@ -437,23 +435,23 @@ type GrainForceArgs<'a, M> = (
 /// listed pairs in list order, then the fresh grains' pairs. (Threads without slabs run only
 /// the integrator in parallel: a pair loop split into chunks and summed in order was slower
 /// than one thread, docs/performance.md.)
-fn grain_forces<const PX: bool, const PY: bool, M: Model>(
+fn grain_forces<X: Boundary, Y: Boundary, M: Model>(
     (k, nl, pairs, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_, M>,
 ) {
     let write = M::KEEPS_HISTORY && writes(&k.history);
     if !nl.bounds.is_empty() {
         // The fresh grains' pairs (and the obstacle, when given) are done per slab too.
-        let m = slab_pairs::<PX, PY, M>(k, nl, p, parallel, obstacle, hits, slab_history);
+        let m = slab_pairs::<X, Y, M>(k, nl, p, parallel, obstacle, hits, slab_history);
         *max_overlap = max_overlap.max(m);
         return;
     }
-    listed_pairs::<PX, PY, M>(k, nl, pairs, p, max_overlap, history);
+    listed_pairs::<X, Y, M>(k, nl, pairs, p, max_overlap, history);
     let velocity = |p: &crate::state::particles::Particles, k: usize| {
         body_velocity([&p.vx, &p.vy, &p.omega], k)
     };
     nl.fresh_pairs(|i, j| {
-        let dx = min_image(p.x[i] - p.x[j], k.lx, PX);
-        let dy = min_image(p.y[i] - p.y[j], k.ly, PY);
+        let dx = X::separation(p.x[i] - p.x[j], k.lx);
+        let dy = Y::separation(p.y[i] - p.y[j], k.ly);
         if let Some(r) = k.force(i, j, dx, dy, || (velocity(p, i), velocity(p, j))) {
             *max_overlap = max_overlap.max(r.overlap);
             if write {
@@ -691,14 +689,15 @@ impl Simulation {
         p.fx.iter_mut().for_each(|v| *v = 0.0);
         p.fy.iter_mut().for_each(|v| *v = 0.0);
         p.torque.iter_mut().for_each(|v| *v = 0.0);
-        self.add_forces(parallel, false);
+        for_boundaries!(&self.config.flow, X, Y => self.add_forces::<X, Y>(parallel, false));
     }
 
     /// Adds all forces to the force and torque arrays, which the caller has zeroed (the step
     /// zeroes them in the drift pass, where they are read for the last time). `stepping`: this
     /// is a time step's evaluation, which advances the history law's displacements and
-    /// replaces its table by this step's contacts.
-    pub(crate) fn add_forces(&mut self, parallel: bool, stepping: bool) {
+    /// replaces its table by this step's contacts. `X`, `Y`: the boundaries (their minimum
+    /// image in the pair loops, the walls' contacts).
+    pub(crate) fn add_forces<X: Boundary, Y: Boundary>(&mut self, parallel: bool, stepping: bool) {
         let ballistic = self.ballistic_on();
         if ballistic {
             if self.nlist.is_valid() {
@@ -727,8 +726,6 @@ impl Simulation {
         let mut by_slab = false;
         if self.config.flow.grain_grain {
             let (lx, ly) = (self.config.system.lx, self.config.system.ly);
-            let px = self.config.flow.boundary_x == crate::config::BoundaryX::Periodic;
-            let py = self.config.flow.boundary_y == BoundaryY::Periodic;
             let guard = self.scene.guard().0;
             let mut max_overlap = self.meas.diagnostics.max_overlap_grain;
             let slabs = self.nlist.slabs.len();
@@ -738,7 +735,7 @@ impl Simulation {
             if self.scratch.slab_history.len() != slabs {
                 self.scratch.slab_history.resize_with(slabs, Vec::new);
             }
-            // Periodicity and the contact law as compile-time parameters: no minimum-image
+            // The boundaries and the contact law as compile-time parameters: no minimum-image
             // branch where a direction is not periodic, no history code for a law without.
             // The ballistic scheme evaluates only the pairs with an active grain.
             let pairs = if ballistic {
@@ -751,8 +748,6 @@ impl Simulation {
                     law: l,
                     lx,
                     ly,
-                    px,
-                    py,
                     guard,
                     history,
                 };
@@ -783,12 +778,7 @@ impl Simulation {
                         &mut self.scratch.slab_history[..],
                     ),
                 );
-                match (k.px, k.py) {
-                    (false, false) => grain_forces::<false, false, _>(args),
-                    (false, true) => grain_forces::<false, true, _>(args),
-                    (true, false) => grain_forces::<true, false, _>(args),
-                    (true, true) => grain_forces::<true, true, _>(args),
-                }
+                grain_forces::<X, Y, _>(args)
             });
             self.meas.diagnostics.max_overlap_grain = max_overlap;
             if ballistic {
@@ -804,7 +794,7 @@ impl Simulation {
         if let Some(e) = self.scene.obstacle().cloned() {
             granlift_contact::for_law!(law, l => self.obstacle_contacts(l, e, by_slab, stepping));
         }
-        if self.config.flow.boundary_y == BoundaryY::Walls {
+        if Y::WALL {
             granlift_contact::for_law!(law, l => self.wall_contacts(l, stepping, ballistic));
         }
         if stepping && law.keeps_history() {
@@ -868,7 +858,7 @@ impl Simulation {
         let guard = self.scene.guard().1;
         let ly = self.config.system.ly;
         let p = &mut self.state.p;
-        let mut max_overlap = self.meas.diagnostics.max_overlap_obstacle;
+        let mut max_overlap = self.meas.diagnostics.max_overlap_wall;
         let write = writes(&history);
         let walls = [
             (1.0, crate::state::history::WALL_LOW),
@@ -907,7 +897,7 @@ impl Simulation {
         } else {
             (0..n).for_each(&mut each);
         }
-        self.meas.diagnostics.max_overlap_obstacle = max_overlap;
+        self.meas.diagnostics.max_overlap_wall = max_overlap;
     }
 }
 
@@ -933,14 +923,14 @@ impl Simulation {
         let id = |i: usize| ids.get(i).copied().unwrap_or(i as u32);
         let mut e = 0.0;
         if self.config.flow.grain_grain {
-            let (s, flow) = (&self.config.system, &self.config.flow);
+            let (s, edges) = (&self.config.system, Edges::of(&self.config));
             let mut cells = crate::neighbors::cells::CellList::new(
                 p.len(),
                 s.lx,
                 s.ly,
                 diam,
-                flow.boundary_x == crate::config::BoundaryX::Periodic,
-                flow.boundary_y == BoundaryY::Periodic,
+                edges.x.periodic,
+                edges.y.periodic,
             );
             cells.build(&p.x, &p.y);
             cells.for_each_candidate(&p.x, &p.y, |i, j, dx, dy| {
@@ -966,7 +956,7 @@ impl Simulation {
                     e += law.energy(&g, shear((key, 1.0)));
                 }
             }
-            if self.config.flow.boundary_y == BoundaryY::Walls {
+            if Edges::of(&self.config).y.wall {
                 let walls = [
                     (p.y[i], 1.0, crate::state::history::WALL_LOW),
                     (
@@ -992,8 +982,8 @@ impl Simulation {
     /// grains' pairs), sorted. A diagnostic for tests against a brute-force search; allocates.
     pub fn touching_pairs(&self) -> Vec<(usize, usize)> {
         let (lx, ly) = (self.config.system.lx, self.config.system.ly);
-        let px = self.config.flow.boundary_x == crate::config::BoundaryX::Periodic;
-        let py = self.config.flow.boundary_y == BoundaryY::Periodic;
+        let edges = Edges::of(&self.config);
+        let (px, py) = (edges.x.periodic, edges.y.periodic);
         let (x, y) = (&self.state.p.x, &self.state.p.y);
         let mut out = Vec::new();
         let mut visit = |i: usize, j: usize| {
@@ -1018,16 +1008,15 @@ impl Simulation {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::scene::boundary::{Open, Periodic};
     use granlift_contact::{ContactLaw, Hooke, HookeHistory};
     use granlift_geom::{Ellipse, Rectangle};
 
-    fn kernel(px: bool) -> PairKernel<'static, Hooke> {
+    fn kernel() -> PairKernel<'static, Hooke> {
         PairKernel {
             law: Hooke::from_params(ContactLaw::paper(10.0).unwrap()).unwrap(),
             lx: 20.0,
             ly: 20.0,
-            px,
-            py: false,
             guard: f64::INFINITY,
             history: None,
         }
@@ -1037,7 +1026,7 @@ mod tests {
     /// centres, with no torque; apart, nothing.
     #[test]
     fn pair_force_at_rest_is_the_spring_along_the_line_of_centres() {
-        let k = kernel(false);
+        let k = kernel();
         let still = || (BodyVelocity::FIXED, BodyVelocity::FIXED);
         for (dx, dy) in [(0.9, 0.0), (0.0, -0.95), (0.6, 0.6)] {
             let r = f64::hypot(dx, dy);
@@ -1064,14 +1053,12 @@ mod tests {
         table.replace(&mut vec![(key, [sign * 0.001, sign * -0.002])]);
         let ids = [7, 3];
         for update in [false, true] {
-            let base = kernel(false);
+            let base = kernel();
             let k = PairKernel {
                 law,
                 history: Some(HistoryView::of(true, &table, &ids, 1e-3, update).unwrap()),
                 lx: base.lx,
                 ly: base.ly,
-                px: base.px,
-                py: base.py,
                 guard: base.guard,
             };
             let (a, b) = (
@@ -1111,9 +1098,9 @@ mod tests {
                 2, 20.0, 20.0, 1.0, 0.5, periodic, false, true, None,
             );
             nl.update(&p.x, &p.y, 1.0);
-            let (k, mut overlap) = (kernel(periodic), 0.0);
+            let (k, mut overlap) = (kernel(), 0.0);
             if periodic {
-                listed_pairs::<true, false, Hooke>(
+                listed_pairs::<Periodic, Open, Hooke>(
                     &k,
                     &nl,
                     &nl.pairs,
@@ -1125,7 +1112,7 @@ mod tests {
                 assert!((p.fx[0] - 50_000.0 * 0.2).abs() < 1e-9 && p.fx[1] == -p.fx[0]);
                 assert!((overlap - 0.2).abs() < 1e-12 && p.fy[0] == 0.0);
             } else {
-                listed_pairs::<false, false, Hooke>(
+                listed_pairs::<Open, Open, Hooke>(
                     &k,
                     &nl,
                     &nl.pairs,
