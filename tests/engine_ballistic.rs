@@ -115,15 +115,21 @@ fn ballistic_and_stepped_agree_to_rounding_from_one_state() {
 
 /// The same agreement with every boundary the scheme must respect: periodic x (ballistic
 /// grains wrapped in closed form), walls (their band), the open y boundary (exits across y),
-/// and the ideal stream (no pairs at all).
+/// the mirrors (the edge band: no closed-form flight through a mirror), and the ideal stream
+/// (no pairs at all).
 #[test]
 fn ballistic_and_stepped_agree_with_every_boundary() {
     use granlift::engine::{BoundaryX, BoundaryY};
     type Edit = fn(&mut Config);
-    let variants: [(&str, Edit); 4] = [
+    let variants: [(&str, Edit); 6] = [
         ("periodic x", |c| c.flow.boundary_x = BoundaryX::Periodic),
         ("walls", |c| c.flow.boundary_y = BoundaryY::Walls),
         ("open y", |c| c.flow.boundary_y = BoundaryY::Reinsert),
+        ("mirrors", |c| c.flow.boundary_y = BoundaryY::Reflect),
+        ("ideal stream, mirrors, periodic x", |c| {
+            c.flow.grain_grain = false;
+            (c.flow.boundary_x, c.flow.boundary_y) = (BoundaryX::Periodic, BoundaryY::Reflect);
+        }),
         ("ideal stream", |c| {
             (c.flow.grain_grain, c.flow.boundary_y) = (false, BoundaryY::Reinsert)
         }),

@@ -125,6 +125,7 @@ fn sorted_slabs_give_the_same_bits_for_every_boundary() {
     let cases = [
         (BoundaryX::Reinsert, BoundaryY::Walls, true),
         (BoundaryX::Reinsert, BoundaryY::Reinsert, true),
+        (BoundaryX::Reinsert, BoundaryY::Reflect, true),
         (BoundaryX::Periodic, BoundaryY::Periodic, true),
         (BoundaryX::Reinsert, BoundaryY::Periodic, false),
     ];

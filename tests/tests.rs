@@ -17,6 +17,7 @@ mod engine_neighbors;
 mod engine_observers;
 mod engine_placement;
 mod engine_rectangle;
+mod engine_reflect;
 mod engine_restitution;
 mod engine_single_impact;
 mod engine_symmetry;

@@ -119,6 +119,37 @@ fn small_run_writes_all_files() {
     let _ = std::fs::remove_dir_all(&out);
 }
 
+/// The mirror y boundary through the CLI: a short run between mirrors at y = 0 and L_Y
+/// measures a force, lets no grain out across y and books no wall overlap, and its
+/// summary.json names the boundary.
+#[test]
+fn reflect_boundary_runs_through_the_cli() {
+    let out = tmp("reflect");
+    let o = bin()
+        .args(["run", "--quiet", "--set", "flow.boundary_y=reflect"])
+        .args([
+            "--set",
+            "run.thermal_steps=200",
+            "--set",
+            "run.measure_steps=2000",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["config"]["flow"]["boundary_y"], "reflect");
+    let d = &s["diagnostics"];
+    assert_eq!(d["lateral_exits"], 0);
+    assert_eq!(d["max_overlap_wall"], 0.0);
+    assert!(d["downstream_exits"].as_u64().unwrap() > 0, "{d}");
+    assert!(s["drag"]["mean"].as_f64().unwrap() > 0.0);
+    assert_eq!(s["valid"], true, "{}", s["warnings"]);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 /// A rectangle obstacle through the CLI: it runs, summary.json says plainly that the theory does
 /// not apply, the ellipse's theory is there for the ellipse, and the snapshot's outline is the
 /// rectangle's (its points lie on it: corners at distance √(a² + b²) from the centre).

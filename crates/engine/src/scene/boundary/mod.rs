@@ -14,16 +14,21 @@
 //! | [`Inlet`] | `boundary_x = "reinsert"` | none | `q < 0` or `q ≥ l` | no | no |
 //! | [`Open`] | `boundary_y = "reinsert"` | none | `q < 0` or `q ≥ l` | no | no |
 //! | [`Walls`] | `boundary_y = "walls"` | none | no | contact law, flat rigid walls at 0 and l | no |
+//! | [`Reflect`] | `boundary_y = "reflect"` | mirrors: `q ← −q` or `2l − q`, `v ← −v` | no | no | no |
 //!
 //! A grain that exits is reinserted at the inlet and counted (`crate::scene::boundaries`);
 //! placement and reinsertion draw its coordinate along an axis in [`Boundary::centres`].
 //!
 //! The configuration names the boundaries by the enums [`BoundaryX`] and [`BoundaryY`], and
-//! [`for_boundaries!`] is the one place where their values meet the types: it runs a body
+//! `for_boundaries!` is the one place where their values meet the types: it runs a body
 //! with `X` and `Y` bound to the configuration's types. [`Edges`] gives the same properties as
 //! values for the code outside the loops (the neighbour list's periodic images, placement,
 //! reinsertion, the ballistic scheme's bands). A new boundary is its type (a module here), its
 //! variant in one of the enums and its arm in `for_boundaries!` (docs/architecture.md).
+
+mod reflect;
+
+pub use reflect::Reflect;
 
 use crate::neighbors::min_image;
 use crate::sim::RADIUS;
@@ -219,6 +224,9 @@ pub enum BoundaryY {
     /// proper: in a periodic box the grains reflected off the obstacle recirculate across y
     /// and strike it again (see docs/model.md).
     Reinsert,
+    /// Specular, frictionless mirrors at y = 0 and y = L_Y acting on the grain centre
+    /// (LAMMPS `fix wall/reflect`; [`Reflect`]): no force, no exit.
+    Reflect,
 }
 
 /// Runs `$body` with `$y` the type of the y boundary `$by` (a [`BoundaryY`]).
@@ -235,6 +243,10 @@ macro_rules! for_boundary_y {
             }
             $crate::scene::boundary::BoundaryY::Reinsert => {
                 type $y = $crate::scene::boundary::Open;
+                $body
+            }
+            $crate::scene::boundary::BoundaryY::Reflect => {
+                type $y = $crate::scene::boundary::Reflect;
                 $body
             }
         }
@@ -340,5 +352,6 @@ mod tests {
         check::<Inlet>();
         check::<Open>();
         check::<Walls>();
+        check::<Reflect>();
     }
 }
