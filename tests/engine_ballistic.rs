@@ -116,12 +116,12 @@ fn ballistic_and_stepped_agree_to_rounding_from_one_state() {
 /// The same agreement with every boundary the scheme must respect: periodic x (ballistic
 /// grains wrapped in closed form), walls (their band), the open y boundary (exits across y),
 /// the mirrors (the edge band: no closed-form flight through a mirror), and the ideal stream
-/// (no pairs at all).
+/// (no pairs at all, so a reinsertion checks every grain: they must be materialised).
 #[test]
 fn ballistic_and_stepped_agree_with_every_boundary() {
     use granlift::engine::{BoundaryX, BoundaryY};
     type Edit = fn(&mut Config);
-    let variants: [(&str, Edit); 6] = [
+    let variants: [(&str, Edit); 7] = [
         ("periodic x", |c| c.flow.boundary_x = BoundaryX::Periodic),
         ("walls", |c| c.flow.boundary_y = BoundaryY::Walls),
         ("open y", |c| c.flow.boundary_y = BoundaryY::Reinsert),
@@ -132,6 +132,11 @@ fn ballistic_and_stepped_agree_with_every_boundary() {
         }),
         ("ideal stream", |c| {
             (c.flow.grain_grain, c.flow.boundary_y) = (false, BoundaryY::Reinsert)
+        }),
+        // No pairs, so no inlet band: a reinsertion scans every grain's position (once read
+        // stale for the ballistic grains).
+        ("ideal stream, x reinsertion, periodic y", |c| {
+            c.flow.grain_grain = false
         }),
     ];
     for (what, edit) in variants {

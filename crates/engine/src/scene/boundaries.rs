@@ -142,6 +142,12 @@ impl Simulation {
                 None => exits.extend((0..x.len()).filter(|&i| out(i)).map(|i| i as u32)),
             }
         }
+        // A reinsertion without the inlet band (no grain–grain contacts, so no band: the ideal
+        // stream) scans every grain's position, so under the ballistic scheme the ballistic
+        // grains must be where they are, not where they were at the last rebuild.
+        if !exits.is_empty() && self.nlist.inlet_candidates().is_none() && self.ballistic_on() {
+            self.materialise_all();
+        }
         if lateral {
             for &i in &exits {
                 let y = self.state.p.y[i as usize];
