@@ -1,6 +1,6 @@
-//! The history contact law (`contact.law = "hooke_history"`) against LAMMPS'
-//! `pair gran/hooke/history`, and its per-contact state following the contact through the
-//! engine's bookkeeping.
+//! The history contact laws (`contact.law = "hooke_history"` and `"hertz_history"`) against
+//! LAMMPS' `pair gran/hooke/history` and `pair gran/hertz/history`, and their per-contact
+//! state following the contact through the engine's bookkeeping.
 //!
 //! `LAMMPS` below holds what LAMMPS (29 Sep 2021, Debian's `lammps`) gives for a glancing
 //! collision of two free grains (benches/lammps/history.sh regenerates it;
@@ -8,14 +8,14 @@
 //! point differently: LAMMPS takes each grain's lever arm as its full radius, granlift as the
 //! distance to the middle of the overlap, `r − δ/2` (docs/model.md). So
 //! - the contact kernels, integrated with LAMMPS' lever arms and its velocity Verlet, give
-//!   LAMMPS' numbers to rounding (1e-12), for both laws;
+//!   LAMMPS' numbers to rounding (1e-12), for the three laws;
 //! - the engine, with its own lever arms, differs from LAMMPS by no more than the lever arms'
-//!   relative difference `δ_max/d` times the speeds involved, `δ_max = v_n/√(2κ)` the largest
-//!   overlap of the collision.
+//!   relative difference `δ_max/d` times the speeds involved, `δ_max` the largest overlap of
+//!   the collision (`v_n/√(2κ)` for the linear laws, `(5 m_eff v_n²/(4κ√R_eff))^{2/5}` for
+//!   Hertz: the law's own [`Model::resolution`]).
 
 use granlift::contact::{
-    contact_force_history, BodyVelocity, ContactGeometry, ContactLaw, NormalLaw, TangentialLaw,
-    Vector,
+    BodyVelocity, ContactGeometry, ContactLaw, Law, Model, NormalLaw, Pair, TangentialLaw, Vector,
 };
 use granlift::engine::{BoundaryX, Config, ContactLawKind, Particles, Simulation};
 
@@ -25,7 +25,7 @@ use granlift::engine::{BoundaryX, Config, ContactLawKind, Particles, Simulation}
 /// Printed by LAMMPS with `%.17e`, all digits kept.
 #[rustfmt::skip]
 #[allow(clippy::excessive_precision)]
-const LAMMPS: [(&str, f64, f64, f64, [f64; 6]); 8] = [
+const LAMMPS: [(&str, f64, f64, f64, [f64; 6]); 12] = [
     ("hooke", 1.0, 0.6, 0.0, [3.7661889384697378e-01, -4.6999027717258646e-01, 1.2002387254602322e-03, 6.2338110615302633e-01, 4.6999027717258646e-01, 1.2002387254602322e-03]),
     ("hooke", 10.0, 0.3, 0.0, [1.2107784415758209e+00, -2.9075281337217906e+00, 6.1048492757541789e-03, 8.7892215584241740e+00, 2.9075281337217906e+00, 6.1048492757541789e-03]),
     ("hooke", 1.0, 0.8, -5.0, [6.5017917360983657e-01, -4.6743145996316182e-01, -4.9934070521143568e+00, 3.4982082639016360e-01, 4.6743145996316182e-01, 6.5929478856437147e-03]),
@@ -34,13 +34,29 @@ const LAMMPS: [(&str, f64, f64, f64, [f64; 6]); 8] = [
     ("hooke_history", 10.0, 0.3, 0.0, [8.6916532892475873e-01, -1.9144122092576570e+00, 4.1064835819395000e+00, 9.1308346710752435e+00, 1.9144122092576570e+00, 4.1064835819395000e+00]),
     ("hooke_history", 1.0, 0.8, -5.0, [1.8102484146004627e-01, -1.1903329418220562e-01, -2.6592488494274660e+00, 8.1897515853995351e-01, 1.1903329418220562e-01, 2.3407511505725336e+00]),
     ("hooke_history", 3.0, 0.5, 20.0, [2.1376442563435685e+00, -3.3902832704938666e+00, 1.0108236475098725e+01, 8.6235574365643120e-01, 3.3902832704938666e+00, -9.8917635249012790e+00]),
+    ("hertz_history", 1.0, 0.6, 0.0, [2.5479959276112885e-01, -3.2757705129562315e-01, 7.7709609928856183e-01, 7.4520040723887138e-01, 3.2757705129562315e-01, 7.7709609928856183e-01]),
+    ("hertz_history", 10.0, 0.3, 0.0, [8.2981464528014104e-01, -2.1755675172712183e+00, 4.1549286415506055e+00, 9.1701853547198553e+00, 2.1755675172712183e+00, 4.1549286415506055e+00]),
+    ("hertz_history", 1.0, 0.8, -5.0, [1.7724840485753268e-01, -1.2823628100374510e-01, -2.6447845969207200e+00, 8.2275159514246743e-01, 1.2823628100374510e-01, 2.3552154030792791e+00]),
+    ("hertz_history", 3.0, 0.5, 20.0, [2.2377043400700103e+00, -3.3409413504642345e+00, 1.0375419640404697e+01, 7.6229565992999115e-01, 3.3409413504642345e+00, -9.6245803595952992e+00]),
 ];
 
 fn kind(law: &str) -> ContactLawKind {
-    match law {
-        "hooke" => ContactLawKind::Hooke,
-        _ => ContactLawKind::HookeHistory,
-    }
+    ContactLawKind::from_name(law).unwrap()
+}
+
+/// The law of the table: κ = 50000, γ_n = 10, γ_t = 0.1, μ = 1, κ_t = 2κ/7 for a history law.
+fn table_law(law: &str) -> Law {
+    let kappa = 50_000.0;
+    let tangential = if kind(law).keeps_history() {
+        TangentialLaw::with_spring(0.1, 1.0, 2.0 * kappa / 7.0)
+    } else {
+        TangentialLaw::new(0.1, 1.0)
+    };
+    let params = ContactLaw {
+        normal: NormalLaw::new(kappa, 10.0, false).unwrap(),
+        tangential: tangential.unwrap(),
+    };
+    Law::new(kind(law), params).unwrap()
 }
 
 fn steps(speed: f64) -> u64 {
@@ -78,7 +94,7 @@ fn engine_as(
         held = held.max(sim.history_contacts());
     }
     // The history law holds the contact while it lasts and forgets it after.
-    let expect = usize::from(law == "hooke_history");
+    let expect = usize::from(kind(law).keeps_history());
     assert_eq!((held, sim.history_contacts()), (expect, 0), "{law}");
     let p = sim.full_step_state();
     [p.vx[s], p.vy[s], p.omega[s], p.vx[t], p.vy[t], p.omega[t]]
@@ -87,15 +103,8 @@ fn engine_as(
 /// The collision with the contact kernels alone, LAMMPS' lever arms (the full radius) and its
 /// velocity Verlet (`fix nve/sphere disc`: half kick, drift, forces, half kick).
 fn lammps_like(law: &str, speed: f64, b: f64, spin: f64) -> [f64; 6] {
-    let (kappa, dt, r, m, inertia) = (50_000.0, 0.001, 0.5, 1.0, 0.125);
-    let tangential = match law {
-        "hooke" => TangentialLaw::new(0.1, 1.0),
-        _ => TangentialLaw::with_spring(0.1, 1.0, 2.0 * kappa / 7.0),
-    };
-    let law = ContactLaw {
-        normal: NormalLaw::new(kappa, 10.0, false).unwrap(),
-        tangential: tangential.unwrap(),
-    };
+    let (dt, r, m, inertia) = (0.001, 0.5, 1.0, 0.125);
+    let law = table_law(law);
     let mut x = [Vector::new(5.0, 10.0), Vector::new(8.0, 10.0 + b)];
     let mut v = [Vector::new(speed, 0.0), Vector::zeros()];
     let mut w = [spin, 0.0];
@@ -125,7 +134,7 @@ fn lammps_like(law: &str, speed: f64, b: f64, spin: f64) -> [f64; 6] {
                 v: v[k],
                 omega: w[k],
             };
-            let (c, next) = contact_force_history(&law, &g, &body(0), &body(1), xi, dt, true);
+            let (c, next) = granlift::contact::for_law!(law, l => l.force(&g, &body(0), &body(1), xi, dt, true));
             (f, t, xi) = ([c.force, -c.force], [c.torque_i, c.torque_j], next);
         } else {
             xi = Vector::zeros();
@@ -156,7 +165,12 @@ fn engine_agrees_with_lammps_within_the_lever_arm_difference() {
     for (law, speed, b, spin, want) in LAMMPS {
         let got = engine(law, speed, b, spin, |_| {});
         let v_n = speed * (1.0 - b * b).sqrt();
-        let delta_max = v_n / (2.0 * 50_000.0f64).sqrt();
+        let pair = Pair {
+            m_eff: 0.5,
+            r_eff: 0.25,
+            inv_m_t: 6.0,
+        };
+        let delta_max = table_law(law).resolution(&pair, v_n).max_overlap;
         let bound = delta_max * (speed + 0.5 * spin.abs());
         let worst = got
             .iter()

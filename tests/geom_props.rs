@@ -114,3 +114,39 @@ fn ellipse_matches_parry_polygon_within_sagitta() {
         }
     }
 }
+
+/// The ellipse's radius of curvature at a boundary point is that of the curve (a finite
+/// difference of the parametrisation, `ρ = |r'|³/|r' × r''|`), `a` for a circle, `b²/a` and
+/// `a²/b` at the vertices; flat shapes report infinity.
+#[test]
+fn radius_of_curvature_is_the_curves() {
+    use granlift::geom::{Ellipse, Obstacle, Point, Rectangle};
+    let c = Point::new(3.0, -2.0);
+    for (a, k, phi) in [
+        (5.0, 0.5, 0.3),
+        (10.0, 0.8, -0.7),
+        (2.0, 1.0, 0.0),
+        (40.0, 0.2, 2.0),
+    ] {
+        let e = Ellipse::from_aspect(a, k, c, phi).unwrap();
+        let b = a * k;
+        for t in [0.0, 0.4, 1.0, 1.5707963267948966, 2.5, 4.0] {
+            let h = 1e-4;
+            let (p0, p1, p2) = (e.point_at(t - h), e.point_at(t), e.point_at(t + h));
+            let d1 = (p2 - p0) / (2.0 * h);
+            let d2 = (p2 - p1 * 2.0 + p0.coords) / (h * h);
+            let want = d1.norm().powi(3) / (d1.x * d2.y - d1.y * d2.x).abs();
+            let got = Obstacle::radius_of_curvature(&e, p1);
+            assert!(
+                (got - want).abs() < 1e-6 * want,
+                "a={a} k={k} t={t}: {got} vs {want}"
+            );
+        }
+        let vertex = e.point_at(0.0);
+        assert!((Obstacle::radius_of_curvature(&e, vertex) - b * b / a).abs() < 1e-12 * a);
+        let co_vertex = e.point_at(1.5707963267948966);
+        assert!((Obstacle::radius_of_curvature(&e, co_vertex) - a * a / b).abs() < 1e-9 * a);
+    }
+    let r = Rectangle::from_aspect(4.0, 0.5, c, 0.3).unwrap();
+    assert_eq!(Obstacle::radius_of_curvature(&r, c), f64::INFINITY);
+}

@@ -5,6 +5,7 @@
 
 mod api_props;
 mod contact_collision;
+mod contact_hertz;
 mod contact_history;
 mod docs;
 mod engine_ballistic;

@@ -3,7 +3,8 @@
 # the same initial state (issue 9): the physics of benches/lammps/compare.sh (small case,
 # periodic x and y, a circle of radius 10 as a frozen grain), with either contact law:
 # `pair gran/hooke` / `contact.law = "hooke"` or `pair gran/hooke/history` /
-# `contact.law = "hooke_history"` (κ_t = 2κ/7 in both). Prints drag and lift of each
+# `contact.law = "hooke_history"` or `pair gran/hertz/history` / `contact.law = "hertz_history"`
+# (κ_t = 2κ/7 in all). Prints drag and lift of each
 # 1000-step block from both codes and their relative difference. The stream is chaotic, so
 # the codes' round-off differences (and the lever-arm convention, docs/model.md) grow
 # from block to block; the first blocks are the comparison.

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The history contact law side by side with LAMMPS (issue 9; docs/model.md, "Tangential
 # history"): a glancing collision of two free grains with `pair gran/hooke` and
-# `pair gran/hooke/history` (κ = 50000, κ_t = 2κ/7, γ_n = 10, γ_t = 0.1, μ = 1, Δt = 0.001),
-# and granlift's `contact.law = "hooke"` and `"hooke_history"` from the same state
+# `pair gran/hooke/history` and `pair gran/hertz/history` (κ = 50000, κ_t = 2κ/7, γ_n = 10,
+# γ_t = 0.1, μ = 1, Δt = 0.001),
+# and granlift's `contact.law = "hooke"`, `"hooke_history"` and `"hertz_history"` from the same state
 # (examples/glancing.rs). Prints each code's velocities and spins after the collision and
 # their largest difference.
 #
@@ -16,7 +17,7 @@ work=$(mktemp -d)
 trap 'rm -rf "$work"' EXIT
 here=$PWD
 printf '%-14s %5s %5s %5s  %-8s %24s %24s %24s %24s %24s %24s\n' law speed b spin code vx0 vy0 w0 vx1 vy1 w1
-for law in hooke hooke_history; do
+for law in hooke hooke_history hertz_history; do
   for case in "1 0.6 0" "10 0.3 0" "1 0.8 -5" "3 0.5 20"; do
     read -r speed impact spin <<<"$case"
     ours=$("$here/target/release/examples/glancing" "law=$law" "speed=$speed" "impact=$impact" "spin=$spin")

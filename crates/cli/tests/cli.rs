@@ -211,3 +211,52 @@ fn theory_and_collide_json_contracts() {
     }
     assert!((v["exact"].as_f64().unwrap() - 0.4864).abs() < 1e-3);
 }
+
+/// `contact.law = "hertz_history"` runs through the CLI: a short stream writes its summary
+/// with the law named, no closed-form restitution (`null`, not NaN) and hence no theory, and
+/// `collide --law hertz_history` measures a restitution between 0 and 1 with no closed form.
+#[test]
+fn hertz_history_runs_and_collides() {
+    let out = tmp("hertz");
+    let o = bin()
+        .args(["run", "--quiet", "--set", "contact.law=hertz_history"])
+        .args([
+            "--set",
+            "run.thermal_steps=200",
+            "--set",
+            "run.measure_steps=1000",
+        ])
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = std::fs::read_to_string(out.join("summary.json")).unwrap();
+    assert!(!text.contains("NaN"));
+    let s: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(s["config"]["contact"]["law"], "hertz_history");
+    assert!(s["lift"]["mean"].is_f64() && s["diagnostics"]["obstacle_contacts"].as_u64() > Some(0));
+    for pair in ["grain_grain", "grain_obstacle"] {
+        assert!(s["restitution"][pair]["exact"].is_null());
+        assert!(s["restitution"][pair]["approx"].is_null());
+        assert!(s["restitution"][pair]["m_eff"].is_f64());
+    }
+    assert!(s["theory"].is_null());
+    let _ = std::fs::remove_dir_all(&out);
+    let o = bin()
+        .args(["collide", "--law", "hertz_history", "--json"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let e = v["measured"].as_f64().unwrap();
+    assert!(e > 0.9 && e < 1.0, "{e}");
+    assert!(v["exact"].is_null() && v["law"] == "hertz_history");
+    // No closed form to turn a restitution into γ_n.
+    let o = bin()
+        .args(["collide", "--law", "hertz_history", "--e", "0.9"])
+        .output()
+        .unwrap();
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("closed-form"));
+}

@@ -9,9 +9,12 @@
 //! `match` in this file.
 //!
 //! - [`hooke`]: [`Hooke`] (`"hooke"`) and [`HookeHistory`] (`"hooke_history"`).
+//! - [`hertz_history`]: [`HertzHistory`] (`"hertz_history"`).
 
+pub mod hertz_history;
 pub mod hooke;
 
+pub use hertz_history::HertzHistory;
 pub use hooke::{Hooke, HookeHistory};
 
 use crate::model::{Model, Pair, Resolution, Restitution, Texts};
@@ -28,6 +31,9 @@ pub enum LawKind {
     /// `F_t = −(κ_t ξ + γ_t m_eff v_t)` capped at `μ|F_n|`, with the elastic tangential
     /// displacement `ξ` kept per contact, LAMMPS `gran/hooke/history`: [`HookeHistory`].
     HookeHistory,
+    /// The springs and dashpots of `hooke_history` scaled by `√(δ R_eff)`, LAMMPS
+    /// `gran/hertz/history`: [`HertzHistory`].
+    HertzHistory,
 }
 
 /// Runs `$body` with `$m` the type ([`Model`]) of the law kind `$kind`.
@@ -43,6 +49,10 @@ macro_rules! for_kind {
                 type $m = $crate::HookeHistory;
                 $body
             }
+            $crate::LawKind::HertzHistory => {
+                type $m = $crate::HertzHistory;
+                $body
+            }
         }
     };
 }
@@ -54,13 +64,14 @@ macro_rules! for_law {
         match $law {
             $crate::Law::Hooke($l) => $body,
             $crate::Law::HookeHistory($l) => $body,
+            $crate::Law::HertzHistory($l) => $body,
         }
     };
 }
 
 impl LawKind {
     /// Every law, in the order of the docs.
-    pub const ALL: [LawKind; 2] = [LawKind::Hooke, LawKind::HookeHistory];
+    pub const ALL: [LawKind; 3] = [LawKind::Hooke, LawKind::HookeHistory, LawKind::HertzHistory];
 
     /// The name used in configuration files ([`Model::NAME`]).
     pub fn name(self) -> &'static str {
@@ -107,6 +118,8 @@ pub enum Law {
     Hooke(Hooke),
     /// `"hooke_history"`.
     HookeHistory(HookeHistory),
+    /// `"hertz_history"`.
+    HertzHistory(HertzHistory),
 }
 
 /// The serialised form of a [`Law`]: its kind and parameters.
@@ -146,6 +159,7 @@ impl Law {
         Ok(match kind {
             LawKind::Hooke => Law::Hooke(Hooke::from_params(params)?),
             LawKind::HookeHistory => Law::HookeHistory(HookeHistory::from_params(params)?),
+            LawKind::HertzHistory => Law::HertzHistory(HertzHistory::from_params(params)?),
         })
     }
     /// Its kind.
@@ -153,6 +167,7 @@ impl Law {
         match self {
             Law::Hooke(_) => LawKind::Hooke,
             Law::HookeHistory(_) => LawKind::HookeHistory,
+            Law::HertzHistory(_) => LawKind::HertzHistory,
         }
     }
     /// Its name in `contact.law`.
