@@ -130,7 +130,7 @@ fn radius_of_curvature_is_the_curves() {
     ] {
         let e = Ellipse::from_aspect(a, k, c, phi).unwrap();
         let b = a * k;
-        for t in [0.0, 0.4, 1.0, 1.5707963267948966, 2.5, 4.0] {
+        for t in [0.0, 0.4, 1.0, std::f64::consts::FRAC_PI_2, 2.5, 4.0] {
             let h = 1e-4;
             let (p0, p1, p2) = (e.point_at(t - h), e.point_at(t), e.point_at(t + h));
             let d1 = (p2 - p0) / (2.0 * h);
@@ -144,7 +144,7 @@ fn radius_of_curvature_is_the_curves() {
         }
         let vertex = e.point_at(0.0);
         assert!((Obstacle::radius_of_curvature(&e, vertex) - b * b / a).abs() < 1e-12 * a);
-        let co_vertex = e.point_at(1.5707963267948966);
+        let co_vertex = e.point_at(std::f64::consts::FRAC_PI_2);
         assert!((Obstacle::radius_of_curvature(&e, co_vertex) - a * a / b).abs() < 1e-9 * a);
     }
     let r = Rectangle::from_aspect(4.0, 0.5, c, 0.3).unwrap();
