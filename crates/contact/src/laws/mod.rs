@@ -5,7 +5,7 @@
 //! sets dispatched by `match`: [`for_kind!`](crate::for_kind) and [`for_law!`](crate::for_law)
 //! run a generic body with the law's type, so that the engine's force loops are compiled once
 //! per law with no virtual call per contact. A new law is its module here implementing
-//! [`Model`](crate::Model), declared and re-exported below, plus one variant and one arm per
+//! [`Model`], declared and re-exported below, plus one variant and one arm per
 //! `match` in this file.
 //!
 //! - [`hooke`]: [`Hooke`] (`"hooke"`) and [`HookeHistory`] (`"hooke_history"`).
