@@ -48,6 +48,7 @@
 //! defaults are shorter so that a default run takes well under a minute.
 
 use crate::EngineError;
+use granlift_geom::{Ellipse, Obstacle as _, Point, Rectangle, Shape};
 use serde::{Deserialize, Serialize};
 
 /// The largest `thermal_steps + measure_steps` (10¹⁵: beyond it a step count loses its
@@ -143,6 +144,70 @@ impl ObstacleShape {
         match self {
             ObstacleShape::Ellipse => "ellipse",
             ObstacleShape::Rectangle => "rectangle",
+        }
+    }
+
+    /// Whether `obstacle.a` and `obstacle.k` describe it (else it ignores them).
+    pub fn uses_axes(self) -> bool {
+        match self {
+            ObstacleShape::Ellipse | ObstacleShape::Rectangle => true,
+        }
+    }
+
+    /// The key that gives its size, named by an error when it does not fit in the box.
+    pub fn size_key(self) -> &'static str {
+        match self {
+            ObstacleShape::Ellipse | ObstacleShape::Rectangle => "obstacle.a",
+        }
+    }
+}
+
+impl ObstacleConfig {
+    /// The shape these keys describe, its centre (the origin of its own frame and of the
+    /// polar angle α) at `centre`, whether or not `enabled` is set: the one place where a
+    /// configuration becomes a [`Shape`], used by the engine's scene, the command line's plots
+    /// and exports and the sweeps. Checks the shape's keys (`obstacle.phi` and, for the
+    /// ellipse and the rectangle, `obstacle.a` and `obstacle.k`); the error names the key.
+    ///
+    /// ```
+    /// use granlift_engine::config::{ObstacleConfig, ObstacleShape};
+    /// use granlift_geom::{Obstacle as _, Point};
+    /// let mut o = ObstacleConfig::default();
+    /// o.shape = ObstacleShape::Rectangle;
+    /// let s = o.shape_at(Point::new(50.0, 50.0)).unwrap();
+    /// assert_eq!(s.area(), 4.0 * 10.0 * 8.0);
+    /// assert!(s.as_ellipse().is_none());
+    /// o.k = 1.5;
+    /// assert!(o.shape_at(Point::origin()).unwrap_err().to_string().contains("obstacle.k"));
+    /// ```
+    pub fn shape_at(&self, centre: Point) -> Result<Shape, EngineError> {
+        if !(self.phi.is_finite() && self.phi.abs() <= 1000.0) {
+            return Err(invalid(
+                "obstacle.phi",
+                self.phi,
+                "must be finite and within [-1000, 1000] rad (the problem is pi-periodic in phi: reduce it)",
+            ));
+        }
+        match self.shape {
+            ObstacleShape::Ellipse | ObstacleShape::Rectangle => {
+                positive("obstacle.a", self.a)?;
+                if !(self.k.is_finite() && self.k > 0.0 && self.k <= 1.0) {
+                    return Err(invalid("obstacle.k", self.k, "must be in (0, 1]"));
+                }
+                let (a, k, phi) = (self.a, self.k, self.phi);
+                Ok(if self.shape == ObstacleShape::Ellipse {
+                    Shape::Ellipse(Ellipse::from_aspect(a, k, centre, phi)?)
+                } else {
+                    Shape::Rectangle(Rectangle::from_aspect(a, k, centre, phi)?)
+                })
+            }
+        }
+    }
+
+    /// The value of [`ObstacleShape::size_key`], for an error message.
+    fn size_value(&self) -> String {
+        match self.shape {
+            ObstacleShape::Ellipse | ObstacleShape::Rectangle => self.a.to_string(),
         }
     }
 }
@@ -402,6 +467,18 @@ impl Config {
         c
     }
 
+    /// The obstacle of this configuration, if `obstacle.enabled`: [`ObstacleConfig::shape_at`]
+    /// with the centre at the box centre `(L_X/2, L_Y/2)`, the shape every part of a run
+    /// uses.
+    pub fn obstacle_shape(&self) -> Result<Option<Shape>, EngineError> {
+        let s = &self.system;
+        let centre = Point::new(0.5 * s.lx, 0.5 * s.ly);
+        self.obstacle
+            .enabled
+            .then(|| self.obstacle.shape_at(centre))
+            .transpose()
+    }
+
     /// The damping rate γ_n in force: given directly, or from the grain–grain restitution `e`
     /// by the exact formula with `m_eff = m/2`; 10 when neither is given.
     pub fn gamma_n(&self) -> Result<f64, EngineError> {
@@ -448,36 +525,23 @@ impl Config {
                 "box area above 1e10 d² is not supported",
             ));
         }
-        let o = &self.obstacle;
-        if o.enabled {
-            positive("obstacle.a", o.a)?;
-            if !(o.k.is_finite() && o.k > 0.0 && o.k <= 1.0) {
-                return Err(invalid("obstacle.k", o.k, "must be in (0, 1]"));
-            }
-            if !(o.phi.is_finite() && o.phi.abs() <= 1000.0) {
-                return Err(invalid(
-                    "obstacle.phi",
-                    o.phi,
-                    "must be finite and within [-1000, 1000] rad (the problem is pi-periodic in phi: reduce it)",
-                ));
-            }
-            // The circumscribed circle plus a grain must fit inside the box: radius a for the
-            // ellipse, a·√(1 + k²) for the rectangle.
-            let r = match o.shape {
-                ObstacleShape::Ellipse => o.a,
-                ObstacleShape::Rectangle => o.a * (1.0 + o.k * o.k).sqrt(),
-            } + 0.5;
+        // The obstacle's own checks ([`ObstacleConfig::shape_at`]), then: its circumscribed
+        // circle plus a grain must fit inside the box.
+        let obstacle = self.obstacle_shape()?;
+        if let Some(shape) = &obstacle {
+            let o = &self.obstacle;
+            let r = shape.circumradius() + 0.5;
             if 2.0 * r >= s.lx {
                 return Err(invalid(
-                    "obstacle.a",
-                    o.a,
+                    o.shape.size_key(),
+                    o.size_value(),
                     "the obstacle does not fit in the box along x (its circumscribed circle plus d, 2a + d for the ellipse, must be below lx)",
                 ));
             }
             if 2.0 * r >= s.ly {
                 return Err(invalid(
-                    "obstacle.a",
-                    o.a,
+                    o.shape.size_key(),
+                    o.size_value(),
                     "the obstacle does not fit in the box along y (its circumscribed circle plus d, 2a + d for the ellipse, must be below ly)",
                 ));
             }
@@ -591,13 +655,9 @@ impl Config {
         if r.insert_tries < 1 {
             return Err(invalid("run.insert_tries", r.insert_tries, "must be >= 1"));
         }
-        // Area fraction: refuse what random sequential placement cannot reach.
-        let free = s.lx * s.ly
-            - if o.enabled {
-                std::f64::consts::PI * (o.a + 0.5).powi(2)
-            } else {
-                0.0
-            };
+        // Area fraction: refuse what random sequential placement cannot reach. The free area
+        // is the box less the obstacle's own (`Obstacle::area`).
+        let free = s.lx * s.ly - obstacle.as_ref().map_or(0.0, |o| o.area());
         let nu = s.n as f64 * std::f64::consts::PI * 0.25 / free;
         if nu > 0.5 {
             return Err(invalid(

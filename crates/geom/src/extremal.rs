@@ -153,9 +153,28 @@ impl Ellipse {
         self.arc_between(t_d, t_c)
     }
 
-    /// Which arc a boundary point with global outward unit normal `n` lies on.
+    /// Which arc a boundary point with global outward unit normal `n` lies on
+    /// ([`ArcLabel::of_normal`]: for the ellipse the normal's classification is its arcs).
     #[inline]
     pub fn arc_of_normal(n: Vector) -> ArcLabel {
+        ArcLabel::of_normal(n)
+    }
+}
+
+impl ArcLabel {
+    /// The label of a boundary point with global outward unit normal `n`: `Back` for
+    /// `n_x ≥ 0`, else `AD` for `n_y ≥ 0` and `AC` below. On the ellipse these are its arcs
+    /// between the extremal points (D–A and A–C, [`Ellipse::arc_ad`], [`Ellipse::arc_ac`]);
+    /// on any other convex shape, its upstream faces split by the sign of `n_y`.
+    ///
+    /// ```
+    /// use granlift_geom::{ArcLabel, Vector};
+    /// assert_eq!(ArcLabel::of_normal(Vector::new(-1.0, 0.0)), ArcLabel::AD);
+    /// assert_eq!(ArcLabel::of_normal(Vector::new(-0.6, -0.8)), ArcLabel::AC);
+    /// assert_eq!(ArcLabel::of_normal(Vector::new(0.0, -1.0)), ArcLabel::Back);
+    /// ```
+    #[inline]
+    pub fn of_normal(n: Vector) -> ArcLabel {
         if n.x >= 0.0 {
             ArcLabel::Back
         } else if n.y >= 0.0 {

@@ -3,12 +3,15 @@
 //! [`Obstacle`] is the whole contract between the engine and an obstacle shape: the centre and
 //! circumscribed radius (the broad phase), a conservative pre-test, the closest point with the
 //! signed distance and outward normal (the narrow phase and the contact), the outline (plots
-//! and exports), and whether the paper's arcs AD/AC and its dilute-stream theory, both derived
-//! for the ellipse, apply. [`Shape`] is the closed set the engine runs, dispatched by `match`
-//! (no virtual call in the contact loop). A new shape is one module implementing [`Obstacle`]
-//! plus its variant here and its name in the engine's `obstacle.shape` key.
+//! and exports) and the area (the configuration's area-fraction check). Nothing in it is the
+//! paper's: the arcs AD/AC between the extremal points and the dilute-stream theory are the
+//! ellipse's own ([`crate::extremal`], reached through [`Shape::as_ellipse`]); the
+//! classification of a contact by its outward normal ([`crate::ArcLabel::of_normal`]) needs no shape.
+//! [`Shape`] is the closed set the engine runs, dispatched by `match` (no virtual call in the
+//! contact loop). A new shape is one module implementing [`Obstacle`] plus its variant here
+//! and its name in the engine's `obstacle.shape` key.
 
-use crate::{ArcLabel, ClosestPoint, Ellipse, Point, Rectangle, Vector};
+use crate::{ClosestPoint, Ellipse, Point, Rectangle};
 use serde::{Deserialize, Serialize};
 
 /// An obstacle shape, in global coordinates.
@@ -24,15 +27,8 @@ pub trait Obstacle {
     fn closest_point(&self, p: Point) -> ClosestPoint;
     /// `m` points around the boundary, counter-clockwise, for a closed outline.
     fn outline(&self, m: usize) -> Vec<Point>;
-    /// Whether the paper's arcs and its dilute-stream theory (both for the ellipse) apply.
-    fn is_ellipse(&self) -> bool;
-    /// The arc of a contact with outward normal `n`: the upstream faces (`n_x < 0`) split by
-    /// the sign of `n_y` (AD above, AC below), the rest `Back`. For the ellipse these are its
-    /// arcs between the extremal points A, D and A, C; for another convex shape the same
-    /// classification by the normal.
-    fn arc_of_normal(&self, n: Vector) -> ArcLabel {
-        Ellipse::arc_of_normal(n)
-    }
+    /// The area it covers (d²).
+    fn area(&self) -> f64;
 }
 
 impl Obstacle for Ellipse {
@@ -55,8 +51,9 @@ impl Obstacle for Ellipse {
             .map(|k| self.point_at(std::f64::consts::TAU * k as f64 / m as f64))
             .collect()
     }
-    fn is_ellipse(&self) -> bool {
-        true
+    /// `π a b`.
+    fn area(&self) -> f64 {
+        std::f64::consts::PI * self.a() * self.b()
     }
 }
 
@@ -78,13 +75,16 @@ impl Obstacle for Rectangle {
     fn outline(&self, m: usize) -> Vec<Point> {
         Rectangle::outline(self, m)
     }
-    fn is_ellipse(&self) -> bool {
-        false
+    /// `4 a b`.
+    fn area(&self) -> f64 {
+        4.0 * self.a() * self.b()
     }
 }
 
-/// The obstacle shapes the engine runs.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// The obstacle shapes the engine runs. `Clone`, not `Copy`: a shape may hold its data
+/// behind a shared pointer, so that a clone (the force loops take one per step) never
+/// allocates.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub enum Shape {
     /// The paper's tilted ellipse.
     Ellipse(Ellipse),
@@ -97,7 +97,7 @@ impl Shape {
     pub fn as_ellipse(&self) -> Option<&Ellipse> {
         match self {
             Shape::Ellipse(e) => Some(e),
-            Shape::Rectangle(_) => None,
+            _ => None,
         }
     }
 }
@@ -135,7 +135,10 @@ impl Obstacle for Shape {
             Shape::Rectangle(s) => s.outline(m),
         }
     }
-    fn is_ellipse(&self) -> bool {
-        matches!(self, Shape::Ellipse(_))
+    fn area(&self) -> f64 {
+        match self {
+            Shape::Ellipse(s) => s.area(),
+            Shape::Rectangle(s) => s.area(),
+        }
     }
 }

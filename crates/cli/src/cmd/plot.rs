@@ -16,7 +16,7 @@ use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
 use granlift_engine::config::ObstacleShape;
 use granlift_engine::Config;
-use granlift_geom::{Ellipse, Point, Rectangle, Shape};
+use granlift_geom::{Obstacle as _, Point};
 use granlift_sweep::ensemble::Table;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -178,26 +178,15 @@ pub fn config_of(dir: &Path) -> anyhow::Result<Config> {
     )
 }
 
-/// The obstacle of a configuration, if there is one.
-pub fn obstacle_of(cfg: &Config) -> anyhow::Result<Option<Shape>> {
-    if !cfg.obstacle.enabled {
-        return Ok(None);
-    }
-    let o = &cfg.obstacle;
-    let c = Point::new(0.5 * cfg.system.lx, 0.5 * cfg.system.ly);
-    Ok(Some(match o.shape {
-        ObstacleShape::Ellipse => Shape::Ellipse(Ellipse::from_aspect(o.a, o.k, c, o.phi)?),
-        ObstacleShape::Rectangle => Shape::Rectangle(Rectangle::from_aspect(o.a, o.k, c, o.phi)?),
-    }))
-}
-
-/// A window of the box: `box`, `obstacle` or `X0,X1,Y0,Y1`.
+/// A window of the box: `box`, `obstacle` (1.5 times the obstacle's circumscribed circle,
+/// plus d) or `X0,X1,Y0,Y1`.
 pub fn window_of(cfg: &Config, spec: Option<&str>) -> anyhow::Result<(f64, f64, f64, f64)> {
     let (lx, ly) = (cfg.system.lx, cfg.system.ly);
     match spec.unwrap_or("box") {
         "box" => Ok((0.0, lx, 0.0, ly)),
         "obstacle" => {
-            let (cx, cy, h) = (0.5 * lx, 0.5 * ly, 1.5 * cfg.obstacle.a + 1.0);
+            let r = cfg.obstacle.shape_at(Point::origin())?.circumradius();
+            let (cx, cy, h) = (0.5 * lx, 0.5 * ly, 1.5 * r + 1.0);
             Ok((
                 (cx - h).max(0.0),
                 (cx + h).min(lx),
@@ -233,7 +222,7 @@ type Decorations = (Vec<(f64, f64)>, Vec<(String, f64, f64)>);
 
 /// The obstacle's outline and, for the ellipse, its labelled points A, B, C, D.
 fn decorations(cfg: &Config) -> anyhow::Result<Decorations> {
-    Ok(match obstacle_of(cfg)? {
+    Ok(match cfg.obstacle_shape()? {
         Some(s) => {
             let pts = match s.as_ellipse() {
                 Some(e) => {
@@ -267,15 +256,15 @@ pub fn describe(cfg: &Config) -> String {
         _ => f64::NAN,
     };
     let shape = match o.shape {
-        ObstacleShape::Ellipse => "",
-        ObstacleShape::Rectangle => "rectangle, ",
+        ObstacleShape::Ellipse => String::new(),
+        other => format!("{}, ", other.name()),
     };
-    format!(
-        "{shape}a = {}, k = {}, φ = {}, e = {e}",
-        o.a,
-        o.k,
-        pi_fraction(o.phi)
-    )
+    let axes = if o.shape.uses_axes() {
+        format!("a = {}, k = {}, ", o.a, o.k)
+    } else {
+        String::new()
+    };
+    format!("{shape}{axes}φ = {}, e = {e}", pi_fraction(o.phi))
 }
 
 /// An angle as a fraction of π where it is a multiple of π/120 (`−π/4`, `−3π/8`, `0`),

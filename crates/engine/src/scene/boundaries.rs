@@ -57,6 +57,7 @@ impl Simulation {
         let excl = self
             .scene
             .obstacle
+            .as_ref()
             .map(|e| (e.centre(), e.circumradius() + RADIUS));
         let u = self.config.flow.u;
         for i in 0..n {

@@ -7,17 +7,18 @@
 //! holds what the boundaries do to the state: the initial placement, the periodic wrap and
 //! the reinsertion at the inlet (docs/model.md, "Boundaries").
 //!
-//! An obstacle shape is a `granlift_geom::Shape` (the ellipse or the rectangle, through the
-//! `granlift_geom::Obstacle` trait); a new shape is its module in `geom` and its arm in
-//! `Scene::new` (docs/architecture.md, "Where each kind of change goes").
+//! An obstacle shape is a `granlift_geom::Shape` (through the `granlift_geom::Obstacle`
+//! trait), built by `Config::obstacle_shape`, the one builder of a shape from a configuration;
+//! a new shape is its module in `geom` and its arm in `ObstacleConfig::shape_at`
+//! (docs/architecture.md, "Where each kind of change goes").
 
 pub mod boundaries;
 
-use crate::config::{Config, ContactLawKind, ObstacleShape};
+use crate::config::{Config, ContactLawKind};
 use crate::sim::MASS;
 use crate::EngineError;
 use granlift_contact::{ContactLaw, NormalLaw, TangentialLaw};
-use granlift_geom::{Ellipse, Point, Rectangle, Shape};
+use granlift_geom::Shape;
 use serde::{Deserialize, Serialize};
 
 /// The obstacle, the contact law and the tangential guard of a run (module docs). Its fields
@@ -63,18 +64,7 @@ impl Scene {
             Some(kt) => TangentialLaw::with_spring(c.gamma_t, c.mu, kt),
         }
         .map_err(contact)?;
-        let s = &config.system;
-        let obstacle = if config.obstacle.enabled {
-            let (o, c) = (&config.obstacle, Point::new(0.5 * s.lx, 0.5 * s.ly));
-            Some(match o.shape {
-                ObstacleShape::Ellipse => Shape::Ellipse(Ellipse::from_aspect(o.a, o.k, c, o.phi)?),
-                ObstacleShape::Rectangle => {
-                    Shape::Rectangle(Rectangle::from_aspect(o.a, o.k, c, o.phi)?)
-                }
-            })
-        } else {
-            None
-        };
+        let obstacle = config.obstacle_shape()?;
         let dt = config.run.dt;
         // Tangential effective mass: 1/m_t = Σ (1/m + R²/I) = 3/m per disk.
         let guard = if c.tangential_guard {

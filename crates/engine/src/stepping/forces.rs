@@ -592,7 +592,10 @@ impl<'a> ObstacleKernel<'a> {
         // α and the arc, for the measurements or an observer.
         let (alpha, arc) = if self.measuring || self.observing {
             let v = cp.point - c;
-            (v.y.atan2(v.x), e.arc_of_normal(cp.normal))
+            (
+                v.y.atan2(v.x),
+                granlift_geom::ArcLabel::of_normal(cp.normal),
+            )
         } else {
             (0.0, granlift_geom::ArcLabel::Back)
         };
@@ -757,7 +760,7 @@ impl Simulation {
                 Some(e) if slabs > 0 => {
                     by_slab = true;
                     Some(ObstacleKernel::new(
-                        *e,
+                        e.clone(),
                         *self.scene.law(),
                         self.scene.guard().1,
                         (self.measuring, self.scratch.observing),
@@ -805,8 +808,8 @@ impl Simulation {
             }
         }
         self.state.obstacle_force = [0.0; 6];
-        if let Some(&e) = self.scene.obstacle() {
-            for_model!(self.scene.kind(), M => self.obstacle_contacts::<M>(&e, by_slab, stepping));
+        if let Some(e) = self.scene.obstacle().cloned() {
+            for_model!(self.scene.kind(), M => self.obstacle_contacts::<M>(e, by_slab, stepping));
         }
         if self.config.flow.boundary_y == BoundaryY::Walls {
             for_model!(self.scene.kind(), M => self.wall_contacts::<M>(stepping, ballistic));
@@ -819,10 +822,10 @@ impl Simulation {
     /// The grain–obstacle contacts, in the order of the near-obstacle list and then of the
     /// fresh grains. `by_slab`: those of the listed grains were found and applied in the slab
     /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
-    fn obstacle_contacts<M: Model>(&mut self, e: &Shape, by_slab: bool, stepping: bool) {
+    fn obstacle_contacts<M: Model>(&mut self, e: Shape, by_slab: bool, stepping: bool) {
         let history = history_view!(self, stepping);
         let flags = (self.measuring, self.scratch.observing);
-        let ob = ObstacleKernel::new(*e, *self.scene.law(), self.scene.guard().1, flags, history);
+        let ob = ObstacleKernel::new(e, *self.scene.law(), self.scene.guard().1, flags, history);
         let p = &mut self.state.p;
         let mut total = [0.0; 6];
         let nl = &self.nlist;
