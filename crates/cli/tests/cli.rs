@@ -175,6 +175,67 @@ fn rectangle_obstacle_runs_without_the_ellipse_s_theory() {
     }
 }
 
+/// A polygon obstacle through the CLI, from a configuration file with its vertices as TOML
+/// arrays: it runs, summary.json has no theory and says why, and keeps the vertices;
+/// obstacle.vtp is the polygon (its farthest point is the farthest vertex); `plot snapshot`
+/// and `plot field --window obstacle` draw it from the run directory.
+#[test]
+fn polygon_obstacle_runs_and_plots_from_a_config_file() {
+    let out = tmp("polygon");
+    std::fs::create_dir_all(&out).unwrap();
+    let cfg = out.join("polygon.toml");
+    std::fs::write(
+        &cfg,
+        "[obstacle]\nshape = \"polygon\"\nvertices = [[-8.0, -2.0], [6.0, -3.0], [9.0, 1.0], [-4.0, 3.0]]\nphi = -0.6\n\n[run]\nthermal_steps = 200\nmeasure_steps = 1000\nblock = 500\n\n[output]\nsnapshot = true\n",
+    )
+    .unwrap();
+    let run = out.join("run");
+    let o = bin()
+        .args(["run", "--quiet", "--config"])
+        .arg(&cfg)
+        .arg("--out")
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let s: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
+    assert!(s["lift"]["mean"].is_f64() && s["arcs"]["AD"]["contacts"].as_u64().unwrap() > 0);
+    assert_eq!(s["config"]["obstacle"]["shape"], "polygon");
+    assert_eq!(s["config"]["obstacle"]["vertices"][2][0], 9.0);
+    assert!(s["theory"].is_null());
+    assert!(s["theory_note"].as_str().unwrap().contains("polygon"));
+    let vtp = std::fs::read_to_string(run.join("obstacle.vtp")).unwrap();
+    let far = vtp
+        .lines()
+        .filter_map(|l| {
+            let v: Vec<f64> = l.split(' ').filter_map(|t| t.parse().ok()).collect();
+            (v.len() == 3).then(|| (v[0] - 50.0).hypot(v[1] - 50.0))
+        })
+        .fold(0.0, f64::max);
+    assert!(
+        (far - 82.0f64.sqrt()).abs() < 1e-9,
+        "farthest outline point {far}"
+    );
+    for args in [&["snapshot"][..], &["field", "--window", "obstacle"]] {
+        let o = bin().arg("plot").args(args).arg(&run).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    }
+    for f in [
+        "plot-snapshot.svg",
+        "plot-snapshot.png",
+        "plot-field-density.png",
+    ] {
+        assert!(std::fs::metadata(run.join(f)).unwrap().len() > 1000, "{f}");
+    }
+    let svg = std::fs::read_to_string(run.join("plot-snapshot.svg")).unwrap();
+    assert!(
+        svg.contains("polygon, φ"),
+        "the title names the shape, not a and k"
+    );
+    let _ = std::fs::remove_dir_all(&out);
+}
+
 #[test]
 fn theory_and_collide_json_contracts() {
     let o = bin()

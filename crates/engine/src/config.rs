@@ -8,10 +8,11 @@
 //! | `system.lx`, `system.ly` | box size L_X, L_Y (d) | 100, 100 |
 //! | `system.seed` | seed of the portable generator (PCG64) | 1 |
 //! | `obstacle.enabled` | whether the obstacle is present | true |
-//! | `obstacle.shape` | `"ellipse"` (the paper's) or `"rectangle"`: a tilted rectangle with half-sides a and b = k·a, the flat-plate limit. For the rectangle summary.json has no dilute-stream theory (`theory: null`, with `theory_note` saying why), plots draw no A/B/C/D, and the arcs AD/AC are its upstream faces split by the sign of the normal's y component | `"ellipse"` |
-//! | `obstacle.a` | major semi-axis a (d); the rectangle's long half-side | 10 |
-//! | `obstacle.k` | aspect ratio k = b/a ∈ (0, 1] | 0.8 |
-//! | `obstacle.phi` | tilt φ (rad) of the major axis from +x | −π/4 |
+//! | `obstacle.shape` | `"ellipse"` (the paper's), `"rectangle"`: a tilted rectangle with half-sides a and b = k·a, the flat-plate limit, or `"polygon"`: the convex polygon of `obstacle.vertices`. For the rectangle and the polygon summary.json has no dilute-stream theory (`theory: null`, with `theory_note` saying why), plots draw no A/B/C/D, and the arcs AD/AC are its upstream faces split by the sign of the normal's y component | `"ellipse"` |
+//! | `obstacle.a` | major semi-axis a (d); the rectangle's long half-side; ignored by the polygon | 10 |
+//! | `obstacle.k` | aspect ratio k = b/a ∈ (0, 1]; ignored by the polygon | 0.8 |
+//! | `obstacle.phi` | tilt φ (rad) of the major axis from +x; the polygon's frame's x axis | −π/4 |
+//! | `obstacle.vertices` | the polygon's vertices `[[x, y], …]` (d) in its own frame, whose origin is placed at the box centre (the obstacle's centre: the origin of α and of its circumscribed circle; need not be the centroid) and tilted by φ; at least 3, finite, strictly convex (no collinear or reflex vertex), either orientation; only with `obstacle.shape = "polygon"`, which needs it | — |
 //! | `contact.kappa` | spring constant κ | 50000 |
 //! | `contact.gamma_n` | normal damping rate γ_n (damping γ_n m_eff v_n) | 10 |
 //! | `contact.e` | grain–grain restitution instead of γ_n (exact formula, m_eff = m/2) | — |
@@ -48,7 +49,7 @@
 //! defaults are shorter so that a default run takes well under a minute.
 
 use crate::EngineError;
-use granlift_geom::{Ellipse, Obstacle as _, Point, Rectangle, Shape};
+use granlift_geom::{Ellipse, Obstacle as _, Point, Polygon, Rectangle, Shape};
 use serde::{Deserialize, Serialize};
 
 /// The largest `thermal_steps + measure_steps` (10¹⁵: beyond it a step count loses its
@@ -100,7 +101,7 @@ impl Default for SystemConfig {
 }
 
 /// `[obstacle]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ObstacleConfig {
     /// Whether the obstacle is present.
@@ -113,6 +114,30 @@ pub struct ObstacleConfig {
     pub k: f64,
     /// Tilt φ (radians).
     pub phi: f64,
+    /// The polygon's vertices in its own frame (`obstacle.shape = "polygon"` only).
+    pub vertices: Option<Vec<[f64; 2]>>,
+}
+
+/// Serde's derive, except that `vertices` is left out of a human-readable document when not
+/// given (summary.json keeps its keys for the other shapes); a binary one (the checkpoint)
+/// always has it.
+impl Serialize for ObstacleConfig {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let skip = s.is_human_readable() && self.vertices.is_none();
+        let mut st = s.serialize_struct("ObstacleConfig", 6 - usize::from(skip))?;
+        st.serialize_field("enabled", &self.enabled)?;
+        st.serialize_field("shape", &self.shape)?;
+        st.serialize_field("a", &self.a)?;
+        st.serialize_field("k", &self.k)?;
+        st.serialize_field("phi", &self.phi)?;
+        if skip {
+            st.skip_field("vertices")?;
+        } else {
+            st.serialize_field("vertices", &self.vertices)?;
+        }
+        st.end()
+    }
 }
 
 impl Default for ObstacleConfig {
@@ -123,6 +148,7 @@ impl Default for ObstacleConfig {
             a: 10.0,
             k: 0.8,
             phi: -std::f64::consts::FRAC_PI_4,
+            vertices: None,
         }
     }
 }
@@ -136,6 +162,8 @@ pub enum ObstacleShape {
     Ellipse,
     /// A tilted rectangle, half-sides a and b = k·a.
     Rectangle,
+    /// A convex polygon, `obstacle.vertices`.
+    Polygon,
 }
 
 impl ObstacleShape {
@@ -144,6 +172,7 @@ impl ObstacleShape {
         match self {
             ObstacleShape::Ellipse => "ellipse",
             ObstacleShape::Rectangle => "rectangle",
+            ObstacleShape::Polygon => "polygon",
         }
     }
 
@@ -151,6 +180,7 @@ impl ObstacleShape {
     pub fn uses_axes(self) -> bool {
         match self {
             ObstacleShape::Ellipse | ObstacleShape::Rectangle => true,
+            ObstacleShape::Polygon => false,
         }
     }
 
@@ -158,6 +188,7 @@ impl ObstacleShape {
     pub fn size_key(self) -> &'static str {
         match self {
             ObstacleShape::Ellipse | ObstacleShape::Rectangle => "obstacle.a",
+            ObstacleShape::Polygon => "obstacle.vertices",
         }
     }
 }
@@ -166,8 +197,9 @@ impl ObstacleConfig {
     /// The shape these keys describe, its centre (the origin of its own frame and of the
     /// polar angle α) at `centre`, whether or not `enabled` is set: the one place where a
     /// configuration becomes a [`Shape`], used by the engine's scene, the command line's plots
-    /// and exports and the sweeps. Checks the shape's keys (`obstacle.phi` and, for the
-    /// ellipse and the rectangle, `obstacle.a` and `obstacle.k`); the error names the key.
+    /// and exports and the sweeps. Checks the shape's keys (`obstacle.phi`; for the ellipse
+    /// and the rectangle `obstacle.a` and `obstacle.k`, for the polygon `obstacle.vertices`,
+    /// given only with it); the error names the key.
     ///
     /// ```
     /// use granlift_engine::config::{ObstacleConfig, ObstacleShape};
@@ -188,7 +220,26 @@ impl ObstacleConfig {
                 "must be finite and within [-1000, 1000] rad (the problem is pi-periodic in phi: reduce it)",
             ));
         }
+        if let (Some(v), false) = (&self.vertices, self.shape == ObstacleShape::Polygon) {
+            return Err(invalid(
+                "obstacle.vertices",
+                format!("{v:?}"),
+                "applies only with obstacle.shape = \"polygon\"",
+            ));
+        }
         match self.shape {
+            ObstacleShape::Polygon => {
+                let v = self.vertices.as_deref().ok_or_else(|| {
+                    invalid(
+                        "obstacle.vertices",
+                        "none",
+                        "obstacle.shape = \"polygon\" needs its vertices [[x, y], ...]",
+                    )
+                })?;
+                Polygon::new(v, centre, self.phi)
+                    .map(Shape::Polygon)
+                    .map_err(|e| invalid("obstacle.vertices", e.value(), e.reason()))
+            }
             ObstacleShape::Ellipse | ObstacleShape::Rectangle => {
                 positive("obstacle.a", self.a)?;
                 if !(self.k.is_finite() && self.k > 0.0 && self.k <= 1.0) {
@@ -208,6 +259,7 @@ impl ObstacleConfig {
     fn size_value(&self) -> String {
         match self.shape {
             ObstacleShape::Ellipse | ObstacleShape::Rectangle => self.a.to_string(),
+            ObstacleShape::Polygon => format!("{:?}", self.vertices.as_deref().unwrap_or(&[])),
         }
     }
 }

@@ -17,6 +17,7 @@
 //! - [`closest`]: the closest point on the ellipse to any point, with the signed distance and
 //!   the outward normal;
 //! - [`rectangle`]: the tilted rectangle (the flat-plate limit), with its closest point;
+//! - [`polygon`]: a convex polygon given by its vertices, with its closest point;
 //! - [`shape`]: the [`Obstacle`] trait, all the engine asks of a shape, and [`Shape`].
 //!
 //! Functions prefixed `local_` work in the ellipse's own frame (centre at the origin, major axis
@@ -29,6 +30,7 @@ pub mod angles;
 pub mod closest;
 pub mod ellipse;
 pub mod extremal;
+pub mod polygon;
 pub mod rectangle;
 pub mod shape;
 
@@ -36,6 +38,7 @@ pub use angles::{alpha_of_theta, theta_of_alpha};
 pub use closest::ClosestPoint;
 pub use ellipse::{Ellipse, GeomError};
 pub use extremal::{Arc, ArcLabel, ExtremalPoints};
+pub use polygon::{Polygon, PolygonError};
 pub use rectangle::Rectangle;
 pub use shape::{Obstacle, Shape};
 

@@ -11,7 +11,7 @@
 //! contact loop). A new shape is one module implementing [`Obstacle`] plus its variant here
 //! and its name in the engine's `obstacle.shape` key.
 
-use crate::{ClosestPoint, Ellipse, Point, Rectangle};
+use crate::{ClosestPoint, Ellipse, Point, Polygon, Rectangle};
 use serde::{Deserialize, Serialize};
 
 /// An obstacle shape, in global coordinates.
@@ -90,6 +90,8 @@ pub enum Shape {
     Ellipse(Ellipse),
     /// A tilted rectangle (the flat-plate limit).
     Rectangle(Rectangle),
+    /// A convex polygon given by its vertices.
+    Polygon(Polygon),
 }
 
 impl Shape {
@@ -107,12 +109,14 @@ impl Obstacle for Shape {
         match self {
             Shape::Ellipse(s) => s.centre(),
             Shape::Rectangle(s) => s.centre(),
+            Shape::Polygon(s) => s.centre(),
         }
     }
     fn circumradius(&self) -> f64 {
         match self {
             Shape::Ellipse(s) => s.circumradius(),
             Shape::Rectangle(s) => s.circumradius(),
+            Shape::Polygon(s) => s.circumradius(),
         }
     }
     #[inline]
@@ -120,6 +124,7 @@ impl Obstacle for Shape {
         match self {
             Shape::Ellipse(s) => s.may_touch(p, r),
             Shape::Rectangle(s) => s.may_touch(p, r),
+            Shape::Polygon(s) => s.may_touch(p, r),
         }
     }
     #[inline]
@@ -127,18 +132,21 @@ impl Obstacle for Shape {
         match self {
             Shape::Ellipse(s) => s.closest_point(p),
             Shape::Rectangle(s) => s.closest_point(p),
+            Shape::Polygon(s) => s.closest_point(p),
         }
     }
     fn outline(&self, m: usize) -> Vec<Point> {
         match self {
             Shape::Ellipse(s) => Obstacle::outline(s, m),
             Shape::Rectangle(s) => s.outline(m),
+            Shape::Polygon(s) => s.outline(m),
         }
     }
     fn area(&self) -> f64 {
         match self {
             Shape::Ellipse(s) => s.area(),
             Shape::Rectangle(s) => s.area(),
+            Shape::Polygon(s) => s.area(),
         }
     }
 }
