@@ -517,27 +517,32 @@ fn plan_tasks_and_slurm_scripts() {
     let _ = std::fs::remove_dir_all(&d);
 }
 
-/// A sweep over an obstacle the dilute-stream theory was not derived for has no theory and
-/// no ratio in its merged table, as its runs' summary.json have none; the same sweep over the
+/// A sweep over an obstacle the dilute-stream theory was not derived for (a rectangle, a
+/// polygon) has no theory and no ratio in its merged table, as its runs' summary.json have none; the same sweep over the
 /// ellipse has both. (The merge once evaluated the ellipse's theory for any shape: a rectangle
 /// sweep showed theory_lift 36.4 and lift_ratio −0.50.)
 #[test]
 fn no_theory_beside_shapes_it_was_not_derived_for() {
     let d = scratch("shapes");
     let sweep = |shape: &str| {
+        let vertices = if shape == "polygon" {
+            ", vertices = [[-3.0, -1.0], [3.0, -1.5], [2.0, 1.5], [-2.5, 1.0]]"
+        } else {
+            ""
+        };
         format!(
             r#"
 seeds = 1
 [base]
 system = {{ n = 120, lx = 24.0, ly = 24.0, seed = 9 }}
-obstacle = {{ a = 3.0, k = 0.5, shape = "{shape}" }}
+obstacle = {{ a = 3.0, k = 0.5, shape = "{shape}"{vertices} }}
 run = {{ thermal_steps = 200, measure_steps = 1200, block = 600, field_every = 20 }}
 [axes]
 "obstacle.phi" = [-0.7853981633974483]
 "#
         )
     };
-    for (shape, has_theory) in [("rectangle", false), ("ellipse", true)] {
+    for (shape, has_theory) in [("rectangle", false), ("polygon", false), ("ellipse", true)] {
         let dir = d.join(shape);
         std::fs::create_dir_all(&dir).unwrap();
         let file = sweep_file(&dir, &sweep(shape));

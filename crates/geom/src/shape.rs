@@ -6,12 +6,12 @@
 //! and exports) and the area (the configuration's area-fraction check). Nothing in it is the
 //! paper's: the arcs AD/AC between the extremal points and the dilute-stream theory are the
 //! ellipse's own ([`crate::extremal`], reached through [`Shape::as_ellipse`]); the
-//! classification of a contact by its outward normal ([`ArcLabel::of_normal`]) needs no shape.
+//! classification of a contact by its outward normal ([`crate::ArcLabel::of_normal`]) needs no shape.
 //! [`Shape`] is the closed set the engine runs, dispatched by `match` (no virtual call in the
 //! contact loop). A new shape is one module implementing [`Obstacle`] plus its variant here
 //! and its name in the engine's `obstacle.shape` key.
 
-use crate::{ClosestPoint, Ellipse, Point, Rectangle};
+use crate::{ClosestPoint, Ellipse, Point, Polygon, Rectangle};
 use serde::{Deserialize, Serialize};
 
 /// An obstacle shape, in global coordinates.
@@ -105,6 +105,8 @@ pub enum Shape {
     Ellipse(Ellipse),
     /// A tilted rectangle (the flat-plate limit).
     Rectangle(Rectangle),
+    /// A convex polygon given by its vertices.
+    Polygon(Polygon),
 }
 
 impl Shape {
@@ -113,6 +115,7 @@ impl Shape {
         match self {
             Shape::Ellipse(_) => "ellipse",
             Shape::Rectangle(_) => "rectangle",
+            Shape::Polygon(_) => "polygon",
         }
     }
 
@@ -130,12 +133,14 @@ impl Obstacle for Shape {
         match self {
             Shape::Ellipse(s) => s.centre(),
             Shape::Rectangle(s) => s.centre(),
+            Shape::Polygon(s) => s.centre(),
         }
     }
     fn circumradius(&self) -> f64 {
         match self {
             Shape::Ellipse(s) => s.circumradius(),
             Shape::Rectangle(s) => s.circumradius(),
+            Shape::Polygon(s) => s.circumradius(),
         }
     }
     #[inline]
@@ -143,6 +148,7 @@ impl Obstacle for Shape {
         match self {
             Shape::Ellipse(s) => s.may_touch(p, r),
             Shape::Rectangle(s) => s.may_touch(p, r),
+            Shape::Polygon(s) => s.may_touch(p, r),
         }
     }
     #[inline]
@@ -150,18 +156,21 @@ impl Obstacle for Shape {
         match self {
             Shape::Ellipse(s) => s.closest_point(p),
             Shape::Rectangle(s) => s.closest_point(p),
+            Shape::Polygon(s) => s.closest_point(p),
         }
     }
     fn outline(&self, m: usize) -> Vec<Point> {
         match self {
             Shape::Ellipse(s) => Obstacle::outline(s, m),
             Shape::Rectangle(s) => s.outline(m),
+            Shape::Polygon(s) => s.outline(m),
         }
     }
     fn area(&self) -> f64 {
         match self {
             Shape::Ellipse(s) => s.area(),
             Shape::Rectangle(s) => s.area(),
+            Shape::Polygon(s) => s.area(),
         }
     }
     #[inline]
@@ -169,6 +178,7 @@ impl Obstacle for Shape {
         match self {
             Shape::Ellipse(s) => Obstacle::radius_of_curvature(s, q),
             Shape::Rectangle(s) => Obstacle::radius_of_curvature(s, q),
+            Shape::Polygon(s) => Obstacle::radius_of_curvature(s, q),
         }
     }
 }
