@@ -1,10 +1,17 @@
 //! Checkpoints continue bit for bit (the snapshot round trip of rapier's
-//! `snapshot_roundtrip` test): a simulation saved mid-measurement and restored steps on to the
-//! same grains, identities, accumulators and summary as the one that was never saved, on one
-//! thread and two, with the grains in their own order and sorted into slabs; and damaged,
-//! foreign or inconsistent checkpoints are refused with an error, never a panic.
+//! `snapshot_roundtrip` test): a simulation saved mid-measurement, or at any other moment a
+//! caller reaches, and restored steps on to the same grains, identities, accumulators and
+//! summary as the one that was never saved — under both schemes, both laws, walls, the
+//! rectangle, on one thread and on two with the grains sorted into slabs; damaged or foreign
+//! checkpoints are refused with the error naming the damage, never a panic; and the
+//! checkpoints of format 5 committed under tests/checkpoints/ still restore and continue to
+//! their pinned values (so that a change of the engine's internals that breaks reading them
+//! fails here).
 
-use granlift::engine::{Config, EngineError, Simulation};
+use granlift::engine::config::ObstacleShape;
+use granlift::engine::{
+    BoundaryY, CheckpointError, Config, ContactLawKind, EngineError, Simulation,
+};
 
 /// A small stream past the obstacle, short enough for many runs (also used by
 /// `engine_observers`).
@@ -36,31 +43,95 @@ pub(crate) fn fingerprint(sim: &Simulation) -> (String, String, String) {
     )
 }
 
+/// The cases of the matrix: each scheme, law, y boundary and obstacle shape, on one thread
+/// with the grains in their own order and on two sorted into slabs.
+fn matrix() -> Vec<(String, Config)> {
+    let mut out = Vec::new();
+    for ballistic in [false, true] {
+        for law in [ContactLawKind::Hooke, ContactLawKind::HookeHistory] {
+            for scene in ["periodic", "walls", "rectangle"] {
+                for (threads, reorder) in [(1, false), (2, true)] {
+                    let mut cfg = config(threads, reorder);
+                    cfg.run.ballistic = ballistic;
+                    cfg.contact.law = law;
+                    match scene {
+                        "walls" => cfg.flow.boundary_y = BoundaryY::Walls,
+                        "rectangle" => cfg.obstacle.shape = ObstacleShape::Rectangle,
+                        _ => {}
+                    }
+                    let name = format!(
+                        "ballistic {ballistic}, {law:?}, {scene}, {threads} threads, reorder {reorder}"
+                    );
+                    out.push((name, cfg));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Saved in the middle of the measurement, off any block or rebuild boundary, restored, and
+/// stepped on across many rebuilds (and re-sorts): the same bits as the run never saved, in
+/// every case of the matrix. The neighbour list is rebuilt on restore from its positions at
+/// the last rebuild, so the restored run rebuilds when the saved one does and sums in the
+/// same order (restoring it from the current positions instead fails here).
 #[test]
 fn a_restored_checkpoint_steps_on_bit_for_bit() {
-    for (threads, reorder) in [(1, false), (2, false), (1, true), (2, true)] {
-        let mut a = Simulation::new(config(threads, reorder)).unwrap();
-        // Saved in the middle of the measurement, off any block or rebuild boundary.
+    for (name, cfg) in matrix() {
+        let threads = cfg.run.threads as usize;
+        let mut a = Simulation::new(cfg).unwrap();
         a.advance(400, &mut |_| {}).unwrap();
         a.set_measuring(true);
         a.advance(333, &mut |_| {}).unwrap();
         let bytes = a.checkpoint().unwrap();
         let mut b = Simulation::from_checkpoint(&bytes).unwrap();
-        assert_eq!(
-            fingerprint(&a),
-            fingerprint(&b),
-            "{threads} threads, reorder {reorder}: on restore"
-        );
+        assert_eq!(b.threads(), threads, "{name}: the pool is rebuilt");
+        assert_eq!(fingerprint(&a), fingerprint(&b), "{name}: on restore");
+        let rebuilds = a.neighbor_rebuilds();
         a.advance(517, &mut |_| {}).unwrap();
         b.advance(517, &mut |_| {}).unwrap();
-        assert!(a.neighbor_rebuilds() > 10);
-        assert_eq!(
-            fingerprint(&a),
-            fingerprint(&b),
-            "{threads} threads, reorder {reorder}"
-        );
+        assert!(a.neighbor_rebuilds() > rebuilds + 10, "{name}");
+        assert_eq!(fingerprint(&a), fingerprint(&b), "{name}");
+        assert_eq!(a.neighbor_rebuilds(), b.neighbor_rebuilds(), "{name}");
+        assert_eq!(a.ballistic_stats(), b.ballistic_stats(), "{name}");
+        assert_eq!(a.history_contacts(), b.history_contacts(), "{name}");
         // And a checkpoint of the restored one is the same bytes.
-        assert_eq!(a.checkpoint().unwrap(), b.checkpoint().unwrap());
+        assert_eq!(a.checkpoint().unwrap(), b.checkpoint().unwrap(), "{name}");
+    }
+}
+
+/// A checkpoint taken at any moment a caller can reach continues bit for bit: right after
+/// construction (full-step velocities), after the grains were edited from outside (the
+/// neighbour list stale, the ballistic references given up), and after single steps.
+#[test]
+fn a_checkpoint_at_any_moment_continues() {
+    for ballistic in [false, true] {
+        let mut cfg = config(1, false);
+        cfg.run.ballistic = ballistic;
+        cfg.contact.law = ContactLawKind::HookeHistory;
+        let mut a = Simulation::new(cfg).unwrap();
+        let mut moments = 0;
+        let mut check = |a: &mut Simulation, what: &str| {
+            let mut b = Simulation::from_checkpoint(&a.checkpoint().unwrap()).unwrap();
+            a.advance(150, &mut |_| {}).unwrap();
+            b.advance(150, &mut |_| {}).unwrap();
+            assert_eq!(
+                fingerprint(a),
+                fingerprint(&b),
+                "ballistic {ballistic}: {what}"
+            );
+            moments += 1;
+        };
+        check(&mut a, "at step 0");
+        a.step().unwrap();
+        check(&mut a, "after one step");
+        a.particles_mut().vy[7] += 0.5;
+        check(&mut a, "after an edit");
+        for _ in 0..3 {
+            a.step().unwrap();
+        }
+        check(&mut a, "after single steps");
+        assert_eq!(moments, 4);
     }
 }
 
@@ -94,42 +165,56 @@ fn part_steps(s: &std::sync::atomic::AtomicU64) -> u64 {
     s.load(std::sync::atomic::Ordering::SeqCst)
 }
 
+/// Damaged or foreign checkpoints are refused with the error that names the damage: the
+/// magic, the version (format 4 among them), a truncation, and — for every single-bit flip of
+/// the payload — the checksum; never a panic, never a wrong run.
 #[test]
 fn damaged_or_foreign_checkpoints_are_refused() {
-    let sim = Simulation::new(config(1, false)).unwrap();
+    let mut sim = Simulation::new(config(1, false)).unwrap();
+    sim.advance(100, &mut |_| {}).unwrap();
     let bytes = sim.checkpoint().unwrap();
-    let refused = |b: &[u8]| {
-        matches!(
-            Simulation::from_checkpoint(b),
-            Err(EngineError::Checkpoint(_)) | Err(EngineError::InvalidConfig { .. })
-        )
+    let err = |b: &[u8]| match Simulation::from_checkpoint(b) {
+        Err(EngineError::Checkpoint(e)) => e,
+        other => panic!("not refused: {:?}", other.map(|s| s.steps())),
     };
-    assert!(refused(&[]));
-    assert!(refused(b"not a checkpoint at all"));
-    let mut v = bytes.clone();
-    v[8] = 99; // version
-    assert!(refused(&v));
-    for cut in [12, 100, bytes.len() / 2, bytes.len() - 1] {
-        assert!(refused(&bytes[..cut]), "truncated at {cut}");
+    assert_eq!(err(b"not a checkpoint at all"), CheckpointError::BadMagic);
+    assert!(matches!(err(&[]), CheckpointError::Truncated { .. }));
+    for version in [4u32, 6, 99] {
+        let mut v = bytes.clone();
+        v[8..12].copy_from_slice(&version.to_le_bytes());
+        assert_eq!(err(&v), CheckpointError::UnknownVersion { found: version });
     }
-    // Every single-byte corruption of the body is refused or restores to a valid simulation:
-    // never a panic.
+    let four = {
+        let mut v = bytes[..8].to_vec();
+        v.extend_from_slice(&4u32.to_le_bytes());
+        v.extend_from_slice(&bytes[24..]);
+        err(&v).to_string()
+    };
+    assert!(four.contains("format version 4"), "{four}");
+    for cut in [12, 23, 100, bytes.len() / 2, bytes.len() - 1] {
+        assert!(
+            matches!(err(&bytes[..cut]), CheckpointError::Truncated { .. }),
+            "truncated at {cut}"
+        );
+    }
     let mut rng: u64 = 7;
     for _ in 0..300 {
         rng = rng
             .wrapping_mul(6364136223846793005)
             .wrapping_add(1442695040888963407);
-        let i = 12 + (rng >> 33) as usize % (bytes.len() - 12);
+        let i = 24 + (rng >> 33) as usize % (bytes.len() - 24);
         let mut v = bytes.clone();
         v[i] ^= 1 << ((rng >> 20) % 8);
-        if let Ok(mut s) = Simulation::from_checkpoint(&v) {
-            let _ = s.advance(5, &mut |_| {});
-        }
+        assert!(
+            matches!(err(&v), CheckpointError::ChecksumMismatch { .. }),
+            "bit flipped at byte {i}"
+        );
     }
 }
 
-/// The parts a checkpoint holds are validated on the way in, as their constructors validate
-/// them: an ellipse with b > a or a NaN, a law with κ ≤ 0 or μ < 0 is an error, not a value.
+/// The scene's serialisable parts are validated on the way in, as their constructors
+/// validate them: an ellipse with b > a or a NaN, a law with κ ≤ 0 or μ < 0 is an error, not
+/// a value.
 #[test]
 fn deserialised_parts_are_validated() {
     use granlift::contact::{NormalLaw, TangentialLaw};
@@ -162,35 +247,4 @@ fn deserialised_parts_are_validated() {
         serde_json::from_str::<TangentialLaw>(&bad).is_err(),
         "mu < 0"
     );
-}
-
-/// Deserialising a simulation through serde (here postcard without the checkpoint header;
-/// JSON cannot carry the generator's 128-bit state) validates it and rebuilds its thread
-/// pool: it steps on to the same bits as the original on two threads, and a state its
-/// configuration does not describe is refused.
-#[test]
-fn a_deserialised_simulation_keeps_its_threads_and_is_validated() {
-    let mut a = Simulation::new(config(2, true)).unwrap();
-    a.advance(300, &mut |_| {}).unwrap();
-    let bytes = postcard::to_allocvec(&a).unwrap();
-    let mut b: Simulation = postcard::from_bytes(&bytes).unwrap();
-    assert_eq!((a.threads(), b.threads()), (2, 2), "the pool is rebuilt");
-    a.advance(300, &mut |_| {}).unwrap();
-    b.advance(300, &mut |_| {}).unwrap();
-    assert_eq!(fingerprint(&a), fingerprint(&b));
-    // The same state with a configuration that describes another obstacle.
-    let mut other = Simulation::new(config(2, true)).unwrap();
-    other.advance(300, &mut |_| {}).unwrap();
-    let mut cfg = config(2, true);
-    cfg.obstacle.phi = 0.3;
-    let mut tilted = postcard::to_allocvec(&other).unwrap();
-    let (old, new) = (
-        postcard::to_allocvec(&config(2, true)).unwrap(),
-        postcard::to_allocvec(&cfg).unwrap(),
-    );
-    // The configuration is the first field: swap its bytes.
-    assert_eq!(&tilted[..old.len()], &old[..]);
-    tilted.splice(..old.len(), new);
-    let err = postcard::from_bytes::<Simulation>(&tilted).unwrap_err();
-    assert!(matches!(err, postcard::Error::SerdeDeCustom), "{err:?}");
 }

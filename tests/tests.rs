@@ -9,6 +9,7 @@ mod contact_history;
 mod docs;
 mod engine_ballistic;
 mod engine_checkpoint;
+mod engine_checkpoint_v5;
 mod engine_conservation;
 mod engine_golden;
 mod engine_golden_matrix;

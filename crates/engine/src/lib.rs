@@ -30,7 +30,8 @@
 //! measure    accumulators; measure::observe (the Observer trait), stats, summary
 //! stepping   the scheme that advances them: one step (kick_drift, boundaries, forces),
 //!            stepping::run for runs of many steps; stepping::forces, stepping::kick_drift
-//! checkpoint the whole of it as versioned bytes and back; collide: a two-grain collision
+//! checkpoint the state as versioned bytes and back (the rest rebuilt); collide: a
+//!            two-grain collision
 //! ```
 //!
 //! docs/architecture.md draws the dependency graph, the data flow of one step and where each
@@ -65,6 +66,9 @@ pub mod sim;
 pub mod state;
 pub mod stepping;
 
+pub use checkpoint::{
+    CheckpointError, OLDEST_VERSION as CHECKPOINT_OLDEST_VERSION, VERSION as CHECKPOINT_VERSION,
+};
 pub use config::{BoundaryX, BoundaryY, Config, ContactLawKind};
 pub use measure::observe::{BlockEnd, Observer, ObstacleContact, ObstacleForce};
 pub use measure::summary::Summary;
@@ -111,9 +115,10 @@ pub enum EngineError {
         /// Tries spent on the last grain.
         tries: usize,
     },
-    /// A checkpoint could not be written or read back.
-    #[error("checkpoint: {0}")]
-    Checkpoint(String),
+    /// A checkpoint could not be written or read back (its configuration's errors are the
+    /// configuration's: [`EngineError::InvalidConfig`] and the like).
+    #[error(transparent)]
+    Checkpoint(#[from] CheckpointError),
     /// The state became non-finite.
     #[error("non-finite state of grain {particle} at step {step}: {cause}")]
     NonFinite {

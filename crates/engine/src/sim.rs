@@ -20,7 +20,6 @@ use crate::stepping::kick_drift::half_kick;
 use crate::EngineError;
 use granlift_contact::ContactLaw;
 use granlift_geom::{Ellipse, Obstacle as _, Shape};
-use serde::{Deserialize, Serialize};
 
 /// Grain radius (d = 1).
 pub const RADIUS: f64 = 0.5;
@@ -29,12 +28,10 @@ pub const MASS: f64 = 1.0;
 /// Grain moment of inertia `m d²/8`.
 pub const INERTIA: f64 = 0.125;
 
-/// A running simulation. Serialisable whole (state, generator, accumulators); deserialising
-/// validates it and rebuilds its thread pool and scratch, as [`Simulation::from_checkpoint`]
-/// does (the derive is `remote = "Self"`, so that the trait impls in `checkpoint.rs` can wrap
-/// it).
-#[derive(Debug, Clone, Serialize, Deserialize)]
-#[serde(remote = "Self")]
+/// A running simulation. Saved and restored through [`Simulation::checkpoint`] and
+/// [`Simulation::from_checkpoint`], which keep its state only (docs/outputs.md,
+/// "Checkpoints") and rebuild the rest.
+#[derive(Debug, Clone)]
 pub struct Simulation {
     pub(crate) config: Config,
     /// Obstacle and contact law, built from `config` ([`crate::scene`]).
@@ -42,21 +39,18 @@ pub struct Simulation {
     /// Grains, identities, generator, step counter, history ([`crate::state`]).
     pub(crate) state: State,
     /// The neighbour list with its cells, slabs and bands ([`crate::neighbors`]); its pair
-    /// order fixes the order of the force sums, so it is state too.
+    /// order fixes the order of the force sums, so a checkpoint keeps what it follows from.
     pub(crate) nlist: VerletList,
     /// Who is stepped under `run.ballistic`, and the ballistic grains' references
     /// ([`crate::stepping::ballistic`]).
-    #[serde(default)]
     pub(crate) ballistic: Ballistic,
     /// The accumulators ([`crate::measure`]).
     pub(crate) meas: Measurements,
     /// Whether the steps are measured (the measurement phase of a run).
     pub(crate) measuring: bool,
     /// Whether the last [`Simulation::run_until`] (or its variants) stopped before the end.
-    #[serde(default)]
     pub(crate) stopped_early: bool,
     /// The thread pool and the buffers a step reuses: not state, rebuilt on restore.
-    #[serde(skip)]
     pub(crate) scratch: Scratch,
 }
 
@@ -190,6 +184,9 @@ impl Simulation {
         );
         if config.run.reorder {
             nlist = nlist.with_slabs(n, config.run.threads as usize);
+        } else if config.run.ballistic {
+            // The ballistic scheme's references are the positions at every rebuild.
+            nlist.positions_kept_elsewhere();
         }
         Ok(Self {
             scratch: Scratch::new(&config)?,

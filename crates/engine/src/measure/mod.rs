@@ -29,8 +29,10 @@ pub type ForceSample = [f64; 6];
 pub struct ForceBlocks {
     /// Steps per block.
     pub block: u64,
-    acc: ForceSample,
-    in_block: u64,
+    /// The sum over the steps of the block in progress.
+    pub(crate) acc: ForceSample,
+    /// Steps in the block in progress.
+    pub(crate) in_block: u64,
     /// Completed block averages.
     pub blocks: Vec<ForceSample>,
     /// Step count at the end of each completed block.
@@ -222,8 +224,11 @@ pub struct ArcStats {
     pub ac: ArcSums,
 }
 
-/// Fault counters and extremes.
+/// Fault counters and extremes. Read with every field defaulted (zero), so that a counter
+/// added later reads as zero from a checkpoint written before it (docs/outputs.md,
+/// "Checkpoints").
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, Default)]
+#[serde(default)]
 pub struct Diagnostics {
     /// Contact-steps with the grain centre inside the ellipse (a fault).
     pub inside_contacts: u64,
@@ -247,7 +252,6 @@ pub struct Diagnostics {
     pub sliding_contacts: u64,
     /// Ballistic scheme: listed pairs of grains believed apart (both ballistic since the last
     /// rebuild) found overlapping at a rebuild — a contact the scheme missed (expected 0).
-    #[serde(default)]
     pub missed_contacts: u64,
 }
 
@@ -265,7 +269,7 @@ pub struct ContactEvents {
     pub sliding: u64,
     /// The grains in contact at the last step (identities, increasing) and whether each
     /// contact has slid yet.
-    ongoing: Vec<(u32, bool)>,
+    pub(crate) ongoing: Vec<(u32, bool)>,
     /// This step's contacts (identity, sliding), filled by the force loop.
     #[serde(skip)]
     pub(crate) now: Vec<(u32, bool)>,

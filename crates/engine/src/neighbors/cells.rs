@@ -9,10 +9,8 @@
 //! rounding. The visiting order depends only on positions, which keeps the force sums
 //! deterministic. [`brute_force_pairs`] is the O(N²) reference the tests compare against.
 
-use serde::{Deserialize, Serialize};
-
 /// A cell list over the simulation box.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub struct CellList {
     nx: usize,
     ny: usize,
@@ -26,7 +24,6 @@ pub struct CellList {
     start: Vec<u32>,
     sorted: Vec<u32>,
     /// Whether `sorted` is the identity ([`CellList::renumber_in_order`]).
-    #[serde(default)]
     in_order: bool,
 }
 
@@ -72,21 +69,6 @@ impl CellList {
             sorted: vec![0; n],
             in_order: false,
         }
-    }
-
-    /// Checks that a cell list read back from a checkpoint fits `n` grains.
-    pub(crate) fn check(&self, n: usize) -> Result<(), String> {
-        let cells = self.nx * self.ny;
-        if self.cell_of.len() != n
-            || self.sorted.len() != n
-            || self.start.len() != cells + 1
-            || self.cell_of.iter().any(|&c| c as usize >= cells)
-            || self.sorted.iter().any(|&i| i as usize >= n)
-            || self.start.iter().any(|&s| s as usize > n)
-        {
-            return Err("its cell list does not fit its grains".into());
-        }
-        Ok(())
     }
 
     /// Number of cells along x and y.

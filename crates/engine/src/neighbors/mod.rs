@@ -20,28 +20,33 @@
 //!
 //! The pair order is that of the cell traversal at the rebuild (grain by grain, cells in
 //! row-major order), so the force sums stay a deterministic function of the state.
+//!
+//! What the list is between rebuilds follows from a few values, which a checkpoint keeps
+//! instead of the list ([`VerletList::reference`], [`VerletList::restore`]): the positions
+//! at the last rebuild (the pairs, bands and cells are a function of them), the displacement
+//! bound accumulated since (it decides when the next rebuild comes), and the grains
+//! reinserted since, in order. A list rebuilt from those is the list that was saved, so a
+//! restored run rebuilds when the saved one would and sums its forces in the same order.
 
 pub mod cells;
 pub mod slabs;
 
 use cells::CellList;
-use serde::{Deserialize, Serialize};
 use slabs::{over_slabs, owner, slab_bounds, PerSlab};
 
 /// The listed pairs of one slab when the grains are sorted into slabs ([`crate::neighbors::slabs`]).
-#[derive(Debug, Clone, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default)]
 pub(crate) struct SlabPairs {
     /// The listed pairs whose first grain is in this slab, in list order.
     pub(crate) own: Vec<(u32, u32)>,
     /// `cross[t]`: those of `own` whose second grain is in slab `t` (empty for this slab).
     pub(crate) cross: Vec<Vec<(u32, u32)>>,
     /// This slab's part of the near-obstacle, inlet-band and edge lists (scratch).
-    #[serde(skip)]
     pub(crate) lists: [Vec<u32>; 3],
 }
 
 /// The neighbour list.
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub struct VerletList {
     pub(crate) skin: f64,
     pub(crate) cells: CellList,
@@ -55,6 +60,12 @@ pub struct VerletList {
     /// Bound on every grain's displacement since the last rebuild: the sum over steps of
     /// Δt times the largest speed in that step's drift.
     moved: f64,
+    /// The positions the list was last built from (storage order of the rebuild, which the
+    /// grains keep until the next one): what [`VerletList::restore`] rebuilds it from. Empty
+    /// when another part keeps them ([`VerletList::positions_kept_elsewhere`]).
+    x_ref: Vec<f64>,
+    y_ref: Vec<f64>,
+    keep_positions: bool,
     /// Whether each grain was reinserted since the last rebuild.
     pub(crate) fresh: Vec<bool>,
     /// The fresh grains, in order of reinsertion.
@@ -80,8 +91,36 @@ pub struct VerletList {
     /// Tests only: make [`VerletList::exit_candidates`] and [`VerletList::inlet_candidates`]
     /// answer `None`, so that the callers scan all grains.
     #[cfg(test)]
-    #[serde(skip)]
     pub(crate) no_bands: bool,
+}
+
+/// What a valid [`VerletList`] follows from ([`VerletList::reference`]).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct ListReference<'a> {
+    /// Positions at the last rebuild, in storage order.
+    pub(crate) x: &'a [f64],
+    /// Positions at the last rebuild, in storage order.
+    pub(crate) y: &'a [f64],
+    /// The displacement bound accumulated since.
+    pub(crate) moved: f64,
+    /// The grains reinserted since, in order of reinsertion (storage slots).
+    pub(crate) fresh: &'a [u32],
+}
+
+/// `dst` becomes a copy of `src`, four values per SIMD load and store (a plain copy is a
+/// `memcpy`, whose `rep movsb` costs a counted instruction per byte).
+fn copy_positions(dst: &mut Vec<f64>, src: &[f64]) {
+    use wide::f64x4;
+    dst.resize(src.len(), 0.0);
+    let full = src.len() - src.len() % 4;
+    for (d, s) in dst[..full]
+        .chunks_exact_mut(4)
+        .zip(src[..full].chunks_exact(4))
+    {
+        let v = f64x4::new([s[0], s[1], s[2], s[3]]);
+        d.copy_from_slice(&v.to_array());
+    }
+    dst[full..].copy_from_slice(&src[full..]);
 }
 
 /// Minimum-image component along a periodic length `l` (inputs differ by less than `1.5 l`).
@@ -199,6 +238,9 @@ impl VerletList {
             bounds: Vec::new(),
             slabs: Vec::new(),
             moved: 0.0,
+            x_ref: Vec::with_capacity(n),
+            y_ref: Vec::with_capacity(n),
+            keep_positions: true,
             fresh: vec![false; n],
             fresh_list: Vec::new(),
             lx,
@@ -227,6 +269,14 @@ impl VerletList {
             .collect();
         self.pairs = Vec::new();
         self
+    }
+
+    /// Keeps no copy of the positions at each rebuild: the caller keeps them (the ballistic
+    /// scheme's references are those positions), and [`VerletList::reference`] gives none.
+    pub(crate) fn positions_kept_elsewhere(&mut self) {
+        self.keep_positions = false;
+        self.x_ref = Vec::new();
+        self.y_ref = Vec::new();
     }
 
     /// Whether the list is up to date (no rebuild needed before the next force evaluation).
@@ -350,46 +400,79 @@ impl VerletList {
             self.fresh[f as usize] = false;
         }
         self.fresh_list.clear();
+        if self.keep_positions {
+            copy_positions(&mut self.x_ref, x);
+            copy_positions(&mut self.y_ref, y);
+        }
         self.valid = true;
         self.rebuilds += 1;
     }
 
-    /// Checks that a list read back from a checkpoint fits `n` grains: every index in range,
-    /// the fresh flags matching the fresh list, the slab bounds increasing.
-    pub(crate) fn check(&self, n: usize) -> Result<(), String> {
-        let ok = |l: &[u32]| l.iter().all(|&i| (i as usize) < n);
-        let pairs_ok =
-            |l: &[(u32, u32)]| l.iter().all(|&(i, j)| (i as usize) < n && (j as usize) < n);
-        if self.fresh.len() != n || !ok(&self.fresh_list) {
-            return Err("its neighbour list does not fit its grains (fresh grains)".into());
+    /// What the list follows from while it is valid (module docs): the positions it was built
+    /// from (empty when kept elsewhere), the displacement bound since, and the grains
+    /// reinserted since in order of reinsertion; `None` while it is stale (the next force evaluation rebuilds it from the
+    /// grains as they are then).
+    pub(crate) fn reference(&self) -> Option<ListReference<'_>> {
+        self.valid.then_some(ListReference {
+            x: &self.x_ref,
+            y: &self.y_ref,
+            moved: self.moved,
+            fresh: &self.fresh_list,
+        })
+    }
+
+    /// Makes this new list (of [`VerletList::new`], with slabs if the saved one had them)
+    /// the one whose [`VerletList::reference`] was `r`: rebuilt from its positions as its
+    /// last rebuild built it, then its displacement bound and fresh grains restored, and the
+    /// rebuild count set to `rebuilds`. With slabs, the positions must be in the order of
+    /// their cells, as the sorting at every rebuild leaves them; an error otherwise, or when
+    /// an array does not fit the list's grains.
+    pub(crate) fn restore(
+        &mut self,
+        r: ListReference<'_>,
+        range: f64,
+        rebuilds: u64,
+    ) -> Result<(), String> {
+        let n = self.fresh.len();
+        if r.x.len() != n || r.y.len() != n {
+            return Err(format!(
+                "{} and {} reference positions for {n} grains",
+                r.x.len(),
+                r.y.len()
+            ));
         }
-        if self.fresh_list.iter().any(|&i| !self.fresh[i as usize])
-            || self.fresh.iter().filter(|&&f| f).count() != self.fresh_list.len()
-        {
-            return Err("its fresh grains and their flags disagree".into());
+        if !(0.0..=0.5 * self.skin).contains(&r.moved) {
+            return Err(format!(
+                "displacement bound {} since the last rebuild, past skin/2 = {}",
+                r.moved,
+                0.5 * self.skin
+            ));
         }
-        if !(ok(&self.near_obstacle) && ok(&self.band) && ok(&self.edge) && pairs_ok(&self.pairs)) {
-            return Err("its neighbour list has a grain index out of range".into());
-        }
-        if !self.bounds.is_empty() {
-            let b = &self.bounds;
-            if b[0] != 0
-                || b[b.len() - 1] != n
-                || b.windows(2).any(|w| w[0] > w[1])
-                || self.slabs.len() + 1 != b.len()
+        if self.bounds.is_empty() {
+            self.rebuild(r.x, r.y, range, None);
+        } else {
+            self.cells.build(r.x, r.y);
+            if self
+                .cells
+                .order()
+                .iter()
+                .enumerate()
+                .any(|(k, &o)| o as usize != k)
             {
-                return Err("its slab bounds do not fit its grains".into());
+                return Err("the grains are not in the cell order of their last rebuild".into());
             }
-            for sp in &self.slabs {
-                if !pairs_ok(&sp.own)
-                    || sp.cross.len() != self.slabs.len()
-                    || !sp.cross.iter().all(|c| pairs_ok(c))
-                {
-                    return Err("its slab pair lists have a grain index out of range".into());
-                }
-            }
+            self.cells.renumber_in_order();
+            self.rebuild(r.x, r.y, range, Some(false));
         }
-        self.cells.check(n)
+        self.moved = r.moved;
+        for &i in r.fresh {
+            if i as usize >= n || self.fresh[i as usize] {
+                return Err(format!("fresh grain slot {i} out of range or repeated"));
+            }
+            self.mark_fresh(i as usize);
+        }
+        self.rebuilds = rebuilds;
+        Ok(())
     }
 
     fn bands_usable(&self) -> bool {

@@ -3,7 +3,7 @@
 //!
 //! `Scene` is built by `Scene::new` from a validated [`Config`] (box and boundary flags
 //! stay in the configuration's `system` and `flow` sections, which every part reads); a
-//! restored checkpoint's scene must equal the one its configuration builds. [`boundaries`]
+//! checkpoint does not keep it: a restored one rebuilds it from its configuration. [`boundaries`]
 //! holds what the boundaries do to the state: the initial placement, the periodic wrap and
 //! the reinsertion at the inlet (docs/model.md, "Boundaries").
 //!

@@ -17,8 +17,6 @@
 //! sorted by key, so it serialises deterministically and is looked up by binary search (a few
 //! hundred contacts: cheaper than hashing, and no hasher state to save).
 
-use serde::{Deserialize, Serialize};
-
 /// The key of a contact: the lower identity in the high 32 bits, the other (a grain identity,
 /// or one of the fixed-body codes) in the low 32 bits.
 pub(crate) type Key = u64;
@@ -50,7 +48,7 @@ pub(crate) fn body_key(a: u32, body: u32) -> Key {
 pub(crate) type Entry = (Key, [f64; 2]);
 
 /// The contacts of the last step and their displacements.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct ContactHistory {
     /// Sorted by key, keys unique.
     entries: Vec<Entry>,
@@ -72,6 +70,18 @@ impl ContactHistory {
         writes.sort_unstable_by_key(|e| e.0);
         std::mem::swap(&mut self.entries, writes);
         writes.clear();
+    }
+
+    /// The contacts held, sorted by key (what a checkpoint keeps).
+    pub(crate) fn entries(&self) -> &[Entry] {
+        &self.entries
+    }
+
+    /// A table of `entries` in any order (a restored checkpoint; [`ContactHistory::check`]
+    /// then checks them).
+    pub(crate) fn from_entries(mut entries: Vec<Entry>) -> Self {
+        entries.sort_unstable_by_key(|e| e.0);
+        Self { entries }
     }
 
     /// The number of contacts held.

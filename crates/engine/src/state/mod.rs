@@ -22,10 +22,9 @@ use history::ContactHistory;
 use particles::Particles;
 use rand::SeedableRng;
 use rand_pcg::Pcg64;
-use serde::{Deserialize, Serialize};
 
 /// The state of a run (module docs: its invariants).
-#[derive(Debug, Clone, Serialize, Deserialize)]
+#[derive(Debug, Clone)]
 pub(crate) struct State {
     /// The grains, in storage order.
     pub(crate) p: Particles,
@@ -58,7 +57,8 @@ impl State {
         }
     }
 
-    /// Whether the arrays fit `n` grains and `ids` is a permutation (a restored checkpoint).
+    /// Whether the arrays fit `n` grains, `ids` is a permutation and the history names
+    /// grains below `n` (a restored checkpoint).
     pub(crate) fn check(&self, n: usize) -> Result<(), String> {
         let lens = self.p.lens();
         if lens.iter().chain([&self.ids.len()]).any(|&l| l != n) {

@@ -39,6 +39,24 @@ use super::kick_drift::wrap1 as wrap;
 use crate::state::particles::Particles;
 use serde::{Deserialize, Serialize};
 
+/// What a checkpoint keeps of [`Ballistic`] while it is engaged
+/// ([`Ballistic::saved`], [`Ballistic::restore`]): the rest follows from the neighbour list
+/// (the pairs of each grain) and from the positions at the last rebuild, which are the
+/// references `x0`, `y0` (the classification follows every rebuild).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Saved<'a> {
+    /// The references: the positions at the last rebuild.
+    pub(crate) x0: &'a [f64],
+    pub(crate) y0: &'a [f64],
+    pub(crate) since: u64,
+    pub(crate) horizon: u64,
+    pub(crate) vmax2: f64,
+    pub(crate) active_list: &'a [u32],
+    pub(crate) watch_list: &'a [u32],
+    pub(crate) watch_woken: usize,
+    pub(crate) checked: &'a [(u32, u32)],
+}
+
 /// Distance (over d) added to the contact distance when predicting a pair's straight-line
 /// approach: far above the rounding of the closed form (≈ 1e-13), far below a grain's
 /// motion in one step (≈ 1e-2).
@@ -51,7 +69,7 @@ pub(crate) const MAX_HORIZON: u64 = 1000;
 
 /// The ballistic grains' references and the bookkeeping of who is stepped. State: its active
 /// and checked sets fix which pairs are evaluated and in what order.
-#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Default, PartialEq)]
 pub(crate) struct Ballistic {
     /// Whether the references hold: false until the first classification and after the state
     /// was edited from outside (then every grain's stored position is current and it is
@@ -68,7 +86,6 @@ pub(crate) struct Ballistic {
     /// Whether each grain is stepped.
     pub(crate) active: Vec<bool>,
     /// The flags of the interval before (scratch of the classification).
-    #[serde(skip)]
     was_active: Vec<bool>,
     /// The active grains, in index order for those of the classification, then in order of
     /// waking.
@@ -78,7 +95,6 @@ pub(crate) struct Ballistic {
     /// The watched grains (entries that have since woken are skipped).
     watch_list: Vec<u32>,
     /// How many entries of `watch_list` have woken since the classification.
-    #[serde(default)]
     watch_woken: usize,
     /// The listed pairs with an active grain: the pairs the force loop evaluates (list order,
     /// then those added by wakes).
@@ -87,11 +103,9 @@ pub(crate) struct Ballistic {
     start: Vec<u32>,
     pairs_of: Vec<u32>,
     /// Cursors of the counting sort (scratch).
-    #[serde(skip)]
     fill: Vec<u32>,
     /// The value of `since` at which every grain was last materialised (a cache flag: the
     /// stored positions of all ballistic grains are current while it equals `since`).
-    #[serde(skip)]
     all_at: Option<u64>,
     /// The ballistic grains' largest squared speed.
     pub(crate) vmax2: f64,
@@ -101,12 +115,10 @@ pub(crate) struct Ballistic {
     pub(crate) checked_sum: u64,
     pub(crate) counted_steps: u64,
     /// Grains woken so far.
-    #[serde(default)]
     pub(crate) wakes: u64,
     /// Tests only: skip the course prediction, so that grains about to collide stay
     /// ballistic (an injected missed contact).
     #[cfg(test)]
-    #[serde(skip)]
     pub(crate) no_prediction: bool,
 }
 
@@ -301,28 +313,7 @@ impl Ballistic {
                 }
             }
         }
-        // The pairs of each grain, for waking (a counting sort of the list by grain).
-        self.start.clear();
-        self.start.resize(n + 1, 0);
-        for &(i, j) in c.pairs {
-            self.start[i as usize + 1] += 1;
-            self.start[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            self.start[k + 1] += self.start[k];
-        }
-        self.pairs_of.clear();
-        self.pairs_of.resize(2 * c.pairs.len(), 0);
-        let mut fill = std::mem::take(&mut self.fill);
-        fill.clear();
-        fill.extend_from_slice(&self.start[..n]);
-        for (k, &(i, j)) in c.pairs.iter().enumerate() {
-            for g in [i, j] {
-                self.pairs_of[fill[g as usize] as usize] = k as u32;
-                fill[g as usize] += 1;
-            }
-        }
-        self.fill = fill;
+        self.index_pairs(c.pairs, n);
         self.x0.clear();
         self.x0.extend_from_slice(x);
         self.y0.clear();
@@ -331,6 +322,31 @@ impl Ballistic {
         self.all_at = None;
         self.engaged = true;
         missed
+    }
+
+    /// The pairs of each grain, for waking: a counting sort of the listed `pairs` by grain.
+    fn index_pairs(&mut self, pairs: &[(u32, u32)], n: usize) {
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        for &(i, j) in pairs {
+            self.start[i as usize + 1] += 1;
+            self.start[j as usize + 1] += 1;
+        }
+        for k in 0..n {
+            self.start[k + 1] += self.start[k];
+        }
+        self.pairs_of.clear();
+        self.pairs_of.resize(2 * pairs.len(), 0);
+        let mut fill = std::mem::take(&mut self.fill);
+        fill.clear();
+        fill.extend_from_slice(&self.start[..n]);
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            for g in [i, j] {
+                self.pairs_of[fill[g as usize] as usize] = k as u32;
+                fill[g as usize] += 1;
+            }
+        }
+        self.fill = fill;
     }
 
     /// Wakes every watched ballistic grain that received a force at this evaluation: it is
@@ -371,8 +387,111 @@ impl Ballistic {
         self.counted_steps += 1;
     }
 
-    /// Checks bookkeeping read back from a checkpoint against `n` grains and `pairs` listed
-    /// pairs.
+    /// Whether every grain's stored position is current (no ballistic grain waits to be
+    /// materialised).
+    pub(crate) fn is_materialised(&self) -> bool {
+        !self.engaged || self.since == 0 || self.all_at == Some(self.since)
+    }
+
+    /// Tests: whether `o` holds the same bookkeeping (its scratch aside).
+    #[cfg(test)]
+    pub(crate) fn same_as(&self, o: &Self) -> bool {
+        (
+            self.engaged,
+            self.since,
+            self.horizon,
+            self.vmax2.to_bits(),
+            self.watch_woken,
+        ) == (
+            o.engaged,
+            o.since,
+            o.horizon,
+            o.vmax2.to_bits(),
+            o.watch_woken,
+        ) && (&self.x0, &self.y0, &self.active, &self.active_list)
+            == (&o.x0, &o.y0, &o.active, &o.active_list)
+            && (&self.watched, &self.watch_list, &self.checked)
+                == (&o.watched, &o.watch_list, &o.checked)
+            && (&self.start, &self.pairs_of) == (&o.start, &o.pairs_of)
+            && (
+                self.active_sum,
+                self.watched_sum,
+                self.checked_sum,
+                self.counted_steps,
+                self.wakes,
+            ) == (
+                o.active_sum,
+                o.watched_sum,
+                o.checked_sum,
+                o.counted_steps,
+                o.wakes,
+            )
+    }
+
+    /// What a checkpoint keeps while the references hold; `None` when they do not (every
+    /// grain is stepped until the next classification).
+    pub(crate) fn saved(&self) -> Option<Saved<'_>> {
+        self.engaged.then_some(Saved {
+            x0: &self.x0,
+            y0: &self.y0,
+            since: self.since,
+            horizon: self.horizon,
+            vmax2: self.vmax2,
+            active_list: &self.active_list,
+            watch_list: &self.watch_list,
+            watch_woken: self.watch_woken,
+            checked: &self.checked,
+        })
+    }
+
+    /// Makes this new bookkeeping (of [`Ballistic::new`]) the one that was `saved` (its
+    /// references the positions at the last rebuild), with the neighbour list's `pairs`; an
+    /// error naming what does not fit.
+    pub(crate) fn restore(&mut self, saved: Saved<'_>, pairs: &[(u32, u32)]) -> Result<(), String> {
+        let (x0, y0) = (saved.x0, saved.y0);
+        let n = self.active.len();
+        let flags = |list: &[u32], what: &str| {
+            let mut on = vec![false; n];
+            for &i in list {
+                match on.get_mut(i as usize) {
+                    Some(f) if !*f => *f = true,
+                    _ => return Err(format!("{what} grain slot {i} out of range or repeated")),
+                }
+            }
+            Ok(on)
+        };
+        self.active = flags(saved.active_list, "active")?;
+        self.watched = flags(saved.watch_list, "watched")?;
+        let woken = saved
+            .watch_list
+            .iter()
+            .filter(|&&i| self.active[i as usize])
+            .count();
+        if woken != saved.watch_woken {
+            return Err(format!(
+                "{} watched grains woken, {woken} of them active",
+                saved.watch_woken
+            ));
+        }
+        if !(1..=MAX_HORIZON).contains(&saved.horizon) || !(0.0..=f64::MAX).contains(&saved.vmax2) {
+            return Err(format!(
+                "horizon {} drifts, largest squared speed {}",
+                saved.horizon, saved.vmax2
+            ));
+        }
+        (self.since, self.horizon, self.vmax2) = (saved.since, saved.horizon, saved.vmax2);
+        self.active_list = saved.active_list.to_vec();
+        self.watch_list = saved.watch_list.to_vec();
+        self.watch_woken = saved.watch_woken;
+        self.checked = saved.checked.to_vec();
+        (self.x0, self.y0) = (x0.to_vec(), y0.to_vec());
+        self.index_pairs(pairs, n);
+        self.engaged = true;
+        self.all_at = None;
+        self.check(n, pairs.len())
+    }
+
+    /// Checks restored bookkeeping against `n` grains and `pairs` listed pairs.
     pub(crate) fn check(&self, n: usize, pairs: usize) -> Result<(), String> {
         if !self.engaged {
             return Ok(());
