@@ -18,14 +18,16 @@ use std::path::Path;
 /// The checkpoint file of a run directory being built.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
-/// What `checkpoint.bin` holds: the engine's checkpoint, how far the frames had got, the
-/// wall time spent so far and the run's output switches (which the engine does not know).
+/// What `checkpoint.bin` holds: the engine's checkpoint (first, so that a checkpoint of
+/// another format says so by the engine's error), how far the frames had got, the wall time
+/// spent so far and the run's output switches (which the engine does not know), the latter as
+/// JSON text of `[output]`, so that a switch added later reads as its default.
 #[derive(Serialize, Deserialize)]
 struct RunCheckpoint {
     engine: Vec<u8>,
     frames: Option<(Vec<(f64, String)>, u64)>,
     wall_seconds: f64,
-    output: OutputConfig,
+    output: String,
 }
 
 /// Where a resumed run stands: its simulation, its output switches, its frames so far and its
@@ -39,7 +41,9 @@ pub struct Resumed {
     wall_seconds: f64,
 }
 
-/// Reads `dir/checkpoint.bin`, if there is one.
+/// Reads `dir/checkpoint.bin`, if there is one. The engine's part is read first: a damaged
+/// or foreign checkpoint is refused with the engine's error naming what failed (the magic, the
+/// format version, the checksum...).
 pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     let path = dir.join(CHECKPOINT);
     if !path.exists() {
@@ -48,24 +52,16 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     // A kill -9 during an atomic write (a frame, the checkpoint) leaves its temporary file.
     crate::files::remove_stale_temps(dir)?;
     let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let ck: RunCheckpoint = match postcard::from_bytes(&bytes) {
-        Ok(ck) => ck,
-        Err(e) => {
-            // The engine's part comes first and names its format version: a checkpoint of
-            // another granlift says so rather than that it is damaged.
-            if let Ok((engine, _)) = postcard::take_from_bytes::<Vec<u8>>(&bytes) {
-                Simulation::from_checkpoint(&engine)
-                    .with_context(|| format!("in {}", path.display()))?;
-            }
-            return Err(anyhow::Error::new(e))
-                .with_context(|| format!("{} is damaged or truncated", path.display()));
-        }
-    };
-    let sim = Simulation::from_checkpoint(&ck.engine)
-        .with_context(|| format!("in {}", path.display()))?;
+    let damaged = || format!("{} is damaged or truncated", path.display());
+    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(&bytes).with_context(damaged)?;
+    let sim =
+        Simulation::from_checkpoint(&engine).with_context(|| format!("in {}", path.display()))?;
+    let ck: RunCheckpoint = postcard::from_bytes(&bytes).with_context(damaged)?;
+    let output = serde_json::from_str(&ck.output)
+        .with_context(|| format!("the output switches in {}", path.display()))?;
     Ok(Some(Resumed {
         sim,
-        output: ck.output,
+        output,
         frames: ck.frames,
         wall_seconds: ck.wall_seconds,
     }))
@@ -85,7 +81,7 @@ fn write_checkpoint(
         engine: sim.checkpoint()?,
         frames: frames.map(|f| f.position()),
         wall_seconds,
-        output: output.clone(),
+        output: serde_json::to_string(output).context("encoding the output switches")?,
     };
     let bytes = postcard::to_allocvec(&ck).context("encoding the checkpoint")?;
     write_atomic(&dir.join(CHECKPOINT), &bytes)

@@ -1,13 +1,12 @@
-//! Nothing lost: a run killed outright (SIGKILL) at seeded random moments, several times, in
-//! thermalisation and in measurement, on one thread and on two, and resumed each time with
-//! `granlift run --resume`, ends with the files of the run never interrupted, bit for bit
+//! Nothing lost: a run killed outright (SIGKILL) four times, each right after a checkpoint
+//! past a fixed step, in thermalisation and in measurement, on one thread and on two, and
+//! resumed each time with `granlift run --resume`, ends with the files of the run never interrupted, bit for bit
 //! (summary.json but its timings, forces.csv, fields.csv, profiles.csv, the frames); SIGINT,
 //! SIGTERM, SIGHUP and SIGUSR1 each stop a run with 128 + their number, write a checkpoint and
 //! the partial results, and the resumed run ends the same; a killed sweep task resumes from its
 //! checkpoint; two runs started in the same second get different directories; a disk that
 //! fills up leaves nothing behind.
 
-use rand::{Rng, SeedableRng};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
@@ -122,10 +121,51 @@ fn wait(mut c: Child) -> Option<i32> {
     c.wait().unwrap().code()
 }
 
+/// The step of the checkpoint in `dir`, if it has one that reads: the engine's part of
+/// `checkpoint.bin` (its first field), restored.
+fn checkpoint_step(dir: &Path) -> Option<u64> {
+    let bytes = std::fs::read(dir.join("checkpoint.bin")).ok()?;
+    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(&bytes).ok()?;
+    granlift_engine::Simulation::from_checkpoint(&engine)
+        .ok()
+        .map(|s| s.steps())
+}
+
+/// Waits until the run of `child` has checkpointed at step `target` or later in its partial
+/// directory `partial` and returns that step; `None` if the run ended first.
+fn wait_for_checkpoint(child: &mut Child, partial: &Path, target: u64) -> Option<u64> {
+    let start = Instant::now();
+    let mut seen = None;
+    loop {
+        if child.try_wait().unwrap().is_some() {
+            return None;
+        }
+        // Read the checkpoint again only when it was replaced.
+        let stamp = std::fs::metadata(partial.join("checkpoint.bin"))
+            .and_then(|m| Ok((m.modified()?, m.len())))
+            .ok();
+        if stamp.is_some() && stamp != seen {
+            seen = stamp;
+            if let Some(step) = checkpoint_step(partial).filter(|&s| s >= target) {
+                return Some(step);
+            }
+        }
+        assert!(
+            start.elapsed().as_secs() < 120,
+            "no checkpoint at step {target} in {}",
+            partial.display()
+        );
+        std::thread::sleep(Duration::from_millis(1));
+    }
+}
+
+/// Kills each life of the run (SIGKILL) as soon as it has checkpointed past the next of a
+/// fixed list of steps — two in thermalisation (to step 3000), two in measurement — so that
+/// every kill lands, each after known progress, whatever the machine's speed.
 #[test]
 fn killed_runs_resume_to_the_uninterrupted_results() {
     let d = scratch("kill");
-    let mut rng = rand_pcg::Pcg64::seed_from_u64(20261216);
+    const TARGETS: [u64; 4] = [800, 2000, 4400, 7600];
     for threads in [1, 2] {
         let reference = d.join(format!("ref{threads}"));
         let o = bin()
@@ -138,52 +178,36 @@ fn killed_runs_resume_to_the_uninterrupted_results() {
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         let want = results(&reference);
         let dir = d.join(format!("killed{threads}"));
-        let mut kills = 0;
-        let mut resumes = 0;
-        let mut first = true;
-        loop {
+        let mut killed_at = Vec::new();
+        for life in 0..=TARGETS.len() {
             let mut cmd = bin();
             cmd.arg("run").stdout(Stdio::null()).stderr(Stdio::null());
-            if first {
+            if life == 0 {
                 cmd.args(args(threads)).arg("--out").arg(&dir);
             } else {
                 cmd.arg("--resume").arg(&dir).arg("--quiet");
-                resumes += 1;
             }
             let mut child = cmd.spawn().unwrap();
-            if kills < 5 {
-                std::thread::sleep(Duration::from_millis(rng.random_range(40..260)));
-                if child.try_wait().unwrap().is_none() {
-                    child.kill().unwrap();
-                    child.wait().unwrap();
-                    kills += 1;
-                    // Killed before its first checkpoint: there is nothing to resume; start over.
-                    let has = |p: &Path| p.join("checkpoint.bin").exists();
-                    let partial = std::fs::read_dir(&d)
-                        .unwrap()
-                        .filter_map(Result::ok)
-                        .any(|e| {
-                            e.file_name()
-                                .to_string_lossy()
-                                .starts_with(&format!(".killed{threads}.partial"))
-                                && has(&e.path())
-                        });
-                    first = !partial;
-                    continue;
-                }
-            }
-            assert_eq!(wait(child), Some(0), "the last run must finish");
-            break;
+            let Some(&target) = TARGETS.get(life) else {
+                assert_eq!(wait(child), Some(0), "the last run must finish");
+                break;
+            };
+            let partial = d.join(format!(".killed{threads}.partial-{}", child.id()));
+            let step = wait_for_checkpoint(&mut child, &partial, target);
+            let step = step.unwrap_or_else(|| panic!("life {life} ended before step {target}"));
+            child.kill().unwrap();
+            child.wait().unwrap();
+            killed_at.push(step);
         }
         assert!(
-            kills >= 3,
-            "only {kills} kills landed: the run is too quick for the test"
+            killed_at.iter().filter(|&&s| s < 3000).count() == 2
+                && killed_at.iter().filter(|&&s| s >= 3000).count() == 2,
+            "killed after the checkpoints at {killed_at:?}"
         );
-        assert!(resumes >= 2, "only {resumes} resumes");
         assert_same(
             &want,
             &results(&dir),
-            &format!("{threads} thread(s): {kills} kills, {resumes} resumes"),
+            &format!("{threads} thread(s): killed after the checkpoints at {killed_at:?}"),
         );
     }
     let _ = std::fs::remove_dir_all(&d);
