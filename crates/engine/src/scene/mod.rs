@@ -3,10 +3,10 @@
 //!
 //! `Scene` is built by `Scene::new` from a validated [`Config`] (box and boundary flags
 //! stay in the configuration's `system` and `flow` sections, which every part reads); a
-//! restored checkpoint's scene must equal the one its configuration builds. [`boundary`] holds
-//! the boundaries as types (what an edge does to a grain that reaches it, its wall force, its
-//! minimum image), [`boundaries`] the initial placement and the reinsertion at the inlet
-//! (docs/model.md, "Boundaries").
+//! checkpoint does not keep it: a restored one rebuilds it from its configuration. [`boundary`]
+//! holds the boundaries as types (what an edge does to a grain that reaches it, its wall
+//! force, its minimum image), [`boundaries`] the initial placement and the reinsertion at the
+//! inlet (docs/model.md, "Boundaries").
 //!
 //! An obstacle shape is a `granlift_geom::Shape` (through the `granlift_geom::Obstacle`
 //! trait), built by `Config::obstacle_shape`, the one builder of a shape from a configuration;
