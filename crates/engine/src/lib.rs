@@ -1,5 +1,42 @@
 //! The granlift engine: the paper's discrete-element simulation of a granular stream past a
-//! fixed tilted ellipse (docs/model.md, docs/outputs.md).
+//! fixed tilted obstacle (an ellipse, a rectangle or a convex polygon; docs/model.md,
+//! docs/outputs.md).
+//!
+//! # Using it from another crate
+//! In the downstream crate's `Cargo.toml`, with granlift's repository checked out beside it:
+//!
+//! ```toml
+//! [dependencies]
+//! granlift-engine = { path = "../granlift/crates/engine" }
+//! ```
+//!
+//! (or the facade, `granlift = { path = "../granlift" }`, which re-exports every crate as
+//! `granlift::engine`, `granlift::theory`, …). Configure, build, run with an observer of your
+//! own, read the summary and the grains, save and restore:
+//!
+//! ```
+//! use granlift_engine::{Config, Observer, ObstacleContact, Simulation};
+//!
+//! #[derive(Default)]
+//! struct Hits(u64); // grain–obstacle contact-steps, thermalisation included
+//! impl Observer for Hits {
+//!     fn on_obstacle_contact(&mut self, _: &ObstacleContact) {
+//!         self.0 += 1;
+//!     }
+//! }
+//!
+//! let mut cfg = Config::small(); // 300 grains, 1200 steps: about a second
+//! cfg.obstacle.phi = -0.6;
+//! let mut sim = Simulation::new(cfg)?;
+//! let mut hits = Hits::default();
+//! let summary = sim.run_observing(&mut hits)?;
+//! assert!(hits.0 > 0 && summary.lift.mean.is_some());
+//! let x17 = sim.particles().x[17]; // storage order; sim.ids() names the grains
+//! let saved = sim.checkpoint()?; // the state as bytes
+//! let restored = Simulation::from_checkpoint(&saved)?;
+//! assert_eq!(restored.particles().x[17], x17);
+//! # Ok::<(), granlift_engine::EngineError>(())
+//! ```
 //!
 //! # Units
 //! Disk diameter `d = 1`, disk mass `m = 1`, moment of inertia `I = m d²/8`; the spring
@@ -40,8 +77,8 @@
 //!
 //! # Watching and extending a run
 //! An [`Observer`] ([`measure::observe`]) sees every grain–obstacle contact, every closed force block
-//! and every step of [`Simulation::run_observed`] or [`Simulation::advance_observed`], without
-//! changing a bit of the run. The facade's examples show the engine in use:
+//! and every step of [`Simulation::run_observing`] (one observer), [`Simulation::run_observed`]
+//! or [`Simulation::advance_observed`], without changing a bit of the run. The facade's examples show the engine in use:
 //! `examples/phi_sweep.rs` (a sweep over φ in code), `examples/impact_histogram.rs` (a custom
 //! observer: the impact speeds on the obstacle), `examples/save_restore.rs` (checkpoint,
 //! restore, continue bit for bit) and `examples/glancing.rs` (a glancing collision with either
