@@ -55,7 +55,20 @@ pub fn beside(s: &Summary) -> Result<Beside, TheoryError> {
         d: 2.0 * RADIUS,
         e: s.restitution.grain_obstacle.exact,
     };
-    granlift_theory::theory_beside(cfg.obstacle_shape().ok().flatten().as_ref(), &stream)
+    // A summary's configuration was validated before its run, so its obstacle builds; should
+    // it not (a summary edited by hand), say so rather than show a run without an obstacle.
+    let shape = match cfg.obstacle_shape() {
+        Ok(shape) => shape,
+        Err(e) => {
+            return Ok(Beside {
+                theory: None,
+                note: Some(format!(
+                    "no dilute-stream theory: the run's obstacle cannot be built: {e}"
+                )),
+            })
+        }
+    };
+    granlift_theory::theory_beside(shape.as_ref(), &stream)
 }
 
 /// Why the run `s` has no theory beside it, when that is a property of the run ([`beside`]).

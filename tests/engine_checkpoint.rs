@@ -66,6 +66,33 @@ fn matrix() -> Vec<(String, Config)> {
                 }
             }
         }
+        // The law, shape and boundaries added later, each once with each layout.
+        for (law, scene) in [
+            (ContactLawKind::HertzHistory, "walls"),
+            (ContactLawKind::Hooke, "polygon"),
+            (ContactLawKind::Hooke, "reflect"),
+            (ContactLawKind::HookeHistory, "open y"),
+        ] {
+            for (threads, reorder) in [(1, false), (2, true)] {
+                let mut cfg = config(threads, reorder);
+                cfg.run.ballistic = ballistic;
+                cfg.contact.law = law;
+                match scene {
+                    "walls" => cfg.flow.boundary_y = BoundaryY::Walls,
+                    "reflect" => cfg.flow.boundary_y = BoundaryY::Reflect,
+                    "open y" => cfg.flow.boundary_y = BoundaryY::Reinsert,
+                    _ => {
+                        cfg.obstacle.shape = ObstacleShape::Polygon;
+                        cfg.obstacle.vertices =
+                            Some(vec![[-6.0, -2.0], [6.0, -3.0], [4.0, 3.0], [-5.0, 2.5]]);
+                    }
+                }
+                let name = format!(
+                    "ballistic {ballistic}, {law:?}, {scene}, {threads} threads, reorder {reorder}"
+                );
+                out.push((name, cfg));
+            }
+        }
     }
     out
 }

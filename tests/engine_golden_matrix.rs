@@ -1,7 +1,8 @@
 //! Golden regression across the engine's variants: for each contact law, obstacle shape and
 //! boundary the engine already had when this file was written, and under both schemes
 //! (`run.ballistic`), the mean obstacle force over, and the grain state after, 600 steps of a
-//! seeded small system, pinned bit for bit (the same quantities as `engine_golden`). A
+//! seeded small system, pinned bit for bit (the laws, shapes and boundaries added since are
+//! pinned as they were first merged) (the same quantities as `engine_golden`). A
 //! restructuring of the engine must leave every case unchanged; a change of physics must
 //! regenerate them with `GRANLIFT_UPDATE_GOLDEN=1 cargo test --test integration golden` and
 //! say why in the commit.
@@ -42,6 +43,19 @@ fn cases() -> Vec<Case> {
             c.contact.gamma_n = Some(100.0);
         }),
         ("ideal_stream", |c| c.flow.grain_grain = false),
+        // Added with the laws, shapes and boundaries that came after the file was first written.
+        ("hertz_history", |c| {
+            c.contact.law = ContactLawKind::HertzHistory
+        }),
+        ("hertz_history_walls", |c| {
+            c.contact.law = ContactLawKind::HertzHistory;
+            c.flow.boundary_y = BoundaryY::Walls;
+        }),
+        ("polygon", |c| {
+            c.obstacle.shape = ObstacleShape::Polygon;
+            c.obstacle.vertices = Some(vec![[-4.0, -1.0], [4.0, -2.0], [3.0, 2.0], [-3.5, 1.5]]);
+        }),
+        ("reflect", |c| c.flow.boundary_y = BoundaryY::Reflect),
         ("no_obstacle", |c| c.obstacle.enabled = false),
     ]
 }
@@ -78,6 +92,7 @@ fn state(ballistic: bool, change: fn(&mut Config)) -> BTreeMap<String, String> {
     m.insert("sum_x".into(), hex(p.x.iter().sum()));
     m.insert("sum_y".into(), hex(p.y.iter().sum()));
     m.insert("sum_vy".into(), hex(p.vy.iter().sum()));
+    m.insert("sum_vx".into(), hex(p.vx.iter().sum()));
     m.insert(
         "sum_abs_omega".into(),
         hex(p.omega.iter().map(|v| v.abs()).sum()),

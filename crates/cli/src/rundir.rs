@@ -201,14 +201,18 @@ pub fn run_files(
     // summary.json: the summary with the theory beside it (docs/outputs.md); its `config` is
     // the run file's, the engine's configuration with the output switches.
     // A theory that cannot be evaluated must not cost the run its files: `null`, and say why.
-    let theory = granlift::report::theory_beside(summary).unwrap_or_else(|e| {
-        eprintln!("granlift: warning: summary.json has no theory block: {e}");
-        None
-    });
+    let (theory, theory_note) = match granlift::report::beside(summary) {
+        Ok(b) => (b.theory, b.note),
+        Err(e) => {
+            eprintln!("granlift: warning: summary.json has no theory block: {e}");
+            let note = format!("no dilute-stream theory: it could not be evaluated: {e}");
+            (None, Some(note))
+        }
+    };
     let report = granlift::report::RunReport {
         summary: summary.clone(),
         theory,
-        theory_note: granlift::report::theory_note(summary),
+        theory_note,
     };
     let mut doc = serde_json::to_value(&report)?;
     if let Some(c) = doc.get_mut("config").and_then(|c| c.as_object_mut()) {

@@ -1,6 +1,7 @@
-//! Contact laws of granlift: the spring–dashpot normal force, the Coulomb-capped viscous
-//! tangential force or its history variant with a tangential spring (LAMMPS
-//! `gran/hooke/history`), and the restitution coefficient they imply (docs/model.md).
+//! Contact laws of granlift: the linear spring–dashpot normal force with the Coulomb-capped
+//! viscous tangential force (LAMMPS `gran/hooke`) or a tangential spring on each contact's
+//! history (`gran/hooke/history`), the Hertzian law with history (`gran/hertz/history`), and
+//! the restitution coefficients they imply where a closed form exists (docs/model.md).
 //!
 //! A law is an evaluator ([`Model`], [`model`]): a type that owns its parameters and gives its
 //! force, energy, name, per-contact state, restitution and resolution; [`laws`] holds the

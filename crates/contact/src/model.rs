@@ -23,7 +23,8 @@
 //!   speed), and the formulas for the messages of the checks built on it ([`Model::TEXTS`]).
 //!
 //! The laws: [`crate::Hooke`] (`"hooke"`, LAMMPS `gran/hooke`), [`crate::HookeHistory`]
-//! (`"hooke_history"`, `gran/hooke/history`). The engine names them in one place,
+//! (`"hooke_history"`, `gran/hooke/history`), [`crate::HertzHistory`] (`"hertz_history"`,
+//! `gran/hertz/history`). The engine names them in one place,
 //! [`crate::laws`].
 
 use crate::kernel::{BodyVelocity, ContactForce, ContactGeometry};

@@ -120,8 +120,8 @@ pub struct ObstacleConfig {
 }
 
 /// Serde's derive, except that `vertices` is left out of a human-readable document when not
-/// given (summary.json keeps its keys for the other shapes); a binary one (the checkpoint)
-/// always has it.
+/// given (summary.json, and the configuration a checkpoint holds as JSON text, keep their keys
+/// for the other shapes); a binary document always has it.
 impl Serialize for ObstacleConfig {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeStruct;

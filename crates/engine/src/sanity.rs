@@ -15,7 +15,8 @@
 //! | `contact_steps` | steps per grain–grain contact, π/√(2κ/m)/Δt (below) | 8 | — | 9.9 |
 //! | `inflow_spread` | f, the reinsertion's vertical spread over U | 0.5 | 1 | 0.1 |
 //! | `grain_overlap` | largest grain–grain overlap seen, over d | 0.1 | 0.3 | ≈ 0.03 |
-//! | `obstacle_overlap` | largest grain–obstacle or wall overlap seen, over d | 0.1 | 0.3 | ≈ 0.05 |
+//! | `obstacle_overlap` | largest grain–obstacle overlap seen, over d | 0.1 | 0.3 | ≈ 0.05 |
+//! | `wall_overlap` | largest grain–wall overlap seen (`flow.boundary_y = "walls"`), over d | 0.1 | 0.3 | — |
 //! | `insertion_overlap` | largest overlap a reinsertion created, over d | 0.1 | 0.3 | 0 |
 //! | `inside_obstacle` | contact-steps with a grain centre inside the ellipse, over all | 0 | 10⁻³ | 0 |
 //! | `failed_insertions` | reinsertions without a free place, over all | 0 | 0.01 | 0 |

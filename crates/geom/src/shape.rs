@@ -3,7 +3,8 @@
 //! [`Obstacle`] is the whole contract between the engine and an obstacle shape: the centre and
 //! circumscribed radius (the broad phase), a conservative pre-test, the closest point with the
 //! signed distance and outward normal (the narrow phase and the contact), the outline (plots
-//! and exports) and the area (the configuration's area-fraction check). Nothing in it is the
+//! and exports), the area, and the local radius of curvature (a contact law whose stiffness
+//! depends on it). Nothing in it is the
 //! paper's: the arcs AD/AC between the extremal points and the dilute-stream theory are the
 //! ellipse's own ([`crate::extremal`], reached through [`Shape::as_ellipse`]); the
 //! classification of a contact by its outward normal ([`crate::ArcLabel::of_normal`]) needs no shape.
@@ -25,7 +26,8 @@ pub trait Obstacle {
     /// The closest boundary point to `p`, the signed distance (negative inside), the outward
     /// unit normal.
     fn closest_point(&self, p: Point) -> ClosestPoint;
-    /// `m` points around the boundary, counter-clockwise, for a closed outline.
+    /// About `m` points around the boundary, counter-clockwise, for a closed outline (a
+    /// polygon gives at least its vertices).
     fn outline(&self, m: usize) -> Vec<Point>;
     /// The local radius of curvature ρ of the boundary at its point `q` (a point of
     /// [`Obstacle::closest_point`]); `f64::INFINITY` where it is flat, the default (a contact

@@ -206,7 +206,12 @@ impl PointStats {
             d: 2.0 * granlift_engine::sim::RADIUS,
             e: first.restitution.grain_obstacle.exact,
         };
-        let theory = theory_beside(cfg.obstacle_shape().ok().flatten().as_ref(), &stream)
+        let shape = cfg.obstacle_shape().map_err(|e| {
+            SweepError::Ensemble(format!(
+                "point {name}: the runs' obstacle cannot be built: {e}"
+            ))
+        })?;
+        let theory = theory_beside(shape.as_ref(), &stream)
             .map_err(|source| SweepError::Theory {
                 point: name.to_string(),
                 source,

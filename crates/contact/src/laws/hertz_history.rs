@@ -18,7 +18,7 @@
 //! `½ κ_t √(δ R_eff) |ξ|²`. `R_eff` is `r/2` between two grains, `r` against a flat wall
 //! (LAMMPS `fix wall/gran`) and `r ρ/(r + ρ)` against the obstacle, ρ its local radius of
 //! curvature at the contact point (a circle of radius `a` is then LAMMPS' frozen grain of
-//! radius `a`); the rectangle's faces and corners count as flat (`R_eff = r`).
+//! radius `a`); the faces and corners of the rectangle and of the polygon count as flat (`R_eff = r`).
 //!
 //! The damping makes the restitution depend on the impact speed (as `v^{1/5}`): there is no
 //! closed form ([`Model::restitution`] is `None`; `granlift collide --law hertz_history`

@@ -27,7 +27,7 @@ use serde::{Deserialize, Serialize};
 /// are private: it is built only by [`Scene::new`], so it always follows from a configuration.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub(crate) struct Scene {
-    /// Serialised as its kind and parameters (the fields `kind`, `law` of format 4).
+    /// The contact law with its parameters.
     law: Law,
     obstacle: Option<Shape>,
     guard: (f64, f64),

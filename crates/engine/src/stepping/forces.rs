@@ -905,7 +905,8 @@ impl Simulation {
     /// Elastic energy of all current contacts (grain–grain, grain–obstacle and grain–wall),
     /// each by the contact law's [`Model::energy`] (`½ κ δ²` for the linear laws, plus
     /// `½ κ_t |ξ|²` of the tangential spring of a history law, with the displacement stored
-    /// for the contact), for conservation checks. Builds a cell list of its own.
+    /// for the contact; `hertz_history`: `(2/5) κ √R_eff δ^{5/2}` plus `½ κ_t √(δ R_eff) |ξ|²`),
+    /// for conservation checks. Builds a cell list of its own.
     pub fn potential_energy(&self) -> f64 {
         let law = *self.scene.law();
         granlift_contact::for_law!(law, l => self.potential_energy_of(&l))
