@@ -421,7 +421,9 @@ pub(crate) const GRAIN_GRAIN: granlift_contact::Pair = granlift_contact::Pair {
     inv_m_t: 6.0,
 };
 
-/// A grain–obstacle (or wall) contact for the law's checks, the surface taken as flat.
+/// A grain–obstacle (or wall) contact for the law's checks, the surface taken as flat (the
+/// stiffest case: the shortest contact, for the time-step checks); [`Config::grain_obstacle_pair`]
+/// has the obstacle's own curvature.
 pub(crate) const GRAIN_OBSTACLE: granlift_contact::Pair = granlift_contact::Pair {
     m_eff: 1.0,
     r_eff: 0.5,
@@ -504,6 +506,25 @@ impl Config {
         }
         c.contact.kappa_t = c.contact.kappa_t();
         c
+    }
+
+    /// A grain–obstacle contact for the law's checks at the obstacle's most curved point
+    /// (`R_eff = r ρ/(r + ρ)`, ρ its smallest radius of curvature; flat without an obstacle or
+    /// for a flat-faced one): where a curvature-dependent law's impact overlaps deepest.
+    pub(crate) fn grain_obstacle_pair(&self) -> granlift_contact::Pair {
+        let rho = match self.obstacle_shape() {
+            Ok(Some(shape)) => shape.min_radius_of_curvature(),
+            _ => f64::INFINITY,
+        };
+        let r = GRAIN_OBSTACLE.r_eff;
+        granlift_contact::Pair {
+            r_eff: if rho.is_finite() {
+                r * rho / (r + rho)
+            } else {
+                r
+            },
+            ..GRAIN_OBSTACLE
+        }
     }
 
     /// The contact law of this configuration with its parameters (`contact.*`); an error

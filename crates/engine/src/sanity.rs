@@ -11,7 +11,7 @@
 //! | code | quantity | warning above | error above | paper |
 //! |---|---|---|---|---|
 //! | `drift_per_step` | fastest grain's travel per step, U(1 + f)Δt, over d | 0.05 | 0.2 | 0.011 |
-//! | `impact_overlap` | overlap of a head-on impact at U on the obstacle, U√(m/κ), over d | 0.1 | 0.3 | 0.045 |
+//! | `impact_overlap` | overlap of a head-on impact at U on the obstacle, U√(m/κ) for the linear laws (each law gives its own; a curvature-dependent one at the obstacle's most curved point), over d | 0.1 | 0.3 | 0.045 |
 //! | `contact_steps` | steps per grain–grain contact, π/√(2κ/m)/Δt (below) | 8 | — | 9.9 |
 //! | `inflow_spread` | f, the reinsertion's vertical spread over U | 0.5 | 1 | 0.1 |
 //! | `grain_overlap` | largest grain–grain overlap seen, over d | 0.1 | 0.3 | ≈ 0.03 |
@@ -28,7 +28,7 @@
 //!
 //! A run with an error finding is not *valid* (`summary.json`: `"valid": false`).
 
-use crate::config::{Config, GRAIN_GRAIN, GRAIN_OBSTACLE};
+use crate::config::{Config, GRAIN_GRAIN};
 use crate::measure::Diagnostics;
 use serde::{Deserialize, Serialize};
 
@@ -104,7 +104,7 @@ pub fn before(cfg: &Config) -> Vec<Finding> {
     let texts = law.texts();
     let (grain, obstacle) = (
         law.resolution(&GRAIN_GRAIN, u),
-        law.resolution(&GRAIN_OBSTACLE, u),
+        law.resolution(&cfg.grain_obstacle_pair(), u),
     );
     if cfg.obstacle.enabled || cfg.flow.grain_grain {
         let depth = obstacle.max_overlap;
@@ -244,6 +244,36 @@ pub fn valid(findings: &[Finding]) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Under a curvature-dependent law the impact overlap is estimated at the obstacle's most
+    /// curved point: a slender ellipse (ρ = b²/a = 0.4 at a = 10, k = 0.2) overlaps deeper than
+    /// a rectangle of the same a and k (flat: R_eff = r), by (R_flat/R_curved)^{1/5}; a linear
+    /// law's estimate does not depend on the shape.
+    #[test]
+    fn the_impact_overlap_follows_the_obstacles_curvature() {
+        let overlap = |law, shape| {
+            let mut c = Config::default();
+            (c.contact.law, c.obstacle.shape, c.obstacle.k) = (law, shape, 0.2);
+            c.flow.u = 200.0; // deep enough to be reported
+            let f = before(&c);
+            f.iter()
+                .find(|f| f.code == "impact_overlap")
+                .map(|f| f.value)
+        };
+        use crate::config::ObstacleShape::{Ellipse, Rectangle};
+        use crate::ContactLawKind::{HertzHistory, Hooke};
+        let (curved, flat) = (
+            overlap(HertzHistory, Ellipse).unwrap(),
+            overlap(HertzHistory, Rectangle).unwrap(),
+        );
+        let (r, rho): (f64, f64) = (0.5, 0.4);
+        let want = (r / (r * rho / (r + rho))).powf(0.2);
+        assert!(
+            (curved / flat / want - 1.0).abs() < 1e-12,
+            "{curved} {flat} {want}"
+        );
+        assert_eq!(overlap(Hooke, Ellipse), overlap(Hooke, Rectangle));
+    }
 
     /// The paper's run passes every check; the failures of the bad-input report each trip
     /// theirs.

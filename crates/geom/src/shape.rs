@@ -36,6 +36,12 @@ pub trait Obstacle {
         let _ = q;
         f64::INFINITY
     }
+    /// The smallest [`Obstacle::radius_of_curvature`] over the boundary (the stiffest-curved
+    /// point, where a curvature-dependent contact law's impact overlaps deepest); `f64::INFINITY`
+    /// for a flat-faced shape, the default.
+    fn min_radius_of_curvature(&self) -> f64 {
+        f64::INFINITY
+    }
     /// The area it covers (d²).
     fn area(&self) -> f64;
 }
@@ -71,6 +77,10 @@ impl Obstacle for Ellipse {
         let (a2, b2) = (self.a() * self.a(), self.b() * self.b());
         let s = l.x * l.x / (a2 * a2) + l.y * l.y / (b2 * b2);
         a2 * b2 * s * s.sqrt()
+    }
+    /// `b²/a`, at the ends of the major axis.
+    fn min_radius_of_curvature(&self) -> f64 {
+        self.b() * self.b() / self.a()
     }
 }
 
@@ -181,6 +191,13 @@ impl Obstacle for Shape {
             Shape::Ellipse(s) => Obstacle::radius_of_curvature(s, q),
             Shape::Rectangle(s) => Obstacle::radius_of_curvature(s, q),
             Shape::Polygon(s) => Obstacle::radius_of_curvature(s, q),
+        }
+    }
+    fn min_radius_of_curvature(&self) -> f64 {
+        match self {
+            Shape::Ellipse(s) => Obstacle::min_radius_of_curvature(s),
+            Shape::Rectangle(s) => Obstacle::min_radius_of_curvature(s),
+            Shape::Polygon(s) => Obstacle::min_radius_of_curvature(s),
         }
     }
 }
