@@ -11,6 +11,7 @@
 //! `cargo run --release --example impact_histogram` (seconds).
 
 use granlift::engine::{Config, Observer, ObstacleContact, Simulation};
+use granlift::geom::Obstacle as _;
 use std::collections::BTreeSet;
 
 struct ImpactSpeeds {
@@ -53,7 +54,10 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     cfg.run.measure_steps = 10_000;
     let u = cfg.flow.u;
     let mut sim = Simulation::new(cfg)?;
-    let c = sim.obstacle().map(|e| e.centre()).ok_or("no obstacle")?;
+    let c = sim
+        .obstacle_shape()
+        .map(|e| e.centre())
+        .ok_or("no obstacle")?;
     let mut h = ImpactSpeeds {
         bins: vec![0; 12],
         width: 1.2 * u / 12.0,

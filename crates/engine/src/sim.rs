@@ -250,7 +250,8 @@ impl Simulation {
     pub fn obstacle_shape(&self) -> Option<&Shape> {
         self.scene.obstacle()
     }
-    /// The obstacle if it is the ellipse (`obstacle.shape = "ellipse"`, the default).
+    /// The obstacle if it is the ellipse (`obstacle.shape = "ellipse"`, the default); `None` for
+    /// any other shape: [`Simulation::obstacle_shape`] gives every shape.
     pub fn obstacle(&self) -> Option<&Ellipse> {
         self.scene.obstacle().and_then(Shape::as_ellipse)
     }
