@@ -71,7 +71,7 @@ impl HertzHistory {
     /// ```
     /// use granlift_contact::HertzHistory;
     /// let law = HertzHistory::from_material(3e4, 0.3, 10.0, 0.1, 1.0, false).unwrap();
-    /// let (g, nu) = law.material();
+    /// let (g, nu) = law.material().unwrap();
     /// assert!((g - 3e4).abs() < 1e-8 && (nu - 0.3).abs() < 1e-12);
     /// ```
     pub fn from_material(
@@ -96,12 +96,16 @@ impl HertzHistory {
     }
 
     /// The shear modulus `G` and Poisson ratio `ν` of [`HertzHistory::from_material`] that
-    /// give this law's κ and κ_t: `ν = (3 − 2q)/(3 − q)`, `q = κ_t/κ`, `G = 3κ(1 − ν)/4`.
-    pub fn material(&self) -> (f64, f64) {
+    /// give this law's κ and κ_t: `ν = (3 − 2q)/(3 − q)`, `q = κ_t/κ`, `G = 3κ(1 − ν)/4`;
+    /// `None` when no material gives them (`ν ∈ (−1, 1)` needs `0 < q < 2`).
+    pub fn material(&self) -> Option<(f64, f64)> {
         let kn = self.0.normal.kappa();
         let q = self.kappa_t() / kn;
+        if !(q > 0.0 && q < 2.0) {
+            return None;
+        }
         let nu = (3.0 - 2.0 * q) / (3.0 - q);
-        (0.75 * kn * (1.0 - nu), nu)
+        Some((0.75 * kn * (1.0 - nu), nu))
     }
 
     fn kappa_t(&self) -> f64 {
@@ -380,12 +384,16 @@ mod tests {
         assert!(HertzHistory::from_params(ContactLaw::paper(10.0).unwrap()).is_err());
         for (g, nu) in [(1e4, 0.0), (3e4, 0.3), (7.7e5, -0.5), (1.0, 0.49)] {
             let law = HertzHistory::from_material(g, nu, 10.0, 0.1, 1.0, false).unwrap();
-            let (g2, nu2) = law.material();
+            let (g2, nu2) = law.material().unwrap();
             assert!(
                 (g2 - g).abs() < 1e-12 * g && (nu2 - nu).abs() < 1e-12,
                 "{g} {nu}: {g2} {nu2}"
             );
         }
         assert!(HertzHistory::from_material(1e4, 1.0, 10.0, 0.1, 1.0, false).is_err());
+        // κ_t ≥ 2κ is no material (ν ≤ −1): no answer rather than a meaningless one.
+        let normal = crate::NormalLaw::new(5e4, 10.0, false).unwrap();
+        let stiff = HertzHistory::new(normal, 0.1, 1.0, 1e5).unwrap();
+        assert_eq!(stiff.material(), None);
     }
 }
