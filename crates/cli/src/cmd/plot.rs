@@ -16,7 +16,7 @@ use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
 use granlift_engine::config::ObstacleShape;
 use granlift_engine::Config;
-use granlift_geom::{Obstacle as _, Point};
+use granlift_geom::Obstacle as _;
 use granlift_sweep::ensemble::Table;
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -185,7 +185,10 @@ pub fn window_of(cfg: &Config, spec: Option<&str>) -> anyhow::Result<(f64, f64, 
     match spec.unwrap_or("box") {
         "box" => Ok((0.0, lx, 0.0, ly)),
         "obstacle" => {
-            let r = cfg.obstacle.shape_at(Point::origin())?.circumradius();
+            let Some(shape) = cfg.obstacle_shape()? else {
+                anyhow::bail!("--window obstacle: the run has no obstacle (obstacle.enabled = false); give `box` or X0,X1,Y0,Y1");
+            };
+            let r = shape.circumradius();
             let (cx, cy, h) = (0.5 * lx, 0.5 * ly, 1.5 * r + 1.0);
             Ok((
                 (cx - h).max(0.0),
