@@ -12,6 +12,7 @@ mod engine_ballistic;
 mod engine_checkpoint;
 mod engine_checkpoint_v5;
 mod engine_conservation;
+mod engine_contacts;
 mod engine_golden;
 mod engine_golden_matrix;
 mod engine_ideal_stream;

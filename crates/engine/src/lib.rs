@@ -71,7 +71,10 @@ pub use checkpoint::{
     CheckpointError, OLDEST_VERSION as CHECKPOINT_OLDEST_VERSION, VERSION as CHECKPOINT_VERSION,
 };
 pub use config::{BoundaryX, BoundaryY, Config, ContactLawKind};
-pub use measure::observe::{BlockEnd, Observer, ObstacleContact, ObstacleForce};
+pub use measure::observe::{
+    BlockEnd, ContactKinds, Observer, ObstacleContact, ObstacleForce, PairContact, Wall,
+    WallContact,
+};
 pub use measure::stats::Estimate;
 pub use measure::summary::Summary;
 pub use sim::Simulation;

@@ -77,6 +77,17 @@ pub(crate) struct Scratch {
     pub(crate) observing: bool,
     /// This step's obstacle contacts, while observing.
     pub(crate) contact_log: Vec<ObstacleContact>,
+    /// Whether an attached observer wants grain–grain contacts: the pair loops then log
+    /// theirs in `pair_log` (storage indices until the end of the evaluation).
+    pub(crate) observing_pairs: bool,
+    /// Whether an attached observer wants grain–wall contacts (logged in `wall_log`).
+    pub(crate) observing_walls: bool,
+    /// This step's grain–grain contacts, while observing them.
+    pub(crate) pair_log: Vec<crate::measure::observe::PairContact>,
+    /// The grain–grain contacts of each slab, while observing them.
+    pub(crate) slab_pair_log: Vec<Vec<crate::measure::observe::PairContact>>,
+    /// This step's grain–wall contacts, while observing them.
+    pub(crate) wall_log: Vec<crate::measure::observe::WallContact>,
     /// This step's history entries, becoming `state.history` at the end of the step.
     pub(crate) history_writes: Vec<crate::state::history::Entry>,
     /// The history entries of each slab when the grains are sorted into slabs.

@@ -5,7 +5,7 @@
 //! Sums run in a fixed order (the list's pair order, then the fresh grains' pairs), so the
 //! result is a deterministic function of the state.
 
-use crate::measure::observe::{Observer as _, ObstacleContact};
+use crate::measure::observe::{Observer as _, ObstacleContact, PairContact, Wall, WallContact};
 use crate::neighbors::min_image;
 use crate::scene::boundary::{for_boundaries, Boundary, Edges};
 use crate::sim::{Simulation, RADIUS};
@@ -24,6 +24,33 @@ struct PairForce {
     overlap: f64,
     /// The contact's history entry after this step (history law only).
     shear: Entry,
+    /// The rest only for an observer of pairs (dropped by the compiler elsewhere): the unit
+    /// normal from `j` to `i`, the signed normal force, the tangential force, sliding.
+    normal: [f64; 2],
+    normal_force: f64,
+    tangential: [f64; 2],
+    sliding: bool,
+}
+
+impl PairForce {
+    /// The observer's record of this contact of grains `i`, `j` (storage indices until
+    /// [`Simulation::pair_log_to_ids`]; the step set by the caller of the step).
+    #[inline(always)]
+    fn record(&self, i: usize, j: usize) -> PairContact {
+        PairContact {
+            step: 0,
+            i: i as u32,
+            j: j as u32,
+            nx: self.normal[0],
+            ny: self.normal[1],
+            overlap: self.overlap,
+            normal_force: self.normal_force,
+            tangential_force: f64::hypot(self.tangential[0], self.tangential[1]),
+            fx: self.fx,
+            fy: self.fy,
+            sliding: self.sliding,
+        }
+    }
 }
 
 /// What the history law needs to evaluate a contact ([`crate::state::history`]): last step's table,
@@ -137,6 +164,10 @@ impl<M: Model> PairKernel<'_, M> {
             tj: f.torque_j,
             overlap: g.overlap,
             shear,
+            normal: [g.normal.x, g.normal.y],
+            normal_force: f.normal,
+            tangential: [f.tangential.x, f.tangential.y],
+            sliding: f.sliding,
         })
     }
 }
@@ -155,13 +186,15 @@ fn body_velocity([vx, vy, om]: [&[f64]; 3], k: usize) -> BodyVelocity {
 /// it, which lets the compiler drop the other bounds checks of the loop. The owner-computes
 /// loop of the slabs, [`owned_pairs`], does the same arithmetic; run over all grains it costs
 /// the default path 12 % more instructions (docs/performance.md), hence this second loop.
-fn listed_pairs<X: Boundary, Y: Boundary, M: Model>(
+/// `LOG`: each contact is appended to `log` for an observer of pairs (a constant, so that
+/// the unobserved loop has no trace of it).
+fn listed_pairs<X: Boundary, Y: Boundary, M: Model, const LOG: bool>(
     k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     pairs: &[(u32, u32)],
     p: &mut crate::state::particles::Particles,
     max_overlap: &mut f64,
-    history: &mut Vec<Entry>,
+    (history, log): (&mut Vec<Entry>, &mut Vec<PairContact>),
 ) {
     let n = p.len();
     let crate::state::particles::Particles {
@@ -193,6 +226,9 @@ fn listed_pairs<X: Boundary, Y: Boundary, M: Model>(
             if write {
                 history.push(r.shear);
             }
+            if LOG {
+                log.push(r.record(i, j));
+            }
             add_pair(&r, i, j, (&mut *fx, &mut *fy, &mut *tq));
         }
     }
@@ -204,15 +240,17 @@ fn listed_pairs<X: Boundary, Y: Boundary, M: Model>(
 /// order, so each grain gets the same terms in the same order as from [`listed_pairs`] over the
 /// whole list. Returns the largest overlap seen. With the history law, each slab writes the
 /// history of the contacts whose first grain it owns into its buffer of `history` (a pair
-/// across a slab boundary is evaluated by both slabs, identically, and written by one).
-fn slab_pairs<X: Boundary, Y: Boundary, M: Model>(
+/// across a slab boundary is evaluated by both slabs, identically, and written by one). With
+/// `LOG`, likewise each slab logs the contacts whose first grain it owns into its buffer of
+/// `logs`, so that each contact is logged once.
+fn slab_pairs<X: Boundary, Y: Boundary, M: Model, const LOG: bool>(
     k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     p: &mut crate::state::particles::Particles,
     parallel: bool,
     ob: Option<&ObstacleKernel<M>>,
     hits: &mut [Vec<ObstacleHit>],
-    history: &mut [Vec<Entry>],
+    (history, logs): (&mut [Vec<Entry>], &mut [Vec<PairContact>]),
 ) -> f64 {
     let n = p.len();
     let crate::state::particles::Particles {
@@ -231,15 +269,22 @@ fn slab_pairs<X: Boundary, Y: Boundary, M: Model>(
         (&'a mut [f64], (&'a mut [f64], &'a mut [f64])),
         (
             crate::neighbors::slabs::PerSlab<'a, Vec<ObstacleHit>>,
-            crate::neighbors::slabs::PerSlab<'a, Vec<Entry>>,
+            (
+                crate::neighbors::slabs::PerSlab<'a, Vec<Entry>>,
+                crate::neighbors::slabs::PerSlab<'a, Vec<PairContact>>,
+            ),
         ),
     );
     let write = M::KEEPS_HISTORY && writes(&k.history);
-    let slab = |t: usize, ((fx, (fy, tq)), (hits, history)): Own<'_>| -> f64 {
+    let slab = |t: usize, ((fx, (fy, tq)), (hits, (history, log))): Own<'_>| -> f64 {
         let b0 = nl.bounds[t];
         let mut overlap = 0.0f64;
         let history = &mut history.0[0];
         history.clear();
+        let log = &mut log.0[0];
+        if LOG {
+            log.clear();
+        }
         for s in 0..slabs {
             // This slab's own pairs (first grain here), or another slab's pairs whose second
             // grain is here, in list order either way.
@@ -250,7 +295,16 @@ fn slab_pairs<X: Boundary, Y: Boundary, M: Model>(
             };
             let own = (&mut *fx, &mut *fy, &mut *tq);
             let h = (write && s == t).then_some(&mut *history);
-            overlap = overlap.max(owned_pairs::<X, Y, M>(k, nl, list, state, b0, own, h));
+            let l = (LOG && s == t).then_some(&mut *log);
+            overlap = overlap.max(owned_pairs::<X, Y, M, LOG>(
+                k,
+                nl,
+                list,
+                state,
+                b0,
+                own,
+                (h, l),
+            ));
         }
         // Then, in the serial order, the fresh grains' pairs and the obstacle: each thread
         // evaluates all fresh pairs (a few hundred distance checks) and keeps its grains'
@@ -269,6 +323,9 @@ fn slab_pairs<X: Boundary, Y: Boundary, M: Model>(
                 overlap = overlap.max(r.overlap);
                 if write && li < m {
                     history.push(r.shear);
+                }
+                if LOG && li < m {
+                    log.push(r.record(i, j));
                 }
                 add_owned(&r, li, lj, (&mut *fx, &mut *fy, &mut *tq));
             }
@@ -303,7 +360,10 @@ fn slab_pairs<X: Boundary, Y: Boundary, M: Model>(
             (&mut fx[..n], (&mut fy[..n], &mut torque[..n])),
             (
                 crate::neighbors::slabs::PerSlab(&mut hits[..slabs]),
-                crate::neighbors::slabs::PerSlab(&mut history[..slabs]),
+                (
+                    crate::neighbors::slabs::PerSlab(&mut history[..slabs]),
+                    crate::neighbors::slabs::PerSlab(&mut logs[..slabs]),
+                ),
             ),
         ),
         &nl.bounds,
@@ -317,16 +377,17 @@ fn slab_pairs<X: Boundary, Y: Boundary, M: Model>(
 /// The pairs of `list` added to the grains `b0..b0 + fx.len()` (the others' shares left to
 /// their owners); returns the largest overlap. A function of its own, with every array a local
 /// slice of one length, so that the loop keeps them in registers and needs one bounds check
-/// per index, as in [`listed_pairs`].
+/// per index, as in [`listed_pairs`]. With `LOG`, each contact is appended to `log` when one
+/// is given.
 #[inline(always)]
-fn owned_pairs<X: Boundary, Y: Boundary, M: Model>(
+fn owned_pairs<X: Boundary, Y: Boundary, M: Model, const LOG: bool>(
     k: &PairKernel<M>,
     nl: &crate::neighbors::VerletList,
     list: &[(u32, u32)],
     [x, y, vx, vy, om]: [&[f64]; 5],
     b0: usize,
     (fx, fy, tq): (&mut [f64], &mut [f64], &mut [f64]),
-    mut history: Option<&mut Vec<Entry>>,
+    (mut history, mut log): (Option<&mut Vec<Entry>>, Option<&mut Vec<PairContact>>),
 ) -> f64 {
     let n = x.len();
     let (x, y, vx, vy, om) = (&x[..n], &y[..n], &vx[..n], &vy[..n], &om[..n]);
@@ -347,6 +408,11 @@ fn owned_pairs<X: Boundary, Y: Boundary, M: Model>(
             overlap = overlap.max(r.overlap);
             if let Some(h) = history.as_deref_mut() {
                 h.push(r.shear);
+            }
+            if LOG {
+                if let Some(l) = log.as_deref_mut() {
+                    l.push(r.record(i, j));
+                }
             }
             let (li, lj) = (i.wrapping_sub(b0), j.wrapping_sub(b0));
             add_owned(&r, li, lj, (&mut *fx, &mut *fy, &mut *tq));
@@ -428,24 +494,38 @@ type GrainForceArgs<'a, M> = (
     Option<&'a ObstacleKernel<'a, M>>,
     &'a mut [Vec<ObstacleHit>],
     (&'a mut Vec<Entry>, &'a mut [Vec<Entry>]),
+    (&'a mut Vec<PairContact>, &'a mut [Vec<PairContact>]),
 );
 
 /// All grain–grain contact forces: slab by slab when the grains are sorted into slabs
 /// ([`slab_pairs`], on the pool's threads when `parallel`); otherwise on this thread, the
 /// listed pairs in list order, then the fresh grains' pairs. (Threads without slabs run only
 /// the integrator in parallel: a pair loop split into chunks and summed in order was slower
-/// than one thread, docs/performance.md.)
-fn grain_forces<X: Boundary, Y: Boundary, M: Model>(
-    (k, nl, pairs, p, parallel, max_overlap, obstacle, hits, (history, slab_history)): GrainForceArgs<'_, M>,
+/// than one thread, docs/performance.md.) `LOG`: the contacts are logged for an observer of
+/// pairs, in `log` (serially) or in the per-slab buffers of `slab_log`.
+fn grain_forces<X: Boundary, Y: Boundary, M: Model, const LOG: bool>(
+    (
+        k,
+        nl,
+        pairs,
+        p,
+        parallel,
+        max_overlap,
+        obstacle,
+        hits,
+        (history, slab_history),
+        (log, slab_log),
+    ): GrainForceArgs<'_, M>,
 ) {
     let write = M::KEEPS_HISTORY && writes(&k.history);
     if !nl.bounds.is_empty() {
         // The fresh grains' pairs (and the obstacle, when given) are done per slab too.
-        let m = slab_pairs::<X, Y, M>(k, nl, p, parallel, obstacle, hits, slab_history);
+        let buffers = (slab_history, slab_log);
+        let m = slab_pairs::<X, Y, M, LOG>(k, nl, p, parallel, obstacle, hits, buffers);
         *max_overlap = max_overlap.max(m);
         return;
     }
-    listed_pairs::<X, Y, M>(k, nl, pairs, p, max_overlap, history);
+    listed_pairs::<X, Y, M, LOG>(k, nl, pairs, p, max_overlap, (&mut *history, &mut *log));
     let velocity = |p: &crate::state::particles::Particles, k: usize| {
         body_velocity([&p.vx, &p.vy, &p.omega], k)
     };
@@ -456,6 +536,9 @@ fn grain_forces<X: Boundary, Y: Boundary, M: Model>(
             *max_overlap = max_overlap.max(r.overlap);
             if write {
                 history.push(r.shear);
+            }
+            if LOG {
+                log.push(r.record(i, j));
             }
             add_pair(&r, i, j, (&mut p.fx, &mut p.fy, &mut p.torque));
         }
@@ -735,6 +818,11 @@ impl Simulation {
             if self.scratch.slab_history.len() != slabs {
                 self.scratch.slab_history.resize_with(slabs, Vec::new);
             }
+            let log_pairs = self.scratch.observing_pairs;
+            if self.scratch.slab_pair_log.len() != slabs {
+                self.scratch.slab_pair_log.resize_with(slabs, Vec::new);
+            }
+            self.scratch.pair_log.clear();
             // The boundaries and the contact law as compile-time parameters: no minimum-image
             // branch where a direction is not periodic, no history code for a law without.
             // The ballistic scheme evaluates only the pairs with an active grain.
@@ -777,8 +865,17 @@ impl Simulation {
                         &mut self.scratch.history_writes,
                         &mut self.scratch.slab_history[..],
                     ),
+                    (
+                        &mut self.scratch.pair_log,
+                        &mut self.scratch.slab_pair_log[..],
+                    ),
                 );
-                grain_forces::<X, Y, _>(args)
+                // Decided once per evaluation: the loops without a log are today's.
+                if log_pairs {
+                    grain_forces::<X, Y, _, true>(args)
+                } else {
+                    grain_forces::<X, Y, _, false>(args)
+                }
             });
             self.meas.diagnostics.max_overlap_grain = max_overlap;
             if ballistic {
@@ -788,6 +885,9 @@ impl Simulation {
             if !self.nlist.bounds.is_empty() {
                 let w = &mut self.scratch.history_writes;
                 self.scratch.slab_history.iter().for_each(|h| w.extend(h));
+            }
+            if log_pairs {
+                self.pair_log_to_ids();
             }
         }
         self.state.obstacle_force = [0.0; 6];
@@ -866,6 +966,15 @@ impl Simulation {
         ];
         let n = p.x.len();
         let histories = &mut self.scratch.history_writes;
+        let ids = &self.state.ids;
+        // Filled only while an observer of walls is attached.
+        let mut log = self
+            .scratch
+            .observing_walls
+            .then_some(&mut self.scratch.wall_log);
+        if let Some(l) = log.as_deref_mut() {
+            l.clear();
+        }
         let mut each = |i: usize| {
             for (dist, (n, body)) in [p.y[i], ly - p.y[i]].into_iter().zip(walls) {
                 let Some(g) = ContactGeometry::disk_surface(
@@ -887,6 +996,23 @@ impl Simulation {
                 if write {
                     histories.push(shear);
                 }
+                if let Some(log) = log.as_deref_mut() {
+                    log.push(WallContact {
+                        step: 0,
+                        grain: ids.get(i).copied().unwrap_or(i as u32),
+                        wall: if body == crate::state::history::WALL_LOW {
+                            Wall::Lower
+                        } else {
+                            Wall::Upper
+                        },
+                        overlap: g.overlap,
+                        normal_force: f.normal,
+                        tangential_force: f.tangential.norm(),
+                        fx: f.force.x,
+                        fy: f.force.y,
+                        sliding: f.sliding,
+                    });
+                }
             }
         };
         if ballistic {
@@ -902,6 +1028,31 @@ impl Simulation {
 }
 
 impl Simulation {
+    /// This evaluation's grain–grain contacts for the observers ([`crate::measure::observe`]):
+    /// the slabs' logs appended in slab order, the storage indices turned to identities, each
+    /// pair oriented so that `i < j` (the normal and force negated with it, exactly), and the
+    /// records sorted by `(i, j)`: an order that depends neither on the thread count nor on
+    /// the storage order.
+    fn pair_log_to_ids(&mut self) {
+        let log = &mut self.scratch.pair_log;
+        if !self.nlist.bounds.is_empty() {
+            self.scratch
+                .slab_pair_log
+                .iter()
+                .for_each(|l| log.extend(l));
+        }
+        let ids = &self.state.ids;
+        let id = |k: u32| ids.get(k as usize).copied().unwrap_or(k);
+        for c in log.iter_mut() {
+            (c.i, c.j) = (id(c.i), id(c.j));
+            if c.i > c.j {
+                (c.i, c.j) = (c.j, c.i);
+                (c.nx, c.ny, c.fx, c.fy) = (-c.nx, -c.ny, -c.fx, -c.fy);
+            }
+        }
+        log.sort_unstable_by_key(|c| (c.i, c.j));
+    }
+
     /// Elastic energy of all current contacts (grain–grain, grain–obstacle and grain–wall),
     /// each by the contact law's [`Model::energy`] (`½ κ δ²` for the linear laws, plus
     /// `½ κ_t |ξ|²` of the tangential spring of a history law, with the displacement stored
@@ -1100,25 +1251,25 @@ mod tests {
             nl.update(&p.x, &p.y, 1.0);
             let (k, mut overlap) = (kernel(), 0.0);
             if periodic {
-                listed_pairs::<Periodic, Open, Hooke>(
+                listed_pairs::<Periodic, Open, Hooke, false>(
                     &k,
                     &nl,
                     &nl.pairs,
                     &mut p,
                     &mut overlap,
-                    &mut Vec::new(),
+                    (&mut Vec::new(), &mut Vec::new()),
                 );
                 // r_0 − r_1 = 0.2 − (19.4 − 20) = 0.8: pushed towards +x, grain 1 the other way.
                 assert!((p.fx[0] - 50_000.0 * 0.2).abs() < 1e-9 && p.fx[1] == -p.fx[0]);
                 assert!((overlap - 0.2).abs() < 1e-12 && p.fy[0] == 0.0);
             } else {
-                listed_pairs::<Open, Open, Hooke>(
+                listed_pairs::<Open, Open, Hooke, false>(
                     &k,
                     &nl,
                     &nl.pairs,
                     &mut p,
                     &mut overlap,
-                    &mut Vec::new(),
+                    (&mut Vec::new(), &mut Vec::new()),
                 );
                 assert_eq!((p.fx[0], p.fx[1], overlap), (0.0, 0.0, 0.0));
             }

@@ -70,11 +70,19 @@ impl Simulation {
         hooks: &mut [Every<'_>],
         observers: &mut [&mut dyn Observer],
     ) -> Result<u64, EngineError> {
-        self.scratch.observing = !observers.is_empty();
+        use crate::measure::observe::ContactKinds;
+        let kinds = crate::measure::observe::wanted(observers);
+        self.scratch.observing = kinds.contains(ContactKinds::OBSTACLE);
+        self.scratch.observing_pairs = kinds.contains(ContactKinds::PAIRS);
+        self.scratch.observing_walls = kinds.contains(ContactKinds::WALLS);
         self.scratch.contact_log.clear();
-        // The flag is cleared on every way out, errors included.
+        self.scratch.pair_log.clear();
+        self.scratch.wall_log.clear();
+        // The flags are cleared on every way out, errors included.
         let r = self.advance_loop(steps, progress, stop, hooks, observers);
         self.scratch.observing = false;
+        self.scratch.observing_pairs = false;
+        self.scratch.observing_walls = false;
         r
     }
 
@@ -132,13 +140,25 @@ impl Simulation {
             self.step_here()?;
             if !observers.is_empty() {
                 self.materialise_all();
+                let step = self.state.step;
                 let mut log = std::mem::take(&mut self.scratch.contact_log);
-                for c in &mut log {
-                    c.step = self.state.step;
-                }
-                crate::measure::observe::notify(self, observers, &log, blocks);
+                let mut pairs = std::mem::take(&mut self.scratch.pair_log);
+                let mut walls = std::mem::take(&mut self.scratch.wall_log);
+                log.iter_mut().for_each(|c| c.step = step);
+                pairs.iter_mut().for_each(|c| c.step = step);
+                walls.iter_mut().for_each(|c| c.step = step);
+                let contacts = crate::measure::observe::StepContacts {
+                    obstacle: &log,
+                    pairs: &pairs,
+                    walls: &walls,
+                };
+                crate::measure::observe::notify(self, observers, &contacts, blocks);
                 log.clear();
+                pairs.clear();
+                walls.clear();
                 self.scratch.contact_log = log;
+                self.scratch.pair_log = pairs;
+                self.scratch.wall_log = walls;
             }
             if i + 1 < k && stop() {
                 return Ok(i + 1);
