@@ -76,11 +76,13 @@
 //! kind of change goes.
 //!
 //! # Watching and extending a run
-//! An [`Observer`] ([`measure::observe`]) sees every grain–obstacle contact, every closed force block
+//! An [`Observer`] ([`measure::observe`]) sees every contact of the kinds it asks for (grain–obstacle by default; grain–grain and
+//! grain–wall on request, `Observer::contacts`), every closed force block
 //! and every step of [`Simulation::run_observing`] (one observer), [`Simulation::run_observed`]
 //! or [`Simulation::advance_observed`], without changing a bit of the run. The facade's examples show the engine in use:
 //! `examples/phi_sweep.rs` (a sweep over φ in code), `examples/impact_histogram.rs` (a custom
-//! observer: the impact speeds on the obstacle), `examples/save_restore.rs` (checkpoint,
+//! observer: the impact speeds on the obstacle), `examples/pair_contacts.rs` (an observer of
+//! grain–grain contacts), `examples/save_restore.rs` (checkpoint,
 //! restore, continue bit for bit) and `examples/glancing.rs` (a glancing collision with either
 //! contact law, set beside LAMMPS by benches/lammps/history.sh); `cargo run --release
 //! --example NAME`. docs/architecture.md

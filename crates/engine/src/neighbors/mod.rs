@@ -22,7 +22,7 @@
 //! row-major order), so the force sums stay a deterministic function of the state.
 //!
 //! What the list is between rebuilds follows from a few values, which a checkpoint keeps
-//! instead of the list ([`VerletList::reference`], [`VerletList::restore`]): the positions
+//! instead of the list (`VerletList::reference`, `VerletList::restore`): the positions
 //! at the last rebuild (the pairs, bands and cells are a function of them), the displacement
 //! bound accumulated since (it decides when the next rebuild comes), and the grains
 //! reinserted since, in order. A list rebuilt from those is the list that was saved, so a
