@@ -6,7 +6,6 @@
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use granlift::engine::neighbors::VerletList;
 use granlift::engine::{Config, Simulation};
 
 fn case(large: bool, gamma_n: f64) -> Config {
@@ -48,29 +47,14 @@ fn slabs(c: &mut Criterion) {
     g.finish();
 }
 
+/// A neighbour-list rebuild with the force evaluation that follows it, through the public API
+/// (`refresh_forces` drops the list): the rebuild's cost is this minus a step's force loop.
 fn rebuild(c: &mut Criterion) {
     for (name, large) in [("small", false), ("large", true)] {
-        let cfg = case(large, 10.0);
-        let mut sim = Simulation::new(cfg.clone()).unwrap();
+        let mut sim = Simulation::new(case(large, 10.0)).unwrap();
         sim.advance(10_000, &mut |_| {}).unwrap();
-        let p = sim.particles().clone();
-        let s = &cfg.system;
-        let mut list = VerletList::new(
-            p.len(),
-            s.lx,
-            s.ly,
-            1.0,
-            cfg.run.skin,
-            false,
-            true,
-            true,
-            Some((0.5 * s.lx, 0.5 * s.ly, cfg.obstacle.a + 0.5)),
-        );
-        c.bench_function(&format!("engine::neighbor_rebuild/{name}"), |b| {
-            b.iter(|| {
-                list.invalidate();
-                list.update(&p.x, &p.y, 1.0);
-            })
+        c.bench_function(&format!("engine::rebuild_and_forces/{name}"), |b| {
+            b.iter(|| sim.refresh_forces())
         });
     }
 }

@@ -9,8 +9,8 @@
 //! `theory_beside`, the one function that sweeps and `granlift reproduce` use too: no theory,
 //! and a note saying why, for a shape it was not derived for.
 
-use granlift_engine::sim::{MASS, RADIUS};
 use granlift_engine::Summary;
+use granlift_engine::{MASS, RADIUS};
 use granlift_theory::{Beside, RunStream, TheoryError};
 use serde::{Deserialize, Serialize};
 

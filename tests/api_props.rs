@@ -3,7 +3,7 @@
 //! grains, checkpointing, summarising, watching with an observer — give errors as values or
 //! results whose numbers are all finite (or absent), for the ellipse and the rectangle.
 
-use granlift::engine::measure::summary::Summary;
+use granlift::engine::Summary;
 use granlift::engine::{Config, Simulation};
 use proptest::prelude::*;
 

@@ -164,7 +164,7 @@ fn ballistic_and_stepped_agree_with_every_boundary() {
             &stepped.measurements().diagnostics,
         );
         assert_eq!(d.missed_contacts, 0, "{what}");
-        let exits = |d: &granlift::engine::measure::Diagnostics| {
+        let exits = |d: &granlift::engine::Diagnostics| {
             (d.downstream_exits, d.upstream_exits, d.lateral_exits)
         };
         assert_eq!(exits(d), exits(e), "{what}");

@@ -3,7 +3,7 @@
 //! run with frequent reinsertions, periodic y, and also periodic x; no pair is visited twice;
 //! likewise with the grains sorted into slabs.
 
-use granlift::engine::neighbors::cells::brute_force_pairs;
+use crate::reference::brute_force_pairs;
 use granlift::engine::{BoundaryX, BoundaryY, Config, Simulation};
 
 fn check(cfg: Config, steps: usize) {

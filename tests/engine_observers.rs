@@ -120,7 +120,7 @@ fn observers_do_not_change_the_run() {
 /// own, bit for bit, on one thread and on two with slabs.
 #[test]
 fn built_in_profiles_and_arcs_are_observers_of_the_same_contacts() {
-    use granlift::engine::measure::{ArcStats, Profiles};
+    use granlift::engine::{ArcStats, Profiles};
     for (threads, reorder) in [(1, false), (2, true)] {
         let cfg = config(threads, reorder);
         let (thermal, measured) = (cfg.run.thermal_steps, cfg.run.measure_steps);
@@ -143,7 +143,7 @@ fn built_in_profiles_and_arcs_are_observers_of_the_same_contacts() {
 /// the sliding ones exactly as the engine's, on one thread and on two with slabs.
 #[test]
 fn a_users_contact_events_equal_the_engines() {
-    use granlift::engine::measure::ContactEvents;
+    use granlift::engine::ContactEvents;
     for (threads, reorder) in [(1, false), (2, true)] {
         let mut sim = Simulation::new(config(threads, reorder)).unwrap();
         let mut mine = ContactEvents::default();

@@ -2,7 +2,7 @@
 //! (a grain that left it is reinserted), and a run is a pure function of (config, seed): the
 //! same seed gives the same summary.
 
-use granlift::engine::neighbors::cells::brute_force_pairs;
+use crate::reference::brute_force_pairs;
 use granlift::engine::{Config, Simulation};
 
 #[test]

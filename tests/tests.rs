@@ -28,4 +28,5 @@ mod engine_symmetry;
 mod engine_threads;
 mod geom_polygon;
 mod geom_props;
+mod reference;
 mod theory_paper_form;

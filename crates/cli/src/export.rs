@@ -19,8 +19,7 @@
 use crate::files::write_atomic;
 use anyhow::Context;
 use granlift_engine::config::{BoundaryX, BoundaryY};
-use granlift_engine::measure::Fields;
-use granlift_engine::sim::RADIUS;
+use granlift_engine::{Fields, RADIUS};
 use granlift_engine::{Particles, Simulation};
 use granlift_geom::{Obstacle as _, Shape};
 use std::fmt::Write as _;

@@ -115,8 +115,14 @@ pub use measure::observe::{
     WallContact,
 };
 pub use measure::stats::Estimate;
-pub use measure::summary::Summary;
-pub use sim::Simulation;
+pub use measure::summary::{
+    ArcRatios, ArcReport, Arcs, PairRestitution, Perf, RestitutionReport, Summary,
+};
+pub use measure::{
+    ArcStats, ArcSums, ContactEvents, Diagnostics, Fields, ForceBlocks, ForceSample, Measurements,
+    Profiles,
+};
+pub use sim::{Simulation, INERTIA, MASS, RADIUS};
 pub use state::particles::{Particles, ParticlesMut};
 pub use stepping::ballistic::BallisticStats;
 pub use stepping::run::Every;

@@ -28,7 +28,7 @@
 //! [`average_tables`] averages per-run tables (fields, profiles) row by row.
 
 use crate::SweepError;
-use granlift_engine::measure::stats::Estimate;
+use granlift_engine::Estimate;
 use granlift_engine::Summary;
 use granlift_theory::{theory_beside, RunStream};
 use serde::Serialize;
@@ -154,7 +154,7 @@ fn ratio_with_error(
 
 /// Pooled contacts and mean velocities of one arc: `(contacts, mean_vx, mean_vy)`.
 fn pooled_arc<'a>(
-    arcs: impl Iterator<Item = &'a granlift_engine::measure::summary::ArcReport>,
+    arcs: impl Iterator<Item = &'a granlift_engine::ArcReport>,
 ) -> (f64, Option<f64>, Option<f64>) {
     let (mut n, mut sx, mut sy) = (0.0, 0.0, 0.0);
     for a in arcs {
@@ -202,8 +202,8 @@ impl PointStats {
         let stream = RunStream {
             nu: nu.mean,
             u: cfg.flow.u,
-            m: granlift_engine::sim::MASS,
-            d: 2.0 * granlift_engine::sim::RADIUS,
+            m: granlift_engine::MASS,
+            d: 2.0 * granlift_engine::RADIUS,
             e: first.restitution.grain_obstacle.exact,
         };
         let shape = cfg.obstacle_shape().map_err(|e| {

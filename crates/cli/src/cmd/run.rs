@@ -360,7 +360,7 @@ fn report(
         return Ok(ExitCode::from(stop.exit_code().unwrap_or(130)));
     }
     if !args.quiet {
-        let est = |e: &granlift_engine::measure::stats::Estimate| match (e.mean, e.sem) {
+        let est = |e: &granlift_engine::Estimate| match (e.mean, e.sem) {
             (None, _) => "n/a (no measured step)".to_string(),
             (Some(m), Some(s)) => format!("{m:.3} ± {s:.3}"),
             (Some(m), None) => format!("{m:.3} ± n/a (fewer than 2 complete blocks)"),

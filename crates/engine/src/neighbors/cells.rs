@@ -7,7 +7,7 @@
 //! over each cell and the half shell of neighbours {E, NW, N, NE}; across a periodic edge the
 //! neighbour's image is shifted by ±L, so the displacement is exact without a minimum-image
 //! rounding. The visiting order depends only on positions, which keeps the force sums
-//! deterministic. [`brute_force_pairs`] is the O(N²) reference the tests compare against.
+//! deterministic. `brute_force_pairs` (tests only) is the O(N²) reference its tests compare against.
 
 /// A cell list over the simulation box.
 #[derive(Debug, Clone)]
@@ -334,9 +334,10 @@ impl CellList {
     }
 }
 
+#[cfg(test)]
 /// O(N²) reference: every pair `(i < j)` closer than `range` under the minimum image
 /// convention in the periodic directions, with `r_i − r_j`.
-pub fn brute_force_pairs(
+pub(crate) fn brute_force_pairs(
     x: &[f64],
     y: &[f64],
     lx: f64,

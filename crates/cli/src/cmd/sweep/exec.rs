@@ -204,7 +204,7 @@ impl Ctx<'_> {
                 self.layout.clear_failure(&task.name);
                 let k = self.finished.fetch_add(1, Ordering::SeqCst) + 1;
                 self.bar.set_message(format!("{k}/{} tasks", self.todo));
-                let mean = |e: &granlift_engine::measure::stats::Estimate| {
+                let mean = |e: &granlift_engine::Estimate| {
                     e.mean.map_or("n/a".to_string(), |m| format!("{m:.3}"))
                 };
                 self.say(format!(
