@@ -246,9 +246,10 @@ pub struct Diagnostics {
     pub max_overlap_obstacle: f64,
     /// Largest overlap created by a reinsertion, over d.
     pub max_insertion_overlap: f64,
-    /// Grain–obstacle contact-steps.
+    /// Grain–obstacle contact-steps: a contact lasting 20 steps counts 20
+    /// ([`ContactEvents::contacts`] counts it once).
     pub obstacle_contacts: u64,
-    /// Of those, at the Coulomb limit.
+    /// Of those contact-steps, the ones at the Coulomb limit.
     pub sliding_contacts: u64,
     /// Ballistic scheme: listed pairs of grains believed apart (both ballistic since the last
     /// rebuild) found overlapping at a rebuild — a contact the scheme missed (expected 0).
