@@ -10,9 +10,10 @@
 //! beside the measurement are the law's, where it has them.
 
 use crate::config::{BoundaryX, Config, ContactLawKind, GRAIN_GRAIN};
-use crate::sim::{Simulation, RADIUS};
+use crate::state::grain::RADIUS;
 use crate::state::particles::Particles;
 use crate::EngineError;
+use crate::Simulation;
 use serde::{Deserialize, Serialize};
 
 /// Number of contact-start phases sampled.

@@ -48,10 +48,37 @@
 //! The paper's full study uses `thermal_steps = 100000`, `measure_steps = 1000000`; the
 //! defaults are shorter so that a default run takes well under a minute.
 
-pub use crate::scene::boundary::{BoundaryX, BoundaryY};
 use crate::EngineError;
 use granlift_geom::{Ellipse, Obstacle as _, Point, Polygon, Rectangle, Shape};
 use serde::{Deserialize, Serialize};
+
+/// Boundary along the flow (`flow.boundary_x`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundaryX {
+    /// Grains leaving at either edge are reinserted at the inlet (the boundary type `Inlet`).
+    Reinsert,
+    /// Periodic in x (the boundary type `Periodic`).
+    Periodic,
+}
+
+/// Boundary across the flow (`flow.boundary_y`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundaryY {
+    /// Periodic in y (the boundary type `Periodic`).
+    Periodic,
+    /// Flat rigid walls at y = 0 and y = L_Y (same contact law; the boundary type `Walls`).
+    Walls,
+    /// Open: a grain leaving through y = 0 or y = L_Y is reinserted at the inlet, like one
+    /// leaving downstream (the boundary type `Open`). With the ideal stream this is the dilute-stream limit
+    /// proper: in a periodic box the grains reflected off the obstacle recirculate across y
+    /// and strike it again (see docs/model.md).
+    Reinsert,
+    /// Specular, frictionless mirrors at y = 0 and y = L_Y acting on the grain centre
+    /// (LAMMPS `fix wall/reflect`; the boundary type `Reflect`): no force, no exit.
+    Reflect,
+}
 
 /// The largest `thermal_steps + measure_steps` (10¹⁵: beyond it a step count loses its
 /// exactness as a time `step · Δt`).

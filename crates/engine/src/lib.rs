@@ -122,10 +122,10 @@ pub use measure::{
     ArcStats, ArcSums, ContactEvents, Diagnostics, Fields, ForceBlocks, ForceSample, Measurements,
     Profiles,
 };
-pub use sim::{Simulation, INERTIA, MASS, RADIUS};
+pub use sim::{Every, Simulation};
+pub use state::grain::{INERTIA, MASS, RADIUS};
 pub use state::particles::{Particles, ParticlesMut};
 pub use stepping::ballistic::BallisticStats;
-pub use stepping::run::Every;
 
 /// Errors of the engine; each names what is wrong.
 #[derive(Debug, thiserror::Error)]

@@ -31,9 +31,10 @@ use super::CheckpointError;
 use crate::config::Config;
 use crate::measure::Diagnostics;
 use crate::neighbors::ListReference;
-use crate::sim::{Simulation, RADIUS};
+use crate::state::grain::RADIUS;
 use crate::state::history::{ContactHistory, OBSTACLE, WALL_HIGH, WALL_LOW};
 use crate::EngineError;
+use crate::Simulation;
 use serde::{Deserialize, Serialize};
 
 /// The payload of format 5.

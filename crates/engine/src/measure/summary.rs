@@ -11,8 +11,9 @@
 use crate::config::Config;
 use crate::measure::stats::{estimate_with_mean, Estimate};
 use crate::measure::{ArcSums, Diagnostics};
-use crate::sim::{Simulation, MASS};
+use crate::state::grain::MASS;
 use crate::EngineError;
+use crate::Simulation;
 use serde::{Deserialize, Serialize};
 
 /// Restitution of one kind of contact; `exact` and `approx` are `None` (`null`) for a law

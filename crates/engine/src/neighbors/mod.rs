@@ -123,21 +123,7 @@ fn copy_positions(dst: &mut Vec<f64>, src: &[f64]) {
     dst[full..].copy_from_slice(&src[full..]);
 }
 
-/// Minimum-image component along a periodic length `l` (inputs differ by less than `1.5 l`).
-#[inline(always)]
-pub(crate) fn min_image(d: f64, l: f64, periodic: bool) -> f64 {
-    if periodic {
-        if d > 0.5 * l {
-            d - l
-        } else if d < -0.5 * l {
-            d + l
-        } else {
-            d
-        }
-    } else {
-        d
-    }
-}
+pub(crate) use crate::scene::boundary::min_image;
 
 /// What the band lists of a rebuild need: the grains near the obstacle, near the inlet, and
 /// near a non-periodic edge.

@@ -25,6 +25,11 @@
 //! core keeps its grains in its own cache, and only the pairs across a slab boundary read the
 //! other core's lines (docs/performance.md, step 15).
 
+use super::VerletList;
+use crate::state::grain::RADIUS;
+use crate::state::particles::Particles;
+use crate::state::State;
+
 /// Runs `work` on the current thread while the other workers of the current rayon pool (one
 /// per other core at most) poll for jobs instead of going to sleep, and returns what `work`
 /// returns.
@@ -170,107 +175,108 @@ pub(crate) fn owner(bounds: &[usize], j: usize) -> usize {
     bounds[1..].partition_point(|&b| b <= j)
 }
 
-impl crate::Simulation {
-    /// Sorts the grains by cell (the order of a fresh [`crate::neighbors::cells::CellList::build`]) and
-    /// rebuilds the neighbour list for the new indices, slab by slab on the current pool when
-    /// `parallel`. Called when the list is stale, with the forces zeroed (so they need no
-    /// permuting).
-    pub(crate) fn sort_into_slabs(&mut self, parallel: bool) {
-        let n = self.state.p.len();
-        if self.state.ids.len() != n {
-            // A state saved before grain identities were kept: they were the indices.
-            self.state.ids = (0..n as u32).collect();
-        }
-        let nl = &mut self.nlist;
-        // The cells of the grains, slab by slab (each thread its own grains, which are still
-        // the ones it sorted at the last rebuild, nearly all in its own cache), then the
-        // counting sort on this thread.
-        {
-            let (cells, bounds) = (&mut nl.cells, &nl.bounds[..]);
-            let g = cells.geometry();
-            let (x, y) = (&self.state.p.x[..n], &self.state.p.y[..n]);
-            let fill = |t: usize, cell: &mut [u32]| {
-                let (x, y) = (&x[bounds[t]..], &y[bounds[t]..]);
-                for ((c, &xi), &yi) in cell.iter_mut().zip(x).zip(y) {
-                    *c = g.cell(xi, yi);
-                }
-            };
-            over_slabs(
-                &mut cells.cells_mut()[..n],
-                bounds,
-                0,
-                parallel,
-                &fill,
-                &|(), ()| (),
-            );
-            cells.build_from_cells(n);
-        }
-        let (scratch, id_scratch) = &mut self.scratch.sort_scratch;
-        for a in [
-            &mut scratch.x,
-            &mut scratch.y,
-            &mut scratch.vx,
-            &mut scratch.vy,
-            &mut scratch.omega,
-        ] {
-            a.resize(n, 0.0);
-        }
-        id_scratch.resize(n, 0);
-        {
-            let order = nl.cells.order();
-            let p = &self.state.p;
-            let ids = &self.state.ids[..n];
-            let (x, y, vx, vy, om) = (&p.x[..n], &p.y[..n], &p.vx[..n], &p.vy[..n], &p.omega[..n]);
-            let piece = (
-                &mut scratch.x[..n],
+/// Sorts the grains of `state` by cell (the order of a fresh [`crate::neighbors::cells::CellList::build`]) and
+/// rebuilds the neighbour list `nl` for the new indices (`sort`: the arrays being filled), slab by slab on the current pool when
+/// `parallel`. Called when the list is stale, with the forces zeroed (so they need no
+/// permuting).
+pub(crate) fn sort_into_slabs(
+    state: &mut State,
+    nl: &mut VerletList,
+    (scratch, id_scratch): &mut (Particles, Vec<u32>),
+    parallel: bool,
+) {
+    let n = state.p.len();
+    if state.ids.len() != n {
+        // A state saved before grain identities were kept: they were the indices.
+        state.ids = (0..n as u32).collect();
+    }
+    // The cells of the grains, slab by slab (each thread its own grains, which are still
+    // the ones it sorted at the last rebuild, nearly all in its own cache), then the
+    // counting sort on this thread.
+    {
+        let (cells, bounds) = (&mut nl.cells, &nl.bounds[..]);
+        let g = cells.geometry();
+        let (x, y) = (&state.p.x[..n], &state.p.y[..n]);
+        let fill = |t: usize, cell: &mut [u32]| {
+            let (x, y) = (&x[bounds[t]..], &y[bounds[t]..]);
+            for ((c, &xi), &yi) in cell.iter_mut().zip(x).zip(y) {
+                *c = g.cell(xi, yi);
+            }
+        };
+        over_slabs(
+            &mut cells.cells_mut()[..n],
+            bounds,
+            0,
+            parallel,
+            &fill,
+            &|(), ()| (),
+        );
+        cells.build_from_cells(n);
+    }
+    for a in [
+        &mut scratch.x,
+        &mut scratch.y,
+        &mut scratch.vx,
+        &mut scratch.vy,
+        &mut scratch.omega,
+    ] {
+        a.resize(n, 0.0);
+    }
+    id_scratch.resize(n, 0);
+    {
+        let order = nl.cells.order();
+        let p = &state.p;
+        let ids = &state.ids[..n];
+        let (x, y, vx, vy, om) = (&p.x[..n], &p.y[..n], &p.vx[..n], &p.vy[..n], &p.omega[..n]);
+        let piece = (
+            &mut scratch.x[..n],
+            (
+                &mut scratch.y[..n],
                 (
-                    &mut scratch.y[..n],
+                    &mut scratch.vx[..n],
                     (
-                        &mut scratch.vx[..n],
-                        (
-                            &mut scratch.vy[..n],
-                            (&mut scratch.omega[..n], &mut id_scratch[..n]),
-                        ),
+                        &mut scratch.vy[..n],
+                        (&mut scratch.omega[..n], &mut id_scratch[..n]),
                     ),
                 ),
-            );
-            type Dest<'a> = (
+            ),
+        );
+        type Dest<'a> = (
+            &'a mut [f64],
+            (
                 &'a mut [f64],
                 (
                     &'a mut [f64],
-                    (
-                        &'a mut [f64],
-                        (&'a mut [f64], (&'a mut [f64], &'a mut [u32])),
-                    ),
+                    (&'a mut [f64], (&'a mut [f64], &'a mut [u32])),
                 ),
-            );
-            let bounds = &nl.bounds;
-            // Each thread gathers its own slab: its grains land in its cache.
-            let gather = |t: usize, (sx, (sy, (svx, (svy, (som, sid))))): Dest<'_>| {
-                let order = &order[bounds[t]..bounds[t + 1]];
-                for (k, &o) in order.iter().enumerate() {
-                    let o = o as usize;
-                    sx[k] = x[o];
-                    sy[k] = y[o];
-                    svx[k] = vx[o];
-                    svy[k] = vy[o];
-                    som[k] = om[o];
-                    sid[k] = ids[o];
-                }
-            };
-            over_slabs(piece, bounds, 0, parallel, &gather, &|(), ()| ());
-        }
-        let p = &mut self.state.p;
-        std::mem::swap(&mut p.x, &mut scratch.x);
-        std::mem::swap(&mut p.y, &mut scratch.y);
-        std::mem::swap(&mut p.vx, &mut scratch.vx);
-        std::mem::swap(&mut p.vy, &mut scratch.vy);
-        std::mem::swap(&mut p.omega, &mut scratch.omega);
-        std::mem::swap(&mut self.state.ids, id_scratch);
-        debug_assert!(p.fx.iter().chain(&p.fy).chain(&p.torque).all(|&f| f == 0.0));
-        nl.cells.renumber_in_order();
-        nl.rebuild_sorted(&p.x, &p.y, 2.0 * crate::sim::RADIUS, parallel);
+            ),
+        );
+        let bounds = &nl.bounds;
+        // Each thread gathers its own slab: its grains land in its cache.
+        let gather = |t: usize, (sx, (sy, (svx, (svy, (som, sid))))): Dest<'_>| {
+            let order = &order[bounds[t]..bounds[t + 1]];
+            for (k, &o) in order.iter().enumerate() {
+                let o = o as usize;
+                sx[k] = x[o];
+                sy[k] = y[o];
+                svx[k] = vx[o];
+                svy[k] = vy[o];
+                som[k] = om[o];
+                sid[k] = ids[o];
+            }
+        };
+        over_slabs(piece, bounds, 0, parallel, &gather, &|(), ()| ());
     }
+    let p = &mut state.p;
+    std::mem::swap(&mut p.x, &mut scratch.x);
+    std::mem::swap(&mut p.y, &mut scratch.y);
+    std::mem::swap(&mut p.vx, &mut scratch.vx);
+    std::mem::swap(&mut p.vy, &mut scratch.vy);
+    std::mem::swap(&mut p.omega, &mut scratch.omega);
+    std::mem::swap(&mut state.ids, id_scratch);
+    debug_assert!(p.fx.iter().chain(&p.fy).chain(&p.torque).all(|&f| f == 0.0));
+    nl.cells.renumber_in_order();
+    nl.rebuild_sorted(&p.x, &p.y, 2.0 * RADIUS, parallel);
 }
 
 #[cfg(test)]

@@ -17,7 +17,7 @@ pub mod boundaries;
 pub mod boundary;
 
 use crate::config::Config;
-use crate::sim::MASS;
+use crate::state::grain::MASS;
 use crate::EngineError;
 use granlift_contact::Law;
 use granlift_geom::Shape;

@@ -3,7 +3,8 @@
 //! `State` holds the grains in storage order ([`particles::Particles`]) with their
 //! identities, the generator every random draw comes from, the step counter, the force on the
 //! obstacle at the last evaluation, and the per-contact state of the history law
-//! ([`history`]). Its invariants:
+//! ([`history`]); [`grain`] holds the constants of the grain (radius, mass, inertia). Its
+//! invariants:
 //!
 //! - every array of `p` and `ids` has one length, the number of grains, fixed for the run;
 //! - `ids` is a permutation: `ids[k]` is the identity (index in the initial state) of the
@@ -15,6 +16,7 @@
 //! - the forces in `p` and `obstacle_force` are those of the current positions;
 //! - `history` names contacts by identities, never by storage index.
 
+pub mod grain;
 pub mod history;
 pub mod particles;
 

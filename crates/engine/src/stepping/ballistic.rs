@@ -35,7 +35,9 @@
 //! The slab layout (`run.reorder = true`) steps every grain: its grains are renumbered at each
 //! rebuild and its pair loop is split by owner, which this bookkeeping does not follow.
 
-use crate::scene::boundary::wrap1 as wrap;
+use crate::config::Config;
+use crate::neighbors::VerletList;
+use crate::scene::boundary::{wrap1 as wrap, Edges};
 use crate::state::particles::Particles;
 use serde::{Deserialize, Serialize};
 
@@ -137,6 +139,25 @@ pub(crate) struct Classify<'a> {
     /// Whether x and y are periodic (`Boundary::PERIODIC`): the closed form wraps.
     pub(crate) px: bool,
     pub(crate) py: bool,
+}
+
+impl<'a> Classify<'a> {
+    /// What the classification reads of the configuration `cfg` (the box and its
+    /// boundaries, Δt) and of the neighbour list `nl` (its pairs, bands and skin).
+    pub(crate) fn of(cfg: &Config, nl: &'a VerletList) -> Self {
+        let edges = Edges::of(cfg);
+        Self {
+            pairs: &nl.pairs,
+            bands: [&nl.near_obstacle, &nl.band, &nl.edge, &nl.fresh_list],
+            walls: edges.y.wall.then_some(cfg.system.ly),
+            skin: nl.skin,
+            dt: cfg.run.dt,
+            lx: cfg.system.lx,
+            ly: cfg.system.ly,
+            px: edges.x.periodic,
+            py: edges.y.periodic,
+        }
+    }
 }
 
 /// Whether two grains at relative position `(dx, dy)` moving at relative velocity `(wx, wy)`

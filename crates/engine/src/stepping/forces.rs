@@ -5,12 +5,16 @@
 //! Sums run in a fixed order (the list's pair order, then the fresh grains' pairs), so the
 //! result is a deterministic function of the state.
 
+use super::ballistic::Classify;
+use super::Parts;
+use crate::config::Config;
 use crate::measure::observe::{Observer as _, ObstacleContact, PairContact, Wall, WallContact};
-use crate::neighbors::min_image;
+use crate::neighbors::{min_image, VerletList};
 use crate::scene::boundary::{for_boundaries, Boundary, Edges};
-use crate::sim::{Simulation, RADIUS};
+use crate::scene::Scene;
+use crate::state::grain::RADIUS;
 use crate::state::history::{body_key, pair_key, ContactHistory, Entry};
-use crate::stepping::classify_args;
+use crate::state::State;
 use granlift_contact::{BodyVelocity, ContactForce, ContactGeometry, Model, Vector};
 use granlift_geom::{Obstacle as _, Point, Shape};
 
@@ -34,7 +38,7 @@ struct PairForce {
 
 impl PairForce {
     /// The observer's record of this contact of grains `i`, `j` (storage indices until
-    /// [`Simulation::pair_log_to_ids`]; the step set by the caller of the step).
+    /// [`Parts::pair_log_to_ids`]; the step set by the caller of the step).
     #[inline(always)]
     fn record(&self, i: usize, j: usize) -> PairContact {
         PairContact {
@@ -99,20 +103,6 @@ impl<'a> HistoryView<'a> {
         let (f, xi) = law.force(g, vi, vj, xi, self.dt, self.update);
         (f, (key, [sign * xi.x, sign * xi.y]))
     }
-}
-
-/// `HistoryView::of` for a simulation, borrowing only the fields it reads (a method on the
-/// simulation would borrow it whole, and the callers go on to write its other fields).
-macro_rules! history_view {
-    ($sim:expr, $update:expr) => {
-        HistoryView::of(
-            $sim.scene.law().keeps_history(),
-            &$sim.state.history,
-            &$sim.state.ids,
-            $sim.config.run.dt,
-            $update,
-        )
-    };
 }
 
 /// Whether an evaluation with `h` writes the history table.
@@ -764,7 +754,7 @@ fn record_hit<M: Model>(
     }
 }
 
-impl Simulation {
+impl Parts<'_> {
     /// Zeroes the force and torque arrays, then computes all forces for the current state
     /// without advancing the contacts' history (a setup evaluation, not a time step).
     pub(crate) fn compute_forces(&mut self, parallel: bool) {
@@ -784,23 +774,34 @@ impl Simulation {
         let ballistic = self.ballistic_on();
         if ballistic {
             if self.nlist.is_valid() {
-                let c = classify_args!(self.config, self.nlist);
+                let c = Classify::of(self.config, self.nlist);
                 self.ballistic.materialise(&mut self.state.p, false, &c);
             } else {
                 self.materialise_all();
                 self.nlist
                     .update(&self.state.p.x, &self.state.p.y, 2.0 * RADIUS);
-                let c = classify_args!(self.config, self.nlist);
+                let c = Classify::of(self.config, self.nlist);
                 self.meas.diagnostics.missed_contacts += self.ballistic.classify(&self.state.p, &c);
             }
         } else if self.nlist.bounds.is_empty() {
             self.nlist
                 .update(&self.state.p.x, &self.state.p.y, 2.0 * RADIUS);
         } else if !self.nlist.is_valid() {
-            self.sort_into_slabs(parallel);
+            crate::neighbors::slabs::sort_into_slabs(
+                self.state,
+                self.nlist,
+                &mut self.scratch.sort_scratch,
+                parallel,
+            );
         }
         let p = &mut self.state.p;
-        let history = history_view!(self, stepping);
+        let history = HistoryView::of(
+            self.scene.law().keeps_history(),
+            &self.state.history,
+            &self.state.ids,
+            self.config.run.dt,
+            stepping,
+        );
         // The law, by value: its type is the force loops' (one arm per law).
         let law = *self.scene.law();
         // Obstacle and wall contacts append theirs below.
@@ -854,7 +855,7 @@ impl Simulation {
                 };
                 let args = (
                     &k,
-                    &self.nlist,
+                    &*self.nlist,
                     pairs,
                     &mut *p,
                     parallel,
@@ -906,7 +907,13 @@ impl Simulation {
     /// fresh grains. `by_slab`: those of the listed grains were found and applied in the slab
     /// phase ([`slab_pairs`]) and wait in the per-slab buffers, in list order.
     fn obstacle_contacts<M: Model>(&mut self, law: M, e: Shape, by_slab: bool, stepping: bool) {
-        let history = history_view!(self, stepping);
+        let history = HistoryView::of(
+            self.scene.law().keeps_history(),
+            &self.state.history,
+            &self.state.ids,
+            self.config.run.dt,
+            stepping,
+        );
         let flags = (self.measuring, self.scratch.observing);
         let ob = ObstacleKernel::new(e, law, self.scene.guard().1, flags, history);
         let p = &mut self.state.p;
@@ -918,16 +925,16 @@ impl Simulation {
         if by_slab {
             for buf in &self.scratch.obstacle_hits {
                 for h in buf {
-                    record_hit(&mut self.meas, &mut total, h, &ob, (log, w));
+                    record_hit(self.meas, &mut total, h, &ob, (log, w));
                 }
             }
         } else {
             for &i in nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]) {
-                apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
+                apply_hit(&ob, p, i as usize, self.meas, &mut total, (log, w));
             }
         }
         for &i in &nl.fresh_list {
-            apply_hit(&ob, p, i as usize, &mut self.meas, &mut total, (log, w));
+            apply_hit(&ob, p, i as usize, self.meas, &mut total, (log, w));
         }
         if ob.observing {
             for c in log.iter_mut() {
@@ -954,7 +961,13 @@ impl Simulation {
     /// order under the ballistic scheme: a ballistic grain is farther than `d/2 + skin/2`
     /// from the walls).
     fn wall_contacts<M: Model>(&mut self, law: M, stepping: bool, ballistic: bool) {
-        let history = history_view!(self, stepping);
+        let history = HistoryView::of(
+            self.scene.law().keeps_history(),
+            &self.state.history,
+            &self.state.ids,
+            self.config.run.dt,
+            stepping,
+        );
         let guard = self.scene.guard().1;
         let ly = self.config.system.ly;
         let p = &mut self.state.p;
@@ -1027,7 +1040,7 @@ impl Simulation {
     }
 }
 
-impl Simulation {
+impl Parts<'_> {
     /// This evaluation's grain–grain contacts for the observers ([`crate::measure::observe`]):
     /// the slabs' logs appended in slab order, the storage indices turned to identities, each
     /// pair oriented so that `i < j` (the normal and force negated with it, exactly), and the
@@ -1052,109 +1065,110 @@ impl Simulation {
         }
         log.sort_unstable_by_key(|c| (c.i, c.j));
     }
-
-    /// Elastic energy of all current contacts (grain–grain, grain–obstacle and grain–wall),
-    /// each by the contact law's [`Model::energy`] (`½ κ δ²` for the linear laws, plus
-    /// `½ κ_t |ξ|²` of the tangential spring of a history law, with the displacement stored
-    /// for the contact; `hertz_history`: `(2/5) κ √R_eff δ^{5/2}` plus `½ κ_t √(δ R_eff) |ξ|²`),
-    /// for conservation checks. Builds a cell list of its own.
-    pub fn potential_energy(&self) -> f64 {
-        let law = *self.scene.law();
-        granlift_contact::for_law!(law, l => self.potential_energy_of(&l))
-    }
-
-    /// [`Simulation::potential_energy`] with the law `law`.
-    fn potential_energy_of<M: Model>(&self, law: &M) -> f64 {
-        let diam = 2.0 * RADIUS;
-        let (p, ids, table) = (&self.state.p, &self.state.ids, &self.state.history);
-        // The stored displacement of a contact, turned to the order asked for.
-        let shear = |(key, sign): (u64, f64)| {
-            let [sx, sy] = table.get(key);
-            Vector::new(sign * sx, sign * sy)
-        };
-        let id = |i: usize| ids.get(i).copied().unwrap_or(i as u32);
-        let mut e = 0.0;
-        if self.config.flow.grain_grain {
-            let (s, edges) = (&self.config.system, Edges::of(&self.config));
-            let mut cells = crate::neighbors::cells::CellList::new(
-                p.len(),
-                s.lx,
-                s.ly,
-                diam,
-                edges.x.periodic,
-                edges.y.periodic,
-            );
-            cells.build(&p.x, &p.y);
-            cells.for_each_candidate(&p.x, &p.y, |i, j, dx, dy| {
-                let delta = Vector::new(dx, dy);
-                if let Some(g) = ContactGeometry::disk_disk(delta, RADIUS, RADIUS, 0.5, 1.0) {
-                    e += law.energy(&g, shear(pair_key(id(i), id(j))));
-                }
-            });
-        }
-        let fixed = |distance: f64, normal: Vector, arm: Vector| {
-            ContactGeometry::disk_surface(distance, normal, arm, RADIUS, 1.0, 1.0)
-        };
-        for i in 0..p.len() {
-            if let Some(el) = self.scene.obstacle() {
-                let cp = el.closest_point(Point::new(p.x[i], p.y[i]));
-                if let Some(g) = fixed(cp.distance, cp.normal, cp.point - el.centre()) {
-                    let g = if M::USES_CURVATURE {
-                        g.with_curvature(RADIUS, el.radius_of_curvature(cp.point))
-                    } else {
-                        g
-                    };
-                    let key = body_key(id(i), crate::state::history::OBSTACLE);
-                    e += law.energy(&g, shear((key, 1.0)));
-                }
-            }
-            if Edges::of(&self.config).y.wall {
-                let walls = [
-                    (p.y[i], 1.0, crate::state::history::WALL_LOW),
-                    (
-                        self.config.system.ly - p.y[i],
-                        -1.0,
-                        crate::state::history::WALL_HIGH,
-                    ),
-                ];
-                for (dist, n, body) in walls {
-                    if let Some(g) = fixed(dist, Vector::new(0.0, n), Vector::zeros()) {
-                        e += law.energy(&g, shear((body_key(id(i), body), 1.0)));
-                    }
-                }
-            }
-        }
-        e
-    }
 }
 
-impl Simulation {
-    /// The grain–grain pairs `(min, max)` that the force loop treats as touching at the
-    /// current positions, as found through the neighbour list (listed pairs plus the fresh
-    /// grains' pairs), sorted. A diagnostic for tests against a brute-force search; allocates.
-    pub fn touching_pairs(&self) -> Vec<(usize, usize)> {
-        let (lx, ly) = (self.config.system.lx, self.config.system.ly);
-        let edges = Edges::of(&self.config);
-        let (px, py) = (edges.x.periodic, edges.y.periodic);
-        let (x, y) = (&self.state.p.x, &self.state.p.y);
-        let mut out = Vec::new();
-        let mut visit = |i: usize, j: usize| {
-            let dx = min_image(x[i] - x[j], lx, px);
-            let dy = min_image(y[i] - y[j], ly, py);
-            if dx * dx + dy * dy < 4.0 * RADIUS * RADIUS {
-                out.push((i.min(j), i.max(j)));
+/// Elastic energy of all current contacts (grain–grain, grain–obstacle and grain–wall),
+/// each by the contact law's [`Model::energy`] (`½ κ δ²` for the linear laws, plus
+/// `½ κ_t |ξ|²` of the tangential spring of a history law, with the displacement stored
+/// for the contact; `hertz_history`: `(2/5) κ √R_eff δ^{5/2}` plus `½ κ_t √(δ R_eff) |ξ|²`),
+/// for conservation checks. Builds a cell list of its own.
+pub(crate) fn potential_energy(config: &Config, scene: &Scene, state: &State) -> f64 {
+    let law = *scene.law();
+    granlift_contact::for_law!(law, l => potential_energy_of(config, scene, state, &l))
+}
+
+/// [`potential_energy`] with the law `law`.
+fn potential_energy_of<M: Model>(config: &Config, scene: &Scene, state: &State, law: &M) -> f64 {
+    let diam = 2.0 * RADIUS;
+    let (p, ids, table) = (&state.p, &state.ids, &state.history);
+    // The stored displacement of a contact, turned to the order asked for.
+    let shear = |(key, sign): (u64, f64)| {
+        let [sx, sy] = table.get(key);
+        Vector::new(sign * sx, sign * sy)
+    };
+    let id = |i: usize| ids.get(i).copied().unwrap_or(i as u32);
+    let mut e = 0.0;
+    if config.flow.grain_grain {
+        let (s, edges) = (&config.system, Edges::of(config));
+        let mut cells = crate::neighbors::cells::CellList::new(
+            p.len(),
+            s.lx,
+            s.ly,
+            diam,
+            edges.x.periodic,
+            edges.y.periodic,
+        );
+        cells.build(&p.x, &p.y);
+        cells.for_each_candidate(&p.x, &p.y, |i, j, dx, dy| {
+            let delta = Vector::new(dx, dy);
+            if let Some(g) = ContactGeometry::disk_disk(delta, RADIUS, RADIUS, 0.5, 1.0) {
+                e += law.energy(&g, shear(pair_key(id(i), id(j))));
             }
-        };
-        let nl = &self.nlist;
-        for &(i, j) in nl.pair_runs().flatten() {
-            if !(nl.fresh[i as usize] || nl.fresh[j as usize]) {
-                visit(i as usize, j as usize);
+        });
+    }
+    let fixed = |distance: f64, normal: Vector, arm: Vector| {
+        ContactGeometry::disk_surface(distance, normal, arm, RADIUS, 1.0, 1.0)
+    };
+    for i in 0..p.len() {
+        if let Some(el) = scene.obstacle() {
+            let cp = el.closest_point(Point::new(p.x[i], p.y[i]));
+            if let Some(g) = fixed(cp.distance, cp.normal, cp.point - el.centre()) {
+                let g = if M::USES_CURVATURE {
+                    g.with_curvature(RADIUS, el.radius_of_curvature(cp.point))
+                } else {
+                    g
+                };
+                let key = body_key(id(i), crate::state::history::OBSTACLE);
+                e += law.energy(&g, shear((key, 1.0)));
             }
         }
-        nl.fresh_pairs(&mut visit);
-        out.sort_unstable();
-        out
+        if Edges::of(config).y.wall {
+            let walls = [
+                (p.y[i], 1.0, crate::state::history::WALL_LOW),
+                (
+                    config.system.ly - p.y[i],
+                    -1.0,
+                    crate::state::history::WALL_HIGH,
+                ),
+            ];
+            for (dist, n, body) in walls {
+                if let Some(g) = fixed(dist, Vector::new(0.0, n), Vector::zeros()) {
+                    e += law.energy(&g, shear((body_key(id(i), body), 1.0)));
+                }
+            }
+        }
     }
+    e
+}
+
+/// The grain–grain pairs `(min, max)` that the force loop treats as touching at the
+/// current positions, as found through the neighbour list (listed pairs plus the fresh
+/// grains' pairs), sorted. A diagnostic for tests against a brute-force search; allocates.
+pub(crate) fn touching_pairs(
+    config: &Config,
+    state: &State,
+    nl: &VerletList,
+) -> Vec<(usize, usize)> {
+    let (lx, ly) = (config.system.lx, config.system.ly);
+    let edges = Edges::of(config);
+    let (px, py) = (edges.x.periodic, edges.y.periodic);
+    let (x, y) = (&state.p.x, &state.p.y);
+    let mut out = Vec::new();
+    let mut visit = |i: usize, j: usize| {
+        let dx = min_image(x[i] - x[j], lx, px);
+        let dy = min_image(y[i] - y[j], ly, py);
+        if dx * dx + dy * dy < 4.0 * RADIUS * RADIUS {
+            out.push((i.min(j), i.max(j)));
+        }
+    };
+    for &(i, j) in nl.pair_runs().flatten() {
+        if !(nl.fresh[i as usize] || nl.fresh[j as usize]) {
+            visit(i as usize, j as usize);
+        }
+    }
+    nl.fresh_pairs(&mut visit);
+    out.sort_unstable();
+    out
 }
 
 #[cfg(test)]

@@ -1,7 +1,7 @@
 //! The stepping scheme: kick–drift–kick velocity Verlet, stored as the equivalent leapfrog
 //! (docs/model.md, "Integration"), and the runs built on it.
 //!
-//! One step ([`Simulation::step`]):
+//! One step ([`crate::Simulation::step`], [`Parts::step`]):
 //!
 //! ```text
 //! v ← v + Δt F/m,  ω ← ω + Δt τ/I,  x ← x + Δt v        (kick_drift: one SIMD pass)
@@ -12,7 +12,7 @@
 //!
 //! The closing half kick of one step and the opening one of the next are applied together
 //! (`v(n+½) = v(n−½) + Δt F(n)`, the leapfrog form of the same scheme), so between steps the
-//! stored velocities are the half-step ones; [`Simulation::full_step_state`] forms `v(n)`.
+//! stored velocities are the half-step ones; [`crate::Simulation::full_step_state`] forms `v(n)`.
 //!
 //! Under `run.ballistic` ([`ballistic`]) the kick–drift pass visits only the active grains
 //! and the force loop only the listed pairs with an active grain; the other grains fly in
@@ -27,49 +27,78 @@
 //! [`kick_drift`] the integrator pass.
 
 pub mod ballistic;
+mod boundaries;
 pub mod forces;
 pub mod kick_drift;
-pub mod run;
+pub(crate) mod scratch;
+
+pub(crate) use scratch::Scratch;
 
 use crate::config::Config;
+use crate::measure::Measurements;
+use crate::neighbors::VerletList;
 use crate::scene::boundary::{for_boundaries, Boundary};
-use crate::sim::{Simulation, INERTIA, MASS, RADIUS};
+use crate::scene::Scene;
+use crate::state::grain::{INERTIA, MASS, RADIUS};
+use crate::state::State;
 use crate::EngineError;
+use ballistic::{Ballistic, Classify};
 use kick_drift::{for_lanes, half_kick, kick_drift, kick_drift_listed, DriftParams, Lanes};
 
-/// What the ballistic bookkeeping needs of the configuration and the neighbour list
-/// ([`ballistic::Classify`]); a macro, so that it borrows only those two fields.
-macro_rules! classify_args {
-    ($cfg:expr, $nl:expr) => {{
-        let (cfg, nl) = (&$cfg, &$nl);
-        let edges = crate::scene::boundary::Edges::of(cfg);
-        crate::stepping::ballistic::Classify {
-            pairs: &nl.pairs,
-            bands: [&nl.near_obstacle, &nl.band, &nl.edge, &nl.fresh_list],
-            walls: edges.y.wall.then_some(cfg.system.ly),
-            skin: nl.skin,
-            dt: cfg.run.dt,
-            lx: cfg.system.lx,
-            ly: cfg.system.ly,
-            px: edges.x.periodic,
-            py: edges.y.periodic,
-        }
-    }};
+/// The parts of a simulation that a step reads and writes, borrowed apart by their owner (the
+/// driver, [`crate::Simulation`]): the configuration and the scene read-only, the state, the
+/// neighbour list, the ballistic bookkeeping, the measurements and the step's buffers
+/// written. The step and its phases are methods on it, each in the module whose behaviour it
+/// is (this module: the step; [`forces`]: the force evaluation; `boundaries`: reinsertion).
+pub(crate) struct Parts<'a> {
+    /// The configuration.
+    pub(crate) config: &'a Config,
+    /// Obstacle and contact law.
+    pub(crate) scene: &'a Scene,
+    /// Grains, identities, generator, step counter, history.
+    pub(crate) state: &'a mut State,
+    /// The neighbour list with its cells, slabs and bands.
+    pub(crate) nlist: &'a mut VerletList,
+    /// Who is stepped under `run.ballistic`, and the ballistic grains' references.
+    pub(crate) ballistic: &'a mut Ballistic,
+    /// The accumulators.
+    pub(crate) meas: &'a mut Measurements,
+    /// The thread pool and the buffers a step reuses.
+    pub(crate) scratch: &'a mut Scratch,
+    /// Whether the steps are measured (the measurement phase of a run).
+    pub(crate) measuring: bool,
 }
-pub(crate) use classify_args;
 
-impl Simulation {
-    /// Turns the stored half-step velocities into full-step ones.
-    pub(crate) fn make_full_step(&mut self) {
-        if self.state.half_step {
-            let h = 0.5 * self.config.run.dt;
-            half_kick(&mut self.state.p, h / MASS, h / INERTIA);
-            self.state.half_step = false;
-        }
+/// Turns the stored half-step velocities of `state` into full-step ones (time step `dt`).
+pub(crate) fn make_full_step(state: &mut State, dt: f64) {
+    if state.half_step {
+        let h = 0.5 * dt;
+        half_kick(&mut state.p, h / MASS, h / INERTIA);
+        state.half_step = false;
     }
+}
 
-    /// Advances one time step.
-    pub fn step(&mut self) -> Result<(), EngineError> {
+/// Whether the ballistic scheme runs (`run.ballistic`, and the grains not in slabs).
+pub(crate) fn ballistic_on(config: &Config, nlist: &VerletList) -> bool {
+    config.run.ballistic && nlist.bounds.is_empty()
+}
+
+/// Writes every ballistic grain's current position into the stored state, so that what
+/// reads it (a user, an observer, a snapshot, the fields, a rebuild) sees the grains where
+/// they are. Changes no state: the references stay.
+pub(crate) fn materialise_all(
+    config: &Config,
+    nlist: &VerletList,
+    ballistic: &mut Ballistic,
+    state: &mut State,
+) {
+    ballistic.materialise(&mut state.p, true, &Classify::of(config, nlist));
+}
+
+impl Parts<'_> {
+    /// Advances one time step, on the pool when there is one and the caller is not in it
+    /// already; the ballistic grains materialised afterwards.
+    pub(crate) fn step(&mut self) -> Result<(), EngineError> {
         let r = match self.scratch.pool.clone() {
             // Entering the pool costs a hand-over between threads; `advance` enters it once
             // for many steps.
@@ -84,21 +113,18 @@ impl Simulation {
         r
     }
 
-    /// Whether the ballistic scheme runs (`run.ballistic`, and the grains not in slabs).
+    /// Whether the ballistic scheme runs ([`ballistic_on`]).
     pub(crate) fn ballistic_on(&self) -> bool {
-        self.config.run.ballistic && self.nlist.bounds.is_empty()
+        ballistic_on(self.config, self.nlist)
     }
 
-    /// Writes every ballistic grain's current position into the stored state, so that what
-    /// reads it (a user, an observer, a snapshot, the fields, a rebuild) sees the grains where
-    /// they are. Changes no state: the references stay.
+    /// [`materialise_all`] of these parts.
     pub(crate) fn materialise_all(&mut self) {
-        let c = classify_args!(self.config, self.nlist);
-        self.ballistic.materialise(&mut self.state.p, true, &c);
+        materialise_all(self.config, self.nlist, self.ballistic, self.state);
     }
 
     /// One step on the current thread (inside the pool when there is one).
-    fn step_here(&mut self) -> Result<(), EngineError> {
+    pub(crate) fn step_here(&mut self) -> Result<(), EngineError> {
         let dt = self.config.run.dt;
         let h = 0.5 * dt;
         let hi = h / INERTIA;
@@ -115,7 +141,7 @@ impl Simulation {
             return Err(EngineError::NonFinite {
                 particle,
                 step: self.state.step,
-                cause: likely_cause(&self.config),
+                cause: likely_cause(self.config),
             });
         }
         if self.measuring {
@@ -135,7 +161,7 @@ impl Simulation {
     /// kicks of kick–drift–kick (`v(n) + Δt/2 F(n)` at the end of one step and again at the
     /// start of the next) are one full kick `v(n + ½) = v(n − ½) + Δt F(n)` and one pass over
     /// the arrays. The trajectory is the same algorithm; full-step velocities are formed when
-    /// needed ([`Simulation::full_step_state`], field sampling).
+    /// needed ([`crate::Simulation::full_step_state`], field sampling).
     fn step_body<X: Boundary, Y: Boundary>(&mut self, dt: f64, h: f64, hi: f64, parallel: bool) {
         if !self.state.half_step {
             // v(n − ½) = v(n) − Δt/2 F(n).

@@ -30,9 +30,8 @@ mod reflect;
 
 pub use reflect::Reflect;
 
-use crate::neighbors::min_image;
-use crate::sim::RADIUS;
-use serde::{Deserialize, Serialize};
+pub use crate::config::{BoundaryX, BoundaryY};
+use crate::state::grain::RADIUS;
 use wide::{f64x4, CmpGe, CmpLt};
 
 /// A boundary of the box along one axis (module docs): its behaviour as associated constants
@@ -68,6 +67,22 @@ pub trait Boundary: Copy + Send + Sync + 'static {
     #[inline(always)]
     fn separation(d: f64, l: f64) -> f64 {
         min_image(d, l, Self::PERIODIC)
+    }
+}
+
+/// Minimum-image component along a periodic length `l` (inputs differ by less than `1.5 l`).
+#[inline(always)]
+pub(crate) fn min_image(d: f64, l: f64, periodic: bool) -> f64 {
+    if periodic {
+        if d > 0.5 * l {
+            d - l
+        } else if d < -0.5 * l {
+            d + l
+        } else {
+            d
+        }
+    } else {
+        d
     }
 }
 
@@ -199,34 +214,6 @@ pub(crate) fn wrap1(v: f64, l: f64) -> f64 {
     } else {
         w
     }
-}
-
-/// Boundary along the flow (`flow.boundary_x`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BoundaryX {
-    /// Grains leaving at either edge are reinserted at the inlet ([`Inlet`]).
-    Reinsert,
-    /// Periodic in x ([`Periodic`]).
-    Periodic,
-}
-
-/// Boundary across the flow (`flow.boundary_y`).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum BoundaryY {
-    /// Periodic in y ([`Periodic`]).
-    Periodic,
-    /// Flat rigid walls at y = 0 and y = L_Y (same contact law; [`Walls`]).
-    Walls,
-    /// Open: a grain leaving through y = 0 or y = L_Y is reinserted at the inlet, like one
-    /// leaving downstream ([`Open`]). With the ideal stream this is the dilute-stream limit
-    /// proper: in a periodic box the grains reflected off the obstacle recirculate across y
-    /// and strike it again (see docs/model.md).
-    Reinsert,
-    /// Specular, frictionless mirrors at y = 0 and y = L_Y acting on the grain centre
-    /// (LAMMPS `fix wall/reflect`; [`Reflect`]): no force, no exit.
-    Reflect,
 }
 
 /// Runs `$body` with `$y` the type of the y boundary `$by` (a [`BoundaryY`]).
