@@ -16,6 +16,7 @@ mod engine_contacts;
 mod engine_golden;
 mod engine_golden_matrix;
 mod engine_ideal_stream;
+mod engine_layers;
 mod engine_neighbors;
 mod engine_observers;
 mod engine_placement;

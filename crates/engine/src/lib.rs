@@ -54,29 +54,38 @@
 //! here prints.
 //!
 //! # Layout
-//! A [`Simulation`] ([`sim`]) is its [`Config`] and four parts, each a module that owns its
-//! invariants:
+//! A [`Simulation`] is the driver: it owns its [`Config`] and the parts, each a module that
+//! owns its invariants, and calls into them; the step is functions over the parts, borrowed
+//! apart (rapier's `PhysicsPipeline::step` over its sets, lumol's system and propagator). The
+//! modules in layers, lowest first; a module uses only those above it in this table
+//! (tests/engine_layers.rs checks it, and that no file but the driver's has an
+//! `impl Simulation`):
 //!
 //! ```text
-//! config     the typed configuration and its validation; sanity: findings before a run
-//! scene      obstacle (a granlift_geom::Shape) and contact law, fixed for the run;
-//!            scene::boundary: the boundaries as types (wrap, exit, wall, mirror);
-//!            scene::boundaries: placement, reinsertion at the inlet
+//! config     the typed configuration and its validation (BoundaryX/Y, law and shape kinds)
 //! state      grains in storage order (state::particles), identities, generator, step
-//!            counter, per-contact history of the history law (state::history)
-//! neighbors  the Verlet list and its rebuild rule; neighbors::cells, neighbors::slabs
-//! measure    accumulators; measure::observe (the Observer trait), stats, summary
-//! stepping   the scheme that advances them: one step (kick_drift, boundaries, forces),
-//!            stepping::run for runs of many steps; stepping::forces, stepping::kick_drift
-//! checkpoint the state as versioned bytes and back (the rest rebuilt); collide: a
-//!            two-grain collision
+//!            counter, per-contact history (state::history); state::grain: d, m, I
+//! scene      obstacle (a granlift_geom::Shape) and contact law, fixed for the run;
+//!            scene::boundary: the boundaries as types (wrap, exit, wall, mirror, minimum
+//!            image); scene::boundaries: the initial placement
+//! neighbors  the Verlet list and its rebuild rule; neighbors::cells; neighbors::slabs
+//!            (the slabs of run.reorder and the sort into them)
+//! measure    accumulators; measure::observe: the contact records; measure::stats
+//! sanity     findings about a configuration and a run's diagnostics
+//! summary    the accumulators reduced (summary.json)
+//! stepping   one step over explicit parts (stepping::Parts): kick_drift, boundaries
+//!            (reinsertion), forces/{pairs, obstacle, walls, energy}, ballistic, scratch
+//! checkpoint the state as versioned bytes and back (the driver assembles the restore)
+//! sim        the driver: Simulation, its runs (hooks, observers, stop checks);
+//!            sim::observer: the Observer trait and the built-in accumulators as observers
+//! collide    a two-grain collision run on the driver
 //! ```
 //!
 //! docs/architecture.md draws the dependency graph, the data flow of one step and where each
 //! kind of change goes.
 //!
 //! # Watching and extending a run
-//! An [`Observer`] ([`measure::observe`]) sees every contact of the kinds it asks for (grain–obstacle by default; grain–grain and
+//! An [`Observer`] sees every contact of the kinds it asks for (grain–obstacle by default; grain–grain and
 //! grain–wall on request, `Observer::contacts`), every closed force block
 //! and every step of [`Simulation::run_observing`] (one observer), [`Simulation::run_observed`]
 //! or [`Simulation::advance_observed`], without changing a bit of the run. The facade's examples show the engine in use:
@@ -105,27 +114,25 @@ pub mod scene;
 pub mod sim;
 pub mod state;
 pub mod stepping;
+mod summary;
 
 pub use checkpoint::{
     CheckpointError, OLDEST_VERSION as CHECKPOINT_OLDEST_VERSION, VERSION as CHECKPOINT_VERSION,
 };
 pub use config::{BoundaryX, BoundaryY, Config, ContactLawKind};
 pub use measure::observe::{
-    BlockEnd, ContactKinds, Observer, ObstacleContact, ObstacleForce, PairContact, Wall,
-    WallContact,
+    BlockEnd, ContactKinds, ObstacleContact, ObstacleForce, PairContact, Wall, WallContact,
 };
 pub use measure::stats::Estimate;
-pub use measure::summary::{
-    ArcRatios, ArcReport, Arcs, PairRestitution, Perf, RestitutionReport, Summary,
-};
 pub use measure::{
     ArcStats, ArcSums, ContactEvents, Diagnostics, Fields, ForceBlocks, ForceSample, Measurements,
     Profiles,
 };
-pub use sim::{Every, Simulation};
+pub use sim::{Every, Observer, Simulation};
 pub use state::grain::{INERTIA, MASS, RADIUS};
 pub use state::particles::{Particles, ParticlesMut};
 pub use stepping::ballistic::BallisticStats;
+pub use summary::{ArcRatios, ArcReport, Arcs, PairRestitution, Perf, RestitutionReport, Summary};
 
 /// Errors of the engine; each names what is wrong.
 #[derive(Debug, thiserror::Error)]

@@ -40,7 +40,13 @@
 
 mod v5;
 
-use crate::{EngineError, Simulation};
+use crate::config::Config;
+use crate::measure::Measurements;
+use crate::neighbors::VerletList;
+use crate::scene::Scene;
+use crate::state::State;
+use crate::stepping::ballistic::Ballistic;
+use crate::EngineError;
 
 /// The format version written.
 pub const VERSION: u32 = 5;
@@ -101,37 +107,86 @@ fn retired(found: u32) -> &'static str {
     }
 }
 
-impl Simulation {
-    /// The state as a versioned checkpoint (module docs: its layout and what it holds).
-    ///
-    /// ```
-    /// use granlift_engine::{Config, Simulation};
-    /// let mut cfg = Config::default();
-    /// (cfg.system.n, cfg.system.lx, cfg.system.ly, cfg.obstacle.a) = (100, 30.0, 30.0, 3.0);
-    /// let mut a = Simulation::new(cfg).unwrap();
-    /// a.advance(50, &mut |_| {}).unwrap();
-    /// let mut b = Simulation::from_checkpoint(&a.checkpoint().unwrap()).unwrap();
-    /// a.advance(50, &mut |_| {}).unwrap();
-    /// b.advance(50, &mut |_| {}).unwrap();
-    /// assert_eq!(a.particles(), b.particles());
-    /// ```
-    pub fn checkpoint(&self) -> Result<Vec<u8>, EngineError> {
-        let payload = v5::Checkpoint::of(self)?.encode()?;
-        let mut out = Vec::with_capacity(HEADER + payload.len());
-        out.extend_from_slice(MAGIC);
-        out.extend_from_slice(&VERSION.to_le_bytes());
-        out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-        out.extend_from_slice(&crc32c::crc32c(&payload).to_le_bytes());
-        out.extend_from_slice(&payload);
-        Ok(out)
+/// What a checkpoint is written from: the state-only parts of a simulation (module docs),
+/// borrowed from their owner.
+pub(crate) struct Saved<'a> {
+    /// The configuration.
+    pub(crate) config: &'a Config,
+    /// Grains, identities, generator, step counter, history.
+    pub(crate) state: &'a State,
+    /// The neighbour list (what it follows from is kept).
+    pub(crate) nlist: &'a VerletList,
+    /// The ballistic scheme's bookkeeping.
+    pub(crate) ballistic: &'a Ballistic,
+    /// The accumulators.
+    pub(crate) meas: &'a Measurements,
+    /// Whether the steps are measured.
+    pub(crate) measuring: bool,
+    /// Whether the last run stopped before its end.
+    pub(crate) stopped_early: bool,
+}
+
+/// The parts of a simulation built from a checkpoint's configuration, which
+/// [`Read::restore`] fills with its state; the configuration and the scene read-only.
+pub(crate) struct Restore<'a> {
+    /// The configuration, as [`Read::config`] gave it.
+    pub(crate) config: &'a Config,
+    /// The scene built from it.
+    pub(crate) scene: &'a Scene,
+    /// A new state for `system.n` grains, to be filled.
+    pub(crate) state: &'a mut State,
+    /// A new neighbour list, to be rebuilt from the saved reference.
+    pub(crate) nlist: &'a mut VerletList,
+    /// New ballistic bookkeeping, to be restored.
+    pub(crate) ballistic: &'a mut Ballistic,
+    /// New accumulators laid out by the configuration, to be filled.
+    pub(crate) meas: &'a mut Measurements,
+}
+
+/// The run's phase as saved: whether the steps are measured and whether the last run
+/// stopped before its end.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) struct Phase {
+    /// Whether the steps are measured.
+    pub(crate) measuring: bool,
+    /// Whether the last run stopped before its end.
+    pub(crate) stopped_early: bool,
+}
+
+/// A checkpoint read and checked, brought to the current format, not yet restored: the driver
+/// builds a simulation from [`Read::config`] and hands its parts to [`Read::restore`].
+pub(crate) struct Read(v5::Checkpoint);
+
+/// The state as a versioned checkpoint (module docs: its layout and what it holds).
+pub(crate) fn write(saved: &Saved<'_>) -> Result<Vec<u8>, EngineError> {
+    let payload = v5::Checkpoint::of(saved)?.encode()?;
+    let mut out = Vec::with_capacity(HEADER + payload.len());
+    out.extend_from_slice(MAGIC);
+    out.extend_from_slice(&VERSION.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32c::crc32c(&payload).to_le_bytes());
+    out.extend_from_slice(&payload);
+    Ok(out)
+}
+
+/// The checkpoint in `bytes` (of this version or an older one still read,
+/// [`OLDEST_VERSION`]), its header and payload checked and decoded.
+pub(crate) fn read(bytes: &[u8]) -> Result<Read, EngineError> {
+    let (version, payload) = open(bytes)?;
+    Ok(Read(decode(version, payload)?))
+}
+
+impl Read {
+    /// The saved configuration (validated by the driver as a new run's when it builds from
+    /// it).
+    pub(crate) fn config(&self) -> Result<Config, EngineError> {
+        self.0.config()
     }
 
-    /// A simulation from a checkpoint of [`Simulation::checkpoint`] (of this version or an
-    /// older one still read, [`OLDEST_VERSION`]), checked, with its scene, neighbour list,
-    /// thread pool and scratch rebuilt; it steps on exactly as the one saved would.
-    pub fn from_checkpoint(bytes: &[u8]) -> Result<Self, EngineError> {
-        let (version, payload) = open(bytes)?;
-        decode(version, payload)?.restore()
+    /// Fills `into` (built from [`Read::config`]) with the saved state, checked, and rebuilds
+    /// the neighbour list and the ballistic scheme's derived parts; the run's phase.
+    pub(crate) fn restore(self, into: Restore<'_>) -> Result<Phase, EngineError> {
+        self.0.restore(into)
     }
 }
 
@@ -189,7 +244,7 @@ fn open(bytes: &[u8]) -> Result<(u32, &[u8]), CheckpointError> {
 ///
 /// 1. `v5.rs` is frozen as it is (its types keep decoding the v5 files, the committed
 ///    tests/checkpoints/v5_*.ckpt among them); the new types go in `v6.rs`, [`VERSION`]
-///    becomes 6 and [`Simulation::checkpoint`] writes v6;
+///    becomes 6 and [`write`] writes v6;
 /// 2. `v6.rs` gets `fn from_v5(old: v5::Checkpoint) -> Result<v6::Checkpoint,
 ///    CheckpointError>`, which fills what v5 did not hold (a new accumulator empty, a new
 ///    per-grain array from what v5 had) or refuses what cannot be carried over with
@@ -216,7 +271,7 @@ mod tests {
     fn bytes() -> Vec<u8> {
         let mut cfg = crate::Config::default();
         (cfg.system.n, cfg.system.lx, cfg.system.ly, cfg.obstacle.a) = (60, 20.0, 20.0, 2.0);
-        Simulation::new(cfg).unwrap().checkpoint().unwrap()
+        crate::Simulation::new(cfg).unwrap().checkpoint().unwrap()
     }
 
     /// Each damage of the header or the payload is refused with its own error.

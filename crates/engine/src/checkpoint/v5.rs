@@ -1,5 +1,5 @@
 //! Format 5 of the checkpoint payload: the wire types, separate from the engine's structs, and
-//! their conversion from and to a [`Simulation`].
+//! their conversion from and to the state-only parts of a simulation.
 //!
 //! Everything here is state, and nothing is derived (docs/outputs.md, "Checkpoints"):
 //!
@@ -27,14 +27,13 @@
 //! frozen once a later format exists (the migration steps are in the parent module's
 //! `decode`).
 
-use super::CheckpointError;
+use super::{CheckpointError, Phase, Restore, Saved};
 use crate::config::Config;
 use crate::measure::Diagnostics;
 use crate::neighbors::ListReference;
 use crate::state::grain::RADIUS;
 use crate::state::history::{ContactHistory, OBSTACLE, WALL_HIGH, WALL_LOW};
 use crate::EngineError;
-use crate::Simulation;
 use serde::{Deserialize, Serialize};
 
 /// The payload of format 5.
@@ -259,16 +258,20 @@ impl Checkpoint {
         }
     }
 
-    /// The state of `sim`.
-    pub(super) fn of(sim: &Simulation) -> Result<Self, CheckpointError> {
+    /// The state of the parts `sim`.
+    pub(super) fn of(sim: &Saved<'_>) -> Result<Self, CheckpointError> {
         if !sim.ballistic.is_materialised() {
             // Never after a public call (each leaves the grains where they are); a copy keeps
             // `checkpoint` free of side effects all the same.
-            let mut s = sim.clone();
-            s.materialise_all();
-            return Self::of(&s);
+            let (mut state, mut ballistic) = (sim.state.clone(), sim.ballistic.clone());
+            crate::stepping::materialise_all(sim.config, sim.nlist, &mut ballistic, &mut state);
+            return Self::of(&Saved {
+                state: &state,
+                ballistic: &ballistic,
+                ..*sim
+            });
         }
-        let (state, meas) = (&sim.state, &sim.meas);
+        let (state, meas) = (sim.state, sim.meas);
         let p = &state.p;
         let config = serde_json::to_string(&sim.config)
             .map_err(|e| CheckpointError::Encode(format!("the configuration: {e}")))?;
@@ -291,7 +294,7 @@ impl Checkpoint {
                 Contact { grain, other, xi }
             })
             .collect();
-        let b = &sim.ballistic;
+        let b = sim.ballistic;
         let reference = match sim.nlist.reference() {
             None => None,
             Some(r) => {
@@ -403,13 +406,15 @@ impl Checkpoint {
         })
     }
 
-    /// The simulation this state is of: built from its configuration (validated as a new
-    /// run's), the state filled in and checked, the neighbour list and the ballistic
-    /// scheme's derived parts rebuilt.
-    pub(super) fn restore(self) -> Result<Simulation, EngineError> {
-        let config = Config::from_json_str(&self.config)
-            .map_err(|e| inconsistent(format!("its configuration does not read as one: {e}")))?;
-        let mut sim = Simulation::build(config)?;
+    /// The configuration this state is of (validated by the caller, as a new run's).
+    pub(super) fn config(&self) -> Result<Config, EngineError> {
+        Ok(Config::from_json_str(&self.config)
+            .map_err(|e| inconsistent(format!("its configuration does not read as one: {e}")))?)
+    }
+
+    /// Fills the parts `sim`, built from [`Checkpoint::config`], with this state, checked;
+    /// rebuilds the neighbour list and the ballistic scheme's derived parts; the run's phase.
+    pub(super) fn restore(self, sim: Restore<'_>) -> Result<Phase, EngineError> {
         let n = sim.config.system.n as usize;
         let g = self.grains;
         let lens = [
@@ -431,7 +436,7 @@ impl Checkpoint {
         }
         // A non-finite value is state too (a run that blew up, saved to be looked at): it is
         // restored as it was, and stepping on reports it as the saved run would.
-        let state = &mut sim.state;
+        let state = &mut *sim.state;
         let p = &mut state.p;
         (p.x, p.y, p.vx, p.vy, p.omega) = (g.x, g.y, g.vx, g.vy, g.omega);
         (p.fx, p.fy, p.torque) = (g.fx, g.fy, g.torque);
@@ -460,9 +465,11 @@ impl Checkpoint {
             return Err(inconsistent("contact history for a law that keeps none").into());
         }
         state.check(n).map_err(inconsistent)?;
-        sim.measuring = self.run.measuring;
-        sim.stopped_early = self.run.stopped_early;
-        restore_measurements(&mut sim, self.measurements)?;
+        let phase = Phase {
+            measuring: self.run.measuring,
+            stopped_early: self.run.stopped_early,
+        };
+        restore_measurements(sim.meas, self.measurements)?;
 
         let nb = self.neighbours;
         match &nb.reference {
@@ -480,12 +487,15 @@ impl Checkpoint {
             None => sim.nlist.rebuilds = nb.rebuilds,
         }
         let b = self.ballistic;
-        let sb = &mut sim.ballistic;
+        let sb = &mut *sim.ballistic;
         (sb.active_sum, sb.watched_sum, sb.checked_sum) =
             (b.active_sum, b.watched_sum, b.checked_sum);
         (sb.counted_steps, sb.wakes) = (b.counted_steps, b.wakes);
         if let Some(e) = b.engaged {
-            let (Some(r), true) = (&nb.reference, sim.ballistic_on()) else {
+            let (Some(r), true) = (
+                &nb.reference,
+                crate::stepping::ballistic_on(sim.config, sim.nlist),
+            ) else {
                 return Err(inconsistent(
                     "ballistic references without a valid neighbour list or run.ballistic",
                 )
@@ -506,9 +516,9 @@ impl Checkpoint {
                 .restore(saved, &sim.nlist.pairs)
                 .map_err(|e| inconsistent(format!("its ballistic bookkeeping: {e}")))?;
             // The ballistic grains must be where their references put them.
-            let mut moved = sim.clone();
-            moved.materialise_all();
-            let (a, b) = (&moved.state.p, &sim.state.p);
+            let (mut moved, mut b) = (sim.state.clone(), sim.ballistic.clone());
+            crate::stepping::materialise_all(sim.config, sim.nlist, &mut b, &mut moved);
+            let (a, b) = (&moved.p, &sim.state.p);
             let off = |k: usize| {
                 (a.x[k].to_bits(), a.y[k].to_bits()) != (b.x[k].to_bits(), b.y[k].to_bits())
             };
@@ -519,13 +529,15 @@ impl Checkpoint {
                 .into());
             }
         }
-        Ok(sim)
+        Ok(phase)
     }
 }
 
-/// Fills the new accumulators of `sim` (laid out by its configuration) from `m`.
-fn restore_measurements(sim: &mut Simulation, m: Measurements) -> Result<(), CheckpointError> {
-    let meas = &mut sim.meas;
+/// Fills the new accumulators `meas` (laid out by the configuration) from `m`.
+fn restore_measurements(
+    meas: &mut crate::measure::Measurements,
+    m: Measurements,
+) -> Result<(), CheckpointError> {
     let fits = |what: &str, got: usize, want: usize| {
         (got == want).then_some(()).ok_or_else(|| {
             inconsistent(format!(
@@ -592,6 +604,7 @@ fn restore_measurements(sim: &mut Simulation, m: Measurements) -> Result<(), Che
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::Simulation;
 
     fn sim(ballistic: bool, reorder: bool) -> Simulation {
         let mut cfg = Config::default();
@@ -606,11 +619,16 @@ mod tests {
     }
 
     fn wire(s: &Simulation) -> Checkpoint {
-        Checkpoint::of(s).unwrap()
+        Checkpoint::of(&s.saved()).unwrap()
+    }
+
+    /// The simulation the driver assembles from `c`.
+    fn restore(c: Checkpoint) -> Result<Simulation, EngineError> {
+        Simulation::restored(super::super::Read(c))
     }
 
     fn refused(c: Checkpoint) -> String {
-        match c.restore() {
+        match restore(c) {
             Err(EngineError::Checkpoint(CheckpointError::Inconsistent(m))) => m,
             other => panic!("not refused as inconsistent: {other:?}"),
         }
@@ -632,7 +650,7 @@ mod tests {
                     _ => s.step().unwrap(),
                 }
             }
-            let r = wire(&s).restore().unwrap();
+            let r = restore(wire(&s)).unwrap();
             let (a, b) = (&s.nlist, &r.nlist);
             let what = format!("ballistic {ballistic}, reorder {reorder}");
             let sa = a.reference().unwrap();
@@ -669,7 +687,7 @@ mod tests {
         let s = sim(true, false);
         let good = wire(&s);
         assert!(!good.history.is_empty() && good.ballistic.engaged.is_some());
-        assert_eq!(wire(&good.clone().restore().unwrap()), good);
+        assert_eq!(wire(&restore(good.clone()).unwrap()), good);
 
         let mut c = good.clone();
         c.grains.ids[3] = c.grains.ids[4];
@@ -718,7 +736,7 @@ mod tests {
     fn slab_grains_out_of_cell_order_are_refused() {
         let s = sim(false, true);
         let good = wire(&s);
-        assert_eq!(wire(&good.clone().restore().unwrap()), good);
+        assert_eq!(wire(&restore(good.clone()).unwrap()), good);
         let mut c = good;
         let r = c.neighbours.reference.as_mut().unwrap();
         let (i, j) = (0, 199);
@@ -735,7 +753,7 @@ mod tests {
         let mut v: serde_json::Value = serde_json::from_str(&c.measurements.diagnostics).unwrap();
         v.as_object_mut().unwrap().remove("missed_contacts");
         c.measurements.diagnostics = v.to_string();
-        let r = c.restore().unwrap();
+        let r = restore(c).unwrap();
         assert_eq!(r.meas.diagnostics.missed_contacts, 0);
     }
 }

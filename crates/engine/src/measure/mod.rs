@@ -11,13 +11,19 @@
 //! - [`ContactEvents`]: grain–obstacle contacts counted once each, from first step to last,
 //!   and how many of them were at the Coulomb limit on at least one step.
 //! - [`Diagnostics`]: faults and extremes.
+//!
+//! The force loop fills the per-contact ones through an inherent call
+//! (`Measurements::record_obstacle_contact`); the same call makes each of them an
+//! [`Observer`](crate::Observer) a user can attach (the trait is the driver's, since it sees
+//! the whole simulation). [`observe`] holds the contact records the observers are handed,
+//! [`stats`] the block statistics; the reduction to `summary.json` is
+//! [`Summary`](crate::Summary)'s.
 
 pub mod observe;
 pub mod stats;
-pub mod summary;
 
 use granlift_geom::ArcLabel;
-use observe::{Observer, ObstacleContact};
+use observe::ObstacleContact;
 use serde::{Deserialize, Serialize};
 
 /// Components of one force sample on the obstacle: `[fx, fy, fx_normal, fy_normal,
@@ -338,28 +344,29 @@ pub struct Measurements {
     pub steps: u64,
 }
 
-/// The per-contact measurements as observers of each grain–obstacle contact: the force loop
-/// hands every contact of a measured step to [`Measurements`] (statically, not through
-/// `dyn`), which passes it to the profiles, the arc statistics and the contact events, the
-/// same records in the same order that a user's [`Observer`] sees (`contact.grain` a storage
-/// index here; the events turn it into an identity at the end of the step). The per-step
-/// accumulators (force blocks, fields, upstream fraction) are filled by the step itself.
-impl Observer for Measurements {
+impl Measurements {
+    /// Adds one grain–obstacle contact of a measured step to the per-contact measurements:
+    /// the diagnostics' contact counts, the contact events, the profiles and the arc
+    /// statistics, with the record a user's observer gets (`contact.grain` a storage index
+    /// here; the force loop turns the events' grains into identities at the end of the step).
+    /// The force loop calls it directly (no dynamic dispatch); `Measurements` as an
+    /// `Observer` is this same call. The per-step accumulators (force blocks, fields,
+    /// upstream fraction) are filled by the step itself.
     #[inline]
-    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+    pub(crate) fn record_obstacle_contact(&mut self, c: &ObstacleContact) {
         let d = &mut self.diagnostics;
         d.obstacle_contacts += 1;
         d.sliding_contacts += c.sliding as u64;
-        self.events.on_obstacle_contact(c);
-        self.profiles.on_obstacle_contact(c);
-        self.arcs.on_obstacle_contact(c);
+        self.events.add_contact(c);
+        self.profiles.add_contact(c);
+        self.arcs.add_contact(c);
     }
 }
 
-/// A contact counts once per step in its α bin ([`Profiles::bin`]).
-impl Observer for Profiles {
+impl Profiles {
+    /// Adds one contact-step to its α bin ([`Profiles::bin`]).
     #[inline]
-    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+    pub(crate) fn add_contact(&mut self, c: &ObstacleContact) {
         let b = self.bin(c.alpha);
         self.count[b] += 1;
         self.sum_vx[b] += c.vx;
@@ -371,10 +378,10 @@ impl Observer for Profiles {
     }
 }
 
-/// A contact on arc AD or AC counts on that arc; one on the back face on neither.
-impl Observer for ArcStats {
+impl ArcStats {
+    /// Adds one contact-step on arc AD or AC to that arc; one on the back face to neither.
     #[inline]
-    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+    pub(crate) fn add_contact(&mut self, c: &ObstacleContact) {
         let arc = match c.arc {
             ArcLabel::AD => &mut self.ad,
             ArcLabel::AC => &mut self.ac,
@@ -388,25 +395,19 @@ impl Observer for ArcStats {
     }
 }
 
-/// The step's contacts are collected; the end of the step matches them with the last
-/// step's. Attached by a user (to [`crate::Simulation::run_observed`] and its variants) it
-/// counts what the engine's own counts: the engine closes its step in the force loop, a
-/// user's closes it in [`Observer::on_step`], and counts only measured steps, forgetting the
-/// contacts of unmeasured ones, so that a contact in progress when measurement starts counts
-/// as new, as the engine's does.
-impl Observer for ContactEvents {
+impl ContactEvents {
+    /// Collects one contact of this step (matched with the last step's by
+    /// [`ContactEvents::end_step`]).
     #[inline]
-    fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+    pub(crate) fn add_contact(&mut self, c: &ObstacleContact) {
         self.now.push((c.grain, c.sliding));
     }
 
-    fn on_step(&mut self, sim: &crate::Simulation) {
-        if sim.is_measuring() {
-            self.end_step();
-        } else {
-            self.now.clear();
-            self.ongoing.clear();
-        }
+    /// Forgets the contacts of an unmeasured step and those in progress, so that a contact
+    /// in progress when measurement starts counts as new.
+    pub(crate) fn forget(&mut self) {
+        self.now.clear();
+        self.ongoing.clear();
     }
 }
 

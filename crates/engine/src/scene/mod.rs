@@ -5,8 +5,9 @@
 //! stay in the configuration's `system` and `flow` sections, which every part reads); a
 //! checkpoint does not keep it: a restored one rebuilds it from its configuration. [`boundary`]
 //! holds the boundaries as types (what an edge does to a grain that reaches it, its wall
-//! force, its minimum image), [`boundaries`] the initial placement and the reinsertion at the
-//! inlet (docs/model.md, "Boundaries").
+//! force, its minimum image), [`boundaries`] the initial placement (docs/model.md, "Initial
+//! state"; the reinsertion of a grain that left is the step's, `crate::stepping`). The scene
+//! uses the configuration and the grain's constants (`crate::state::grain`) only.
 //!
 //! An obstacle shape is a `granlift_geom::Shape` (through the `granlift_geom::Obstacle`
 //! trait), built by `Config::obstacle_shape`, the one builder of a shape from a configuration;

@@ -1,19 +1,25 @@
-//! The simulation: its parts, their construction, and what a user reads of them.
+//! The driver: [`Simulation`], the one owner of a run's parts and the one `impl Simulation`
+//! of the engine (tests/engine_layers.rs).
 //!
-//! A [`Simulation`] is its configuration and four parts, each in its own module with its
-//! invariants: the [`Scene`](crate::scene) (obstacle, contact law; derived from the
-//! configuration), the [`State`](crate::state) (grains, identities, generator, step counter,
-//! per-contact history), the neighbour bookkeeping ([`crate::neighbors`]: the Verlet list,
-//! its cells, slabs and bands) and the measurements ([`crate::measure`]), plus scratch that a
-//! step reuses and a checkpoint does not keep. The stepping scheme that advances them is
-//! [`crate::stepping`].
+//! A [`Simulation`] is its configuration and the parts, each in its own module with its
+//! invariants: the scene (obstacle, contact law; derived from the configuration,
+//! `crate::scene`), the state (grains, identities, generator, step counter, per-contact
+//! history, `crate::state`), the neighbour bookkeeping (the Verlet list, its cells, slabs and
+//! bands, `crate::neighbors`), the ballistic scheme's bookkeeping, the measurements
+//! ([`crate::measure`]) and the step's buffers, which a checkpoint does not keep. It builds
+//! them, lends them to the step as explicit parts (`crate::stepping::Parts`), to the
+//! summary, to the checkpoint (which keeps the state only; the driver assembles a restored
+//! simulation), and runs the loops over steps: progress, the stop check, hooks every K steps
+//! ([`Every`]) and the observers ([`observer`]: the `Observer` trait, which sees the whole
+//! simulation after each step, and the built-in accumulators as observers).
 
 mod hooks;
+pub mod observer;
 
 pub use hooks::Every;
+pub use observer::Observer;
 
 use crate::config::Config;
-use crate::measure::observe::Observer;
 use crate::measure::observe::ObstacleForce;
 use crate::measure::{Fields, ForceBlocks, Measurements, Profiles};
 use crate::neighbors::VerletList;
@@ -168,11 +174,6 @@ impl Simulation {
             &mut self.ballistic,
             &mut self.state,
         );
-    }
-
-    /// Whether the ballistic scheme runs ([`crate::stepping::ballistic_on`]).
-    pub(crate) fn ballistic_on(&self) -> bool {
-        crate::stepping::ballistic_on(&self.config, &self.nlist)
     }
 
     /// The configuration.
@@ -341,6 +342,74 @@ impl Simulation {
         crate::stepping::forces::touching_pairs(&self.config, &self.state, &self.nlist)
     }
 
+    /// Reduces the accumulators to the summary; `wall_seconds` is the stepping time.
+    pub fn summary(&self, wall_seconds: f64) -> Result<crate::Summary, EngineError> {
+        let b = self.ballistic_stats();
+        crate::summary::summarise(
+            &self.config,
+            &self.scene,
+            &self.state,
+            &self.meas,
+            (b.steps > 0).then_some(b.active_fraction),
+            self.stopped_early,
+            wall_seconds,
+        )
+    }
+
+    /// The state as a versioned checkpoint (module docs: its layout and what it holds).
+    ///
+    /// ```
+    /// use granlift_engine::{Config, Simulation};
+    /// let mut cfg = Config::default();
+    /// (cfg.system.n, cfg.system.lx, cfg.system.ly, cfg.obstacle.a) = (100, 30.0, 30.0, 3.0);
+    /// let mut a = Simulation::new(cfg).unwrap();
+    /// a.advance(50, &mut |_| {}).unwrap();
+    /// let mut b = Simulation::from_checkpoint(&a.checkpoint().unwrap()).unwrap();
+    /// a.advance(50, &mut |_| {}).unwrap();
+    /// b.advance(50, &mut |_| {}).unwrap();
+    /// assert_eq!(a.particles(), b.particles());
+    /// ```
+    pub fn checkpoint(&self) -> Result<Vec<u8>, EngineError> {
+        crate::checkpoint::write(&self.saved())
+    }
+
+    /// A simulation from a checkpoint of [`Simulation::checkpoint`] (of this version or an
+    /// older one still read, [`crate::CHECKPOINT_OLDEST_VERSION`]), checked, with its scene, neighbour list,
+    /// thread pool and scratch rebuilt; it steps on exactly as the one saved would.
+    pub fn from_checkpoint(bytes: &[u8]) -> Result<Self, EngineError> {
+        Self::restored(crate::checkpoint::read(bytes)?)
+    }
+
+    /// The state-only parts a checkpoint is written from.
+    pub(crate) fn saved(&self) -> crate::checkpoint::Saved<'_> {
+        crate::checkpoint::Saved {
+            config: &self.config,
+            state: &self.state,
+            nlist: &self.nlist,
+            ballistic: &self.ballistic,
+            meas: &self.meas,
+            measuring: self.measuring,
+            stopped_early: self.stopped_early,
+        }
+    }
+
+    /// The simulation of a checkpoint read: built from its configuration (validated as a new
+    /// run's), then filled with its state.
+    pub(crate) fn restored(read: crate::checkpoint::Read) -> Result<Self, EngineError> {
+        let mut sim = Self::build(read.config()?)?;
+        let phase = read.restore(crate::checkpoint::Restore {
+            config: &sim.config,
+            scene: &sim.scene,
+            state: &mut sim.state,
+            nlist: &mut sim.nlist,
+            ballistic: &mut sim.ballistic,
+            meas: &mut sim.meas,
+        })?;
+        sim.measuring = phase.measuring;
+        sim.stopped_early = phase.stopped_early;
+        Ok(sim)
+    }
+
     /// Advances one time step.
     pub fn step(&mut self) -> Result<(), EngineError> {
         self.parts().step()
@@ -410,7 +479,7 @@ impl Simulation {
         observers: &mut [&mut dyn Observer],
     ) -> Result<u64, EngineError> {
         use crate::measure::observe::ContactKinds;
-        let kinds = crate::measure::observe::wanted(observers);
+        let kinds = observer::wanted(observers);
         self.scratch.observing = kinds.contains(ContactKinds::OBSTACLE);
         self.scratch.observing_pairs = kinds.contains(ContactKinds::PAIRS);
         self.scratch.observing_walls = kinds.contains(ContactKinds::WALLS);
@@ -486,12 +555,12 @@ impl Simulation {
                 log.iter_mut().for_each(|c| c.step = step);
                 pairs.iter_mut().for_each(|c| c.step = step);
                 walls.iter_mut().for_each(|c| c.step = step);
-                let contacts = crate::measure::observe::StepContacts {
+                let contacts = observer::StepContacts {
                     obstacle: &log,
                     pairs: &pairs,
                     walls: &walls,
                 };
-                crate::measure::observe::notify(self, observers, &contacts, blocks);
+                observer::notify(self, observers, &contacts, blocks);
                 log.clear();
                 pairs.clear();
                 walls.clear();

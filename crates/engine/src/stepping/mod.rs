@@ -1,11 +1,15 @@
 //! The stepping scheme: kick–drift–kick velocity Verlet, stored as the equivalent leapfrog
-//! (docs/model.md, "Integration"), and the runs built on it.
+//! (docs/model.md, "Integration"), as functions over explicit parts: [`Parts`] borrows the
+//! configuration, the scene, the state, the neighbour list, the ballistic bookkeeping, the
+//! measurements and the step's buffers ([`scratch`]) apart, and the step is its methods. The
+//! driver ([`crate::Simulation`]) owns the parts, builds a `Parts` for each call and runs the
+//! loops over steps (hooks, observers, the stop check) itself.
 //!
 //! One step ([`crate::Simulation::step`], [`Parts::step`]):
 //!
 //! ```text
 //! v ← v + Δt F/m,  ω ← ω + Δt τ/I,  x ← x + Δt v        (kick_drift: one SIMD pass)
-//! boundaries: wrap, mirror (in the same pass); reinsert grains that exited  (crate::scene)
+//! boundaries: wrap, mirror (in the same pass); reinsert grains that exited  (boundaries)
 //! F, τ ← forces(x, v)                                    (forces; v the half-step velocity)
 //! when measuring: the force block, every run.field_every steps the fields  (crate::measure)
 //! ```
@@ -22,9 +26,9 @@
 //! `run.threads > 1` the kick–drift pass split into fixed pieces; with `run.reorder` the
 //! grains sorted into one slab per thread, each slab's drift, pairs and obstacle contacts on
 //! its own thread ([`crate::neighbors::slabs`]). Every way sums in the same order, so the
-//! thread count never changes a bit. [`run`] holds the loops over steps (hooks, observers,
-//! the stop check, the thermalise-then-measure run); [`forces`] the force evaluation;
-//! [`kick_drift`] the integrator pass.
+//! thread count never changes a bit. [`forces`] holds the force evaluation (pairs, obstacle,
+//! walls, and the energy and touching pairs of a state); [`kick_drift`] the integrator pass;
+//! `boundaries` the reinsertion of the grains that left.
 
 pub mod ballistic;
 mod boundaries;

@@ -16,15 +16,16 @@
 //! | [`Walls`] | `boundary_y = "walls"` | none | no | contact law, flat rigid walls at 0 and l | no |
 //! | [`Reflect`] | `boundary_y = "reflect"` | mirrors: `q ← −q` or `2l − q`, `v ← −v` | no | no | no |
 //!
-//! A grain that exits is reinserted at the inlet and counted (`crate::scene::boundaries`);
+//! A grain that exits is reinserted at the inlet and counted (by the step, `crate::stepping`);
 //! placement and reinsertion draw its coordinate along an axis in [`Boundary::centres`].
 //!
-//! The configuration names the boundaries by the enums [`BoundaryX`] and [`BoundaryY`], and
+//! The configuration names the boundaries by the enums [`BoundaryX`] and [`BoundaryY`]
+//! (defined in `crate::config`, re-exported here), and
 //! `for_boundaries!` is the one place where their values meet the types: it runs a body
 //! with `X` and `Y` bound to the configuration's types. [`Edges`] gives the same properties as
 //! values for the code outside the loops (the neighbour list's periodic images, placement,
 //! reinsertion, the ballistic scheme's bands). A new boundary is its type (a module here), its
-//! variant in one of the enums and its arm in `for_boundaries!` (docs/architecture.md).
+//! variant in one of the enums (in `crate::config`, beside its row of the key table) and its arm in `for_boundaries!` (docs/architecture.md).
 
 mod reflect;
 

@@ -10,10 +10,12 @@
 
 use crate::config::Config;
 use crate::measure::stats::{estimate_with_mean, Estimate};
+use crate::measure::Measurements;
 use crate::measure::{ArcSums, Diagnostics};
+use crate::scene::Scene;
 use crate::state::grain::MASS;
+use crate::state::State;
 use crate::EngineError;
-use crate::Simulation;
 use serde::{Deserialize, Serialize};
 
 /// Restitution of one kind of contact; `exact` and `approx` are `None` (`null`) for a law
@@ -170,87 +172,89 @@ fn arc_report(s: &ArcSums, steps: u64) -> ArcReport {
     }
 }
 
-impl Simulation {
-    /// Reduces the accumulators to the summary; `wall_seconds` is the stepping time.
-    pub fn summary(&self, wall_seconds: f64) -> Result<Summary, EngineError> {
-        let m = &self.meas;
-        // The mean over every measured step (like the arcs, profiles and fields, which count
-        // every step too), the errors from the complete blocks.
-        let comp = |k| estimate_with_mean(&m.forces.component(k), m.forces.mean(k));
-        let cfg = &self.config;
-        let c = &cfg.contact;
-        let law = self.scene.law();
-        let g = law.params().normal.gamma_n();
-        let pair = |m_eff: f64| -> Result<PairRestitution, EngineError> {
-            let r = law
-                .restitution(m_eff)
-                .map_err(|source| EngineError::Contact {
-                    field: "contact.gamma_n",
-                    source,
-                })?;
-            Ok(PairRestitution {
-                m_eff,
-                exact: r.map(|r| r.exact),
-                approx: r.map(|r| r.approx),
-            })
-        };
-        let rest = RestitutionReport {
-            clip: c.clip,
-            gamma_n: g,
-            grain_grain: pair(0.5 * MASS)?,
-            grain_obstacle: pair(MASS)?,
-        };
-        let nu =
-            (m.upstream_samples > 0).then(|| m.upstream_fraction_sum / m.upstream_samples as f64);
-        let mut warnings = crate::sanity::before(cfg);
-        warnings.extend(crate::sanity::after(cfg, &m.diagnostics));
-        let ad = arc_report(&m.arcs.ad, m.steps);
-        let ac = arc_report(&m.arcs.ac, m.steps);
-        let opt_ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).and_then(|(a, b)| ratio(a, b));
-        let d = &m.diagnostics;
-        let particle_steps = self.state.step * self.state.p.len() as u64;
-        Ok(Summary {
-            lift: comp(1),
-            drag: comp(0),
-            lift_normal: comp(3),
-            lift_tangential: comp(5),
-            drag_normal: comp(2),
-            drag_tangential: comp(4),
-            upstream_area_fraction: nu,
-            restitution: rest,
-            arcs: Arcs {
-                AD: ad,
-                AC: ac,
-                ratio_AD_AC: ArcRatios {
-                    contacts: ratio(ad.contacts as f64, ac.contacts as f64),
-                    mean_vx: opt_ratio(ad.mean_vx, ac.mean_vx),
-                    mean_vy: opt_ratio(ad.mean_vy, ac.mean_vy),
-                },
-            },
-            coulomb_fraction: ratio(d.sliding_contacts as f64, d.obstacle_contacts as f64),
-            coulomb_fraction_contacts: ratio(m.events.sliding as f64, m.events.contacts as f64),
-            obstacle_contact_events: m.events.contacts,
-            sliding_contact_events: m.events.sliding,
-            diagnostics: *d,
-            perf: Perf {
-                particle_steps,
-                wall_seconds,
-                ns_per_particle_step: if particle_steps > 0 {
-                    wall_seconds * 1e9 / particle_steps as f64
-                } else {
-                    0.0
-                },
-                active_fraction: {
-                    let b = self.ballistic_stats();
-                    (b.steps > 0).then_some(b.active_fraction)
-                },
-            },
-            steps: self.state.step,
-            measured_steps: m.steps,
-            interrupted: self.stopped_early,
-            valid: crate::sanity::valid(&warnings),
-            warnings,
-            config: cfg.resolved(),
+/// Reduces the accumulators `m` of a run of `cfg` (its scene and state, whether it was
+/// `interrupted`, the ballistic scheme's mean active fraction if it ran) to the summary;
+/// `wall_seconds` is the stepping time.
+pub(crate) fn summarise(
+    cfg: &Config,
+    scene: &Scene,
+    state: &State,
+    m: &Measurements,
+    active_fraction: Option<f64>,
+    interrupted: bool,
+    wall_seconds: f64,
+) -> Result<Summary, EngineError> {
+    // The mean over every measured step (like the arcs, profiles and fields, which count
+    // every step too), the errors from the complete blocks.
+    let comp = |k| estimate_with_mean(&m.forces.component(k), m.forces.mean(k));
+    let c = &cfg.contact;
+    let law = scene.law();
+    let g = law.params().normal.gamma_n();
+    let pair = |m_eff: f64| -> Result<PairRestitution, EngineError> {
+        let r = law
+            .restitution(m_eff)
+            .map_err(|source| EngineError::Contact {
+                field: "contact.gamma_n",
+                source,
+            })?;
+        Ok(PairRestitution {
+            m_eff,
+            exact: r.map(|r| r.exact),
+            approx: r.map(|r| r.approx),
         })
-    }
+    };
+    let rest = RestitutionReport {
+        clip: c.clip,
+        gamma_n: g,
+        grain_grain: pair(0.5 * MASS)?,
+        grain_obstacle: pair(MASS)?,
+    };
+    let nu = (m.upstream_samples > 0).then(|| m.upstream_fraction_sum / m.upstream_samples as f64);
+    let mut warnings = crate::sanity::before(cfg);
+    warnings.extend(crate::sanity::after(cfg, &m.diagnostics));
+    let ad = arc_report(&m.arcs.ad, m.steps);
+    let ac = arc_report(&m.arcs.ac, m.steps);
+    let opt_ratio = |a: Option<f64>, b: Option<f64>| a.zip(b).and_then(|(a, b)| ratio(a, b));
+    let d = &m.diagnostics;
+    let particle_steps = state.step * state.p.len() as u64;
+    Ok(Summary {
+        lift: comp(1),
+        drag: comp(0),
+        lift_normal: comp(3),
+        lift_tangential: comp(5),
+        drag_normal: comp(2),
+        drag_tangential: comp(4),
+        upstream_area_fraction: nu,
+        restitution: rest,
+        arcs: Arcs {
+            AD: ad,
+            AC: ac,
+            ratio_AD_AC: ArcRatios {
+                contacts: ratio(ad.contacts as f64, ac.contacts as f64),
+                mean_vx: opt_ratio(ad.mean_vx, ac.mean_vx),
+                mean_vy: opt_ratio(ad.mean_vy, ac.mean_vy),
+            },
+        },
+        coulomb_fraction: ratio(d.sliding_contacts as f64, d.obstacle_contacts as f64),
+        coulomb_fraction_contacts: ratio(m.events.sliding as f64, m.events.contacts as f64),
+        obstacle_contact_events: m.events.contacts,
+        sliding_contact_events: m.events.sliding,
+        diagnostics: *d,
+        perf: Perf {
+            particle_steps,
+            wall_seconds,
+            ns_per_particle_step: if particle_steps > 0 {
+                wall_seconds * 1e9 / particle_steps as f64
+            } else {
+                0.0
+            },
+            active_fraction,
+        },
+        steps: state.step,
+        measured_steps: m.steps,
+        interrupted,
+        valid: crate::sanity::valid(&warnings),
+        warnings,
+        config: cfg.resolved(),
+    })
 }
