@@ -3,7 +3,7 @@
 //! A contact begins at the first step a grain touches the obstacle; its impact speed is the
 //! grain's velocity along the inward normal then. The observer keeps, itself, the set of
 //! grains touching at the last step (the engine passes every contact of every step,
-//! [`granlift::engine::measure::observe`]), so a downstream crate adds this measurement without
+//! [`granlift::engine::Observer`]), so a downstream crate adds this measurement without
 //! touching the engine. In the dilute theory every grain arrives at the stream speed U, so
 //! the normal speeds of a dilute stream lie between 0 and U (spread by the thermal speed fU);
 //! the shock in front of the obstacle slows most grains well below it.

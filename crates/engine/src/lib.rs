@@ -48,9 +48,8 @@
 //! A pure function of its [`Config`] (seed included): [`Simulation::new`] places the grains,
 //! [`Simulation::step`] advances one time step, [`Simulation::run`] does the thermalization and
 //! measurement phases and [`Simulation::summary`] reduces the accumulators. State lives in flat
-//! arrays ([`Particles`]); the neighbour search is a Verlet list with a skin ([`neighbors`]),
-//! built in O(N) from a cell list ([`neighbors::cells`]) and rebuilt only when a grain has moved half the
-//! skin; no allocation per step. There is no global state and nothing
+//! arrays ([`Particles`]); the neighbour search is a Verlet list with a skin, built in O(N)
+//! from a cell list and rebuilt only when a grain has moved half the skin (docs/model.md); no allocation per step. There is no global state and nothing
 //! here prints.
 //!
 //! # Layout
@@ -108,12 +107,12 @@ mod checkpoint;
 pub mod collide;
 pub mod config;
 pub mod measure;
-pub mod neighbors;
+mod neighbors;
 pub mod sanity;
-pub mod scene;
-pub mod sim;
-pub mod state;
-pub mod stepping;
+mod scene;
+mod sim;
+mod state;
+mod stepping;
 mod summary;
 
 pub use checkpoint::{

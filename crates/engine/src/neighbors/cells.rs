@@ -71,11 +71,6 @@ impl CellList {
         }
     }
 
-    /// Number of cells along x and y.
-    pub fn dims(&self) -> (usize, usize) {
-        (self.nx, self.ny)
-    }
-
     /// Rebuilds the list for the current positions (no allocation).
     pub fn build(&mut self, x: &[f64], y: &[f64]) {
         let g = self.geometry();

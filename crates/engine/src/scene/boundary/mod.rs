@@ -38,7 +38,9 @@ use wide::{f64x4, CmpGe, CmpLt};
 /// A boundary of the box along one axis (module docs): its behaviour as associated constants
 /// and functions, so that the loops generic over it are compiled for it.
 pub trait Boundary: Copy + Send + Sync + 'static {
-    /// The configuration's name of it (`flow.boundary_x` or `flow.boundary_y`).
+    /// The configuration's name of it (`flow.boundary_x` or `flow.boundary_y`); the engine
+    /// reads it only in its tests' messages.
+    #[cfg_attr(not(test), allow(dead_code))]
     const NAME: &'static str;
     /// Periodic: the drift wraps a grain that crosses one edge round to the other, and
     /// separations across it are taken by the minimum image (grains touch across it).
