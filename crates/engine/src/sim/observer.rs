@@ -40,6 +40,32 @@
 //! recorded, a grain's force is the sum of its pair records (`+f` as `i`, `−f` as `j`), its
 //! wall records and the opposite of its obstacle record's force, to rounding (tested).
 //!
+//! **Thermalisation.** Observers are called on every step of a run, thermalisation included
+//! ([`Simulation::is_measuring`] tells the phases apart; a run switches it on after
+//! `run.thermal_steps`). An observer that counts contacts as *events* (a contact from the
+//! first step a grain touches to the last) must decide what a contact in progress when
+//! measurement starts is. The engine's [`ContactEvents`] counts it as a new contact: it
+//! forgets the contacts of unmeasured steps, in `on_step`:
+//!
+//! ```
+//! use granlift_engine::{Observer, ObstacleContact, Simulation};
+//! # #[derive(Default)] struct Events { now: Vec<u32>, ongoing: Vec<u32>, contacts: u64 }
+//! impl Observer for Events {
+//!     fn on_obstacle_contact(&mut self, c: &ObstacleContact) {
+//!         self.now.push(c.grain);
+//!     }
+//!     fn on_step(&mut self, sim: &Simulation) {
+//!         let now = std::mem::take(&mut self.now);
+//!         if sim.is_measuring() {
+//!             self.contacts += now.iter().filter(|g| !self.ongoing.contains(g)).count() as u64;
+//!             self.ongoing = now;
+//!         } else {
+//!             self.ongoing.clear(); // thermalisation: nothing is counted, nothing carried over
+//!         }
+//!     }
+//! }
+//! ```
+//!
 //! Quantities are in the units of docs/conventions.md (d = m = 1, κ = 50000).
 
 use super::Simulation;
