@@ -436,6 +436,7 @@ impl Simulation {
         stop: &(dyn Fn() -> bool + Sync),
     ) -> Result<u64, EngineError> {
         self.advance_hooked(steps, progress, stop, &mut [], &mut [])
+            .map(|(taken, _)| taken)
     }
 
     /// Runs `steps` steps with `observers` watching each ([`Observer`]: its obstacle
@@ -469,7 +470,9 @@ impl Simulation {
 
     /// [`Simulation::advance_until`], also calling each hook at every step count that is a
     /// multiple of its interval (a hook that returns `false` stops the run too) and the
-    /// observers after every step.
+    /// observers after every step. Returns the steps taken and whether a hook or `stop` asked
+    /// to stop (also when that came at the last step: the caller must not go on to a next
+    /// phase).
     fn advance_hooked(
         &mut self,
         steps: u64,
@@ -477,7 +480,7 @@ impl Simulation {
         stop: &(dyn Fn() -> bool + Sync),
         hooks: &mut [Every<'_>],
         observers: &mut [&mut dyn Observer],
-    ) -> Result<u64, EngineError> {
+    ) -> Result<(u64, bool), EngineError> {
         use crate::measure::observe::ContactKinds;
         let kinds = observer::wanted(observers);
         self.scratch.observing = kinds.contains(ContactKinds::OBSTACLE);
@@ -502,7 +505,7 @@ impl Simulation {
         stop: &(dyn Fn() -> bool + Sync),
         hooks: &mut [Every<'_>],
         observers: &mut [&mut dyn Observer],
-    ) -> Result<u64, EngineError> {
+    ) -> Result<(u64, bool), EngineError> {
         let pool = self.scratch.pool.clone();
         let mut done = 0;
         while done < steps {
@@ -529,11 +532,13 @@ impl Simulation {
             for h in hooks.iter_mut() {
                 go_on &= h.at(self);
             }
-            if !go_on || taken < k || (done < steps && stop()) {
-                break;
+            // Fewer than `k` steps: `stop` said so within the block. After the last step of
+            // all, `stop` is asked too, so that a stop there is not carried into the next phase.
+            if !go_on || taken < k || stop() {
+                return Ok((done, true));
             }
         }
-        Ok(done)
+        Ok((done, false))
     }
 
     /// Up to `k` steps, fewer if `stop()` says so after one; the number taken.
@@ -682,13 +687,16 @@ impl Simulation {
         }
         if !stopped && thermal_left > 0 {
             self.set_measuring(false);
-            stopped =
-                self.advance_hooked(thermal_left, progress, stop, hooks, observers)? < thermal_left;
+            stopped = self
+                .advance_hooked(thermal_left, progress, stop, hooks, observers)?
+                .1;
         }
         if !stopped && measure_left > 0 {
             self.set_measuring(true);
-            stopped =
-                self.advance_hooked(measure_left, progress, stop, hooks, observers)? < measure_left;
+            let (taken, halted) =
+                self.advance_hooked(measure_left, progress, stop, hooks, observers)?;
+            // A stop asked after the last measured step stops nothing: the run is complete.
+            stopped = halted && taken < measure_left;
         }
         self.set_measuring(false);
         self.stopped_early = stopped;
@@ -700,6 +708,41 @@ impl Simulation {
 mod tests {
     use super::*;
     use crate::config::{BoundaryX, BoundaryY};
+
+    /// A stop asked exactly at the last thermalisation step (by a hook returning `false`, or
+    /// by `stop`) stops the run there: no measured step follows, and the run says it stopped.
+    #[test]
+    fn a_stop_at_the_end_of_thermalisation_is_honoured() {
+        for by_hook in [true, false] {
+            let mut cfg = Config::small();
+            (cfg.run.thermal_steps, cfg.run.measure_steps) = (300, 600);
+            let mut sim = Simulation::new(cfg).unwrap();
+            let asked = std::sync::atomic::AtomicBool::new(false);
+            let mut hook = |s: &Simulation| {
+                if s.steps() == 300 {
+                    asked.store(true, std::sync::atomic::Ordering::Relaxed);
+                }
+                !(by_hook && s.steps() == 300)
+            };
+            let stop = || !by_hook && asked.load(std::sync::atomic::Ordering::Relaxed);
+            let (_, stopped) = sim
+                .run_with(
+                    &mut |_| {},
+                    &stop,
+                    &mut [Every {
+                        every: 100,
+                        call: &mut hook,
+                    }],
+                )
+                .unwrap();
+            assert!(stopped, "by_hook {by_hook}");
+            assert_eq!(
+                (sim.steps(), sim.measurements().steps),
+                (300, 0),
+                "by_hook {by_hook}"
+            );
+        }
+    }
 
     /// A grain with nothing to touch flies straight: its velocity and spin keep their bits
     /// and its position after n steps is x₀ + n v Δt (wrapped into the periodic box), the
