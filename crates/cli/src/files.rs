@@ -100,6 +100,49 @@ pub fn publish_dir(tmp: &Path, dir: &Path) -> anyhow::Result<()> {
     sync_dir(parent_of(dir))
 }
 
+/// Checks, before any work, that the existing empty directory `dir` can be replaced by a
+/// directory built beside it, and returns the path to build for: a symbolic link is followed
+/// (the results go into the directory it names); the current directory and its ancestors,
+/// and a directory that cannot be renamed over (a mount point, a parent that cannot be
+/// written), are refused with what to give instead. The test is the real thing: an empty
+/// directory made beside `dir` is renamed over it, so `dir` is then that directory, still
+/// empty.
+pub fn replaceable_dir(dir: &Path) -> anyhow::Result<PathBuf> {
+    let real = std::fs::canonicalize(dir)
+        .with_context(|| format!("cannot resolve output directory {}", dir.display()))?;
+    let here = std::env::current_dir().context("cannot find the current directory")?;
+    let here = std::fs::canonicalize(&here).unwrap_or(here);
+    if here.starts_with(&real) {
+        bail!(
+            "output directory {} is the current directory or holds it: give a new directory inside it, e.g. --out {}",
+            dir.display(),
+            dir.join("run").display()
+        );
+    }
+    let name = real
+        .file_name()
+        .with_context(|| format!("output directory {} has no name", dir.display()))?;
+    let probe = parent_of(&real).join(format!(
+        ".{}.probe-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir(&probe);
+    let refused = |e: std::io::Error| {
+        anyhow::anyhow!(
+            "output directory {} cannot be replaced by the run's directory ({e}; a mount point, or a parent that cannot be written?): give a new directory inside it, e.g. --out {}",
+            dir.display(),
+            dir.join("run").display()
+        )
+    };
+    std::fs::create_dir(&probe).map_err(refused)?;
+    if let Err(e) = std::fs::rename(&probe, &real) {
+        let _ = std::fs::remove_dir(&probe);
+        return Err(refused(e));
+    }
+    Ok(real)
+}
+
 /// The hidden temporary sibling in which `dir` is built: `.NAME.partial-PID`.
 pub fn partial_sibling(dir: &Path) -> anyhow::Result<PathBuf> {
     let name = dir
@@ -161,14 +204,25 @@ pub fn replace_dir(dir: &Path, files: &[(String, String)]) -> anyhow::Result<()>
     ));
     let _ = std::fs::remove_dir_all(&fresh);
     write_dir(&fresh, files)?;
+    let swapped = swap_in(dir, &fresh);
+    if swapped.is_err() {
+        let _ = std::fs::remove_dir_all(&fresh);
+    }
+    swapped
+}
+
+/// Moves `dir` aside, `fresh` into its place, and removes the old one.
+fn swap_in(dir: &Path, fresh: &Path) -> anyhow::Result<()> {
     let old = parent_of(dir).join(format!(
         ".{}.old-{}",
         dir.file_name().unwrap_or_default().to_string_lossy(),
         std::process::id()
     ));
     std::fs::rename(dir, &old).with_context(|| format!("cannot move {} aside", dir.display()))?;
-    std::fs::rename(&fresh, dir)
-        .with_context(|| format!("cannot move output to {}", dir.display()))?;
+    if let Err(e) = std::fs::rename(fresh, dir) {
+        let _ = std::fs::rename(&old, dir);
+        return Err(e).with_context(|| format!("cannot move output to {}", dir.display()));
+    }
     sync_dir(parent_of(dir))?;
     std::fs::remove_dir_all(&old)
         .with_context(|| format!("cannot remove the old {}", old.display()))

@@ -4,6 +4,63 @@
 //! is a thin layer over the library crates. `main` converts the raw flags into validated
 //! library inputs before any work starts (ripgrep's `main → run` pattern).
 
+#[macro_use]
+mod out {
+    //! Printing that survives closed pipes and vanished terminals (docs/cli.md, "Exit
+    //! status"). `println!`/`print!` and `eprintln!` are shadowed crate-wide by the macros
+    //! here: a write to standard output that finds the pipe closed (EPIPE: `granlift theory
+    //! | head -1`) ends the program quietly as a killed-by-SIGPIPE process does (status 141
+    //! in a shell); any other failure writing standard output is an error; a write to
+    //! standard error that fails is dropped, so that a run or a sweep whose terminal or log
+    //! reader went away goes on, with its exit status unchanged.
+
+    use std::io::Write;
+
+    /// Writes to standard output; on a closed pipe, ends the program as SIGPIPE does.
+    pub fn stdout(args: std::fmt::Arguments<'_>, newline: bool) {
+        let mut o = std::io::stdout().lock();
+        let r = o
+            .write_fmt(args)
+            .and_then(|()| if newline { o.write_all(b"\n") } else { Ok(()) })
+            .and_then(|()| o.flush());
+        match r {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::BrokenPipe => closed_pipe(),
+            Err(e) => {
+                stderr(format_args!(
+                    "granlift: error: cannot write to standard output: {e}"
+                ));
+                std::process::exit(2);
+            }
+        }
+    }
+
+    /// Ends the program as a process killed by SIGPIPE (the conventional end of a
+    /// producer whose reader went away), or with 141 where that cannot be emulated.
+    pub fn closed_pipe() -> ! {
+        let _ = signal_hook::low_level::emulate_default_handler(signal_hook::consts::SIGPIPE);
+        std::process::exit(141)
+    }
+
+    /// Writes one line to standard error, dropping it if that fails.
+    pub fn stderr(args: std::fmt::Arguments<'_>) {
+        let mut e = std::io::stderr().lock();
+        let _ = e.write_fmt(args).and_then(|()| e.write_all(b"\n"));
+    }
+
+    macro_rules! println {
+        () => { $crate::out::stdout(format_args!(""), true) };
+        ($($t:tt)*) => { $crate::out::stdout(format_args!($($t)*), true) };
+    }
+    macro_rules! print {
+        ($($t:tt)*) => { $crate::out::stdout(format_args!($($t)*), false) };
+    }
+    macro_rules! eprintln {
+        () => { $crate::out::stderr(format_args!("")) };
+        ($($t:tt)*) => { $crate::out::stderr(format_args!($($t)*)) };
+    }
+}
+
 mod cmd;
 mod csv;
 mod export;
@@ -68,6 +125,13 @@ fn run() -> anyhow::Result<ExitCode> {
 }
 
 fn main() -> ExitCode {
+    // A write past a file size limit (`ulimit -f`) must fail with EFBIG, to be reported and
+    // leave a resumable run, not kill the process (SIGXFSZ's default): a handler that only
+    // sets a flag stands in for ignoring it.
+    let _ = signal_hook::flag::register(
+        signal_hook::consts::SIGXFSZ,
+        std::sync::Arc::new(std::sync::atomic::AtomicBool::new(false)),
+    );
     match run() {
         Ok(code) => code,
         Err(err) => {

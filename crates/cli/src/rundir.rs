@@ -18,8 +18,7 @@ use std::path::Path;
 /// The checkpoint file of a run directory being built.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
-/// What `checkpoint.bin` holds: the engine's checkpoint (first, so that a checkpoint of
-/// another format says so by the engine's error), how far the frames had got, the wall time
+/// What `checkpoint.bin` holds inside its envelope ([`seal`]): the engine's checkpoint, how far the frames had got, the wall time
 /// spent so far and the run's output switches (which the engine does not know), the latter as
 /// JSON text of `[output]`, so that a switch added later reads as its default.
 #[derive(Serialize, Deserialize)]
@@ -28,6 +27,65 @@ struct RunCheckpoint {
     frames: Option<(Vec<(f64, String)>, u64)>,
     wall_seconds: f64,
     output: String,
+}
+
+/// The first bytes of a run's `checkpoint.bin` (docs/outputs.md, "Checkpoints").
+const RUN_MAGIC: [u8; 8] = *b"GLRUNCK\n";
+/// The layout of the run checkpoint's envelope; a later one must still read this one.
+const RUN_VERSION: u32 = 1;
+/// Magic, version, payload length, CRC-32C of the payload.
+const RUN_HEADER: usize = 8 + 4 + 8 + 4;
+
+/// Wraps the postcard payload of a [`RunCheckpoint`] in its envelope: magic, version, length
+/// and CRC-32C (Castagnoli) of the payload, all little-endian, so that any damage to the
+/// file, the frames' position and the output switches included, is found before anything
+/// is decoded.
+fn seal(payload: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(RUN_HEADER + payload.len());
+    out.extend_from_slice(&RUN_MAGIC);
+    out.extend_from_slice(&RUN_VERSION.to_le_bytes());
+    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
+    out.extend_from_slice(&crc32c::crc32c(payload).to_le_bytes());
+    out.extend_from_slice(payload);
+    out
+}
+
+/// The payload of a sealed checkpoint, or why the file cannot be trusted (naming `path` and
+/// what to do).
+fn unseal<'a>(bytes: &'a [u8], path: &Path) -> anyhow::Result<&'a [u8]> {
+    let what = |why: &str| {
+        anyhow::anyhow!(
+            "{} is damaged ({why}): it cannot be resumed; start the run again, or restore the file from a copy",
+            path.display()
+        )
+    };
+    if bytes.len() < RUN_HEADER || bytes[..8] != RUN_MAGIC {
+        return Err(what(
+            "not a granlift run checkpoint: wrong magic (one written before checkpoints carried a checksum is not read)",
+        ));
+    }
+    let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap_or([0; 4]));
+    let version = word(8);
+    if version != RUN_VERSION {
+        return Err(what(&format!(
+            "envelope version {version}, this granlift reads {RUN_VERSION}"
+        )));
+    }
+    let len = u64::from_le_bytes(bytes[12..20].try_into().unwrap_or([0; 8]));
+    let payload = &bytes[RUN_HEADER..];
+    if len != payload.len() as u64 {
+        return Err(what(&format!(
+            "length {len} recorded, {} bytes present: truncated or extended",
+            payload.len()
+        )));
+    }
+    let (want, got) = (word(20), crc32c::crc32c(payload));
+    if want != got {
+        return Err(what(&format!(
+            "checksum mismatch: CRC-32C {got:08x}, {want:08x} recorded"
+        )));
+    }
+    Ok(payload)
 }
 
 /// Where a resumed run stands: its simulation, its output switches, its frames so far and its
@@ -41,9 +99,10 @@ pub struct Resumed {
     wall_seconds: f64,
 }
 
-/// Reads `dir/checkpoint.bin`, if there is one. The engine's part is read first: a damaged
-/// or foreign checkpoint is refused with the engine's error naming what failed (the magic, the
-/// format version, the checksum...).
+/// Reads `dir/checkpoint.bin`, if there is one. Its envelope is checked first (magic,
+/// version, length, CRC-32C over the whole payload): a damaged or foreign file is refused
+/// with an error naming it, before anything is decoded; then the engine's part is read, with
+/// its own checks (format version, checksum...).
 pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     let path = dir.join(CHECKPOINT);
     if !path.exists() {
@@ -52,11 +111,11 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     // A kill -9 during an atomic write (a frame, the checkpoint) leaves its temporary file.
     crate::files::remove_stale_temps(dir)?;
     let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
+    let payload = unseal(&bytes, &path)?;
     let damaged = || format!("{} is damaged or truncated", path.display());
-    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(&bytes).with_context(damaged)?;
-    let sim =
-        Simulation::from_checkpoint(&engine).with_context(|| format!("in {}", path.display()))?;
-    let ck: RunCheckpoint = postcard::from_bytes(&bytes).with_context(damaged)?;
+    let ck: RunCheckpoint = postcard::from_bytes(payload).with_context(damaged)?;
+    let sim = Simulation::from_checkpoint(&ck.engine)
+        .with_context(|| format!("in {}", path.display()))?;
     let output = serde_json::from_str(&ck.output)
         .with_context(|| format!("the output switches in {}", path.display()))?;
     Ok(Some(Resumed {
@@ -84,7 +143,17 @@ fn write_checkpoint(
         output: serde_json::to_string(output).context("encoding the output switches")?,
     };
     let bytes = postcard::to_allocvec(&ck).context("encoding the checkpoint")?;
-    write_atomic(&dir.join(CHECKPOINT), &bytes)
+    write_atomic(&dir.join(CHECKPOINT), &seal(&bytes))
+}
+
+/// Removes the checkpoint of a finished run whose files are all in `dir`, durably.
+pub fn remove_checkpoint(dir: &Path) -> anyhow::Result<()> {
+    let ck = dir.join(CHECKPOINT);
+    match std::fs::remove_file(&ck) {
+        Ok(()) => crate::files::sync_dir(dir),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
+        Err(e) => Err(e).with_context(|| format!("cannot remove {}", ck.display())),
+    }
 }
 
 /// How often (steps) a run's diagnostics are checked while it goes: cheap (a few
@@ -94,8 +163,9 @@ pub const SANITY_EVERY: u64 = 10_000;
 /// Runs `sim` (new, with its output switches, or `resumed` from a checkpoint) to the end of
 /// its configuration or until
 /// `stop()`, writing into `dir` as it goes its frames (`output.frames_every`) and its
-/// checkpoint (`run.checkpoint_every`, and when stopped), then its files; a finished run's
-/// checkpoint is removed. Every [`SANITY_EVERY`] steps the diagnostics so far are checked
+/// checkpoint (`run.checkpoint_every`), then the checkpoint of the state reached and its
+/// files, all durably; the checkpoint stays, for the caller to remove with
+/// [`remove_checkpoint`] once the directory is in its place. Every [`SANITY_EVERY`] steps the diagnostics so far are checked
 /// (docs/model.md, "Sanity checks") and each finding not seen before, or grown from warning to
 /// error, goes to `warn` as it happens, so that a long run does not hide its trouble until the
 /// end. Returns the summary and whether the run was stopped early.
@@ -175,12 +245,11 @@ pub fn run_into(
     }
     let wall = wall_before + began.elapsed().as_secs_f64();
     let frames = frames.into_inner();
-    if interrupted {
-        write_checkpoint(dir, (&sim, &output), frames.as_ref(), wall)
-            .context("writing the checkpoint")?;
-    } else {
-        let _ = std::fs::remove_file(dir.join(CHECKPOINT));
-    }
+    // The checkpoint of the state reached is written first, stopped or finished, and kept
+    // until every result file is durably in place: a write that fails (a full disk, a file
+    // size limit) leaves a run that `--resume` finishes with the same files.
+    write_checkpoint(dir, (&sim, &output), frames.as_ref(), wall)
+        .context("writing the checkpoint")?;
     if let Some(w) = frames {
         w.finish()?;
     }
@@ -188,6 +257,7 @@ pub fn run_into(
     for (name, contents) in run_files(&sim, &summary, &output)? {
         write_file_durable(&dir.join(name), contents.as_bytes())?;
     }
+    crate::files::sync_dir(dir)?;
     Ok((summary, interrupted))
 }
 

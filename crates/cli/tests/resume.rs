@@ -122,10 +122,11 @@ fn wait(mut c: Child) -> Option<i32> {
 }
 
 /// The step of the checkpoint in `dir`, if it has one that reads: the engine's part of
-/// `checkpoint.bin` (its first field), restored.
+/// `checkpoint.bin` (the first field of the payload after the 24-byte envelope header),
+/// restored.
 fn checkpoint_step(dir: &Path) -> Option<u64> {
     let bytes = std::fs::read(dir.join("checkpoint.bin")).ok()?;
-    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(&bytes).ok()?;
+    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(bytes.get(24..)?).ok()?;
     granlift_engine::Simulation::from_checkpoint(&engine)
         .ok()
         .map(|s| s.steps())

@@ -122,7 +122,8 @@ fn reserve_output(out: Option<&Path>) -> anyhow::Result<(PathBuf, bool)> {
             if !dir.is_dir() {
                 bail!("output {} exists and is not a directory", dir.display());
             }
-            return Ok((dir.to_path_buf(), false));
+            let dir = crate::files::replaceable_dir(dir)?;
+            return Ok((dir, false));
         }
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create output directory {}", dir.display()))?;
@@ -199,6 +200,44 @@ fn resume_source(dir: &Path) -> anyhow::Result<PathBuf> {
     })
 }
 
+/// Refuses to resume `dir` when its `checkpoint.bin` is not of the configuration its
+/// `summary.json` records (a checkpoint copied from another run, or a summary edited).
+fn check_recorded_config(dir: &Path) -> anyhow::Result<()> {
+    let summary = dir.join("summary.json");
+    if !summary.exists() {
+        return Ok(());
+    }
+    let text = std::fs::read_to_string(&summary)
+        .with_context(|| format!("cannot read {}", summary.display()))?;
+    let doc: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not JSON: restore it or remove it", summary.display()))?;
+    let Some(recorded) = doc.get("config") else {
+        bail!(
+            "{} has no `config`: restore it or remove it",
+            summary.display()
+        );
+    };
+    let ck =
+        read_checkpoint(dir)?.with_context(|| format!("no checkpoint in {}", dir.display()))?;
+    let mut want = serde_json::to_value(ck.sim.config().resolved())?;
+    if let Some(c) = want.as_object_mut() {
+        c.insert("output".into(), serde_json::to_value(&ck.output)?);
+    }
+    if let Some(d) = crate::cmd::sweep::layout::first_difference_in(
+        recorded,
+        &want,
+        "config",
+        ("in summary.json", "in the checkpoint"),
+    ) {
+        bail!(
+            "{} is not the checkpoint of the run {} records: {d}; nothing was resumed (restore the run's own checkpoint.bin, or start it again)",
+            dir.join(CHECKPOINT).display(),
+            summary.display()
+        );
+    }
+    Ok(())
+}
+
 /// Runs the subcommand.
 pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let stop = crate::interrupt::stop_signals();
@@ -206,6 +245,15 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let (out, partial, created, start): (PathBuf, PathBuf, bool, Start) = match &args.resume {
         Some(dir) => {
             let src = resume_source(dir)?;
+            // A stopped run's published results record its configuration: the checkpoint
+            // beside them must be of that configuration.
+            if src == *dir {
+                check_recorded_config(dir)?;
+            }
+            // The checkpoint is read and checked before anything moves: a refused resume
+            // leaves the directories as they were.
+            let resumed = read_checkpoint(&src)?
+                .with_context(|| format!("no checkpoint in {}", src.display()))?;
             let partial = crate::files::partial_sibling(dir)?;
             if src != partial {
                 let _ = std::fs::remove_dir_all(&partial);
@@ -219,8 +267,6 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                 std::fs::create_dir_all(dir)
                     .with_context(|| format!("cannot create {}", dir.display()))?;
             }
-            let resumed = read_checkpoint(&partial)?
-                .with_context(|| format!("no checkpoint in {}", partial.display()))?;
             eprintln!(
                 "granlift: resuming {} at step {} of {}",
                 dir.display(),
@@ -298,6 +344,10 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         )?;
         bar.finish_and_clear();
         crate::files::publish_dir(&partial, &out)?;
+        if !r.1 {
+            // Every result is in place: the finished run's checkpoint goes.
+            crate::rundir::remove_checkpoint(&out)?;
+        }
         Ok(r)
     })();
     let (summary, interrupted) = match result {
@@ -309,7 +359,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
             let physics = e.chain().any(|c| c.is::<granlift_engine::EngineError>());
             if partial.join(CHECKPOINT).exists() && !physics {
                 eprintln!(
-                    "granlift: the last checkpoint is kept in {} (granlift run --resume {})",
+                    "granlift: nothing is lost: the last checkpoint is kept in {}; once the cause is fixed (disk space, file size limit...), granlift run --resume {} finishes the run",
                     partial.display(),
                     out.display()
                 );

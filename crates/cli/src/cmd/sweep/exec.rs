@@ -173,8 +173,20 @@ impl Ctx<'_> {
             Ok((_, true)) => return Outcome::Interrupted,
             Ok((s, false)) => s,
             Err(e) => {
-                claim.abandon();
-                return self.fail(task, format!("{e:#}"));
+                // A task that could not write keeps its checkpoint, for the next `sweep run`
+                // to finish; one whose physics failed (it would fail again) leaves nothing.
+                let physics = e.chain().any(|c| c.is::<granlift_engine::EngineError>());
+                if physics || !dir.join(crate::rundir::CHECKPOINT).exists() {
+                    claim.abandon();
+                    return self.fail(task, format!("{e:#}"));
+                }
+                return self.fail(
+                    task,
+                    format!(
+                        "{e:#}; its checkpoint is kept in {}: once the cause is fixed, the same `granlift sweep run` finishes it",
+                        dir.display()
+                    ),
+                );
             }
         };
         let wall = summary.perf.wall_seconds;
@@ -231,7 +243,13 @@ impl Ctx<'_> {
                 ));
                 Outcome::Done
             }
-            Err(e) => self.fail(task, format!("{e:#}")),
+            Err(e) => self.fail(
+                task,
+                format!(
+                    "{e:#}; its results and checkpoint are kept in {}: once the cause is fixed, the same `granlift sweep run` finishes it",
+                    self.layout.partial(&task.name).display()
+                ),
+            ),
         }
     }
 }
@@ -280,7 +298,8 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
         return Ok(ExitCode::from(3));
     }
     let layout = Layout::new(&args.out);
-    layout.prepare(sweep, args.update)?;
+    // The sweep is recorded only once nothing refuses it: a refused command changes nothing.
+    let record = layout.check_record(sweep, args.update)?;
     let (mut todo, mut conflicts, mut done, mut elsewhere) = (Vec::new(), Vec::new(), 0, 0);
     for t in selected {
         match layout.state(t)? {
@@ -298,6 +317,9 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
             args.out.display(),
             conflicts.join("\n  ")
         );
+    }
+    if record {
+        layout.record(sweep)?;
     }
     let stop = crate::interrupt::stop_signals();
     let total: u64 = todo.iter().map(|t| particle_steps(t)).sum();

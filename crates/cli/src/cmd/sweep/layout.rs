@@ -146,6 +146,17 @@ pub fn first_difference(
     b: &serde_json::Value,
     path: &str,
 ) -> Option<String> {
+    first_difference_in(a, b, path, ("here", "in the sweep"))
+}
+
+/// The first place where two JSON documents differ, as a dotted path, each value followed by
+/// its label (`labels.0` for `a`'s, `labels.1` for `b`'s).
+pub fn first_difference_in(
+    a: &serde_json::Value,
+    b: &serde_json::Value,
+    path: &str,
+    labels: (&str, &str),
+) -> Option<String> {
     use serde_json::Value::Object;
     match (a, b) {
         (Object(x), Object(y)) => {
@@ -157,7 +168,7 @@ pub fn first_difference(
                 };
                 match (x.get(k), y.get(k)) {
                     (Some(u), Some(v)) => {
-                        if let Some(d) = first_difference(u, v, &p) {
+                        if let Some(d) = first_difference_in(u, v, &p, labels) {
                             return Some(d);
                         }
                     }
@@ -166,7 +177,7 @@ pub fn first_difference(
             }
             None
         }
-        _ => (a != b).then(|| format!("{path} ({a} here, {b} in the sweep)")),
+        _ => (a != b).then(|| format!("{path} ({a} {}, {b} {})", labels.0, labels.1)),
     }
 }
 
@@ -202,6 +213,16 @@ impl Layout {
     /// already holds another sweep is refused unless `update` (then the new sweep replaces
     /// the record; tasks already run stay valid where their configurations match).
     pub fn prepare(&self, sweep: &Sweep, update: bool) -> anyhow::Result<()> {
+        if self.check_record(sweep, update)? {
+            self.record(sweep)?;
+        }
+        Ok(())
+    }
+
+    /// Creates the directory for `sweep` and checks that it may record it: whether
+    /// `sweep.json` must be (re)written, an error when it holds another sweep and not
+    /// `update`. Nothing of an existing record is changed.
+    pub fn check_record(&self, sweep: &Sweep, update: bool) -> anyhow::Result<bool> {
         if self.root.exists() && !self.root.is_dir() {
             bail!("{} exists and is not a directory", self.root.display());
         }
@@ -211,7 +232,7 @@ impl Layout {
         if path.exists() {
             let held = self.read_sweep_file()?;
             if held == *sweep.file() {
-                return Ok(());
+                return Ok(false);
             }
             if !update {
                 bail!(
@@ -220,7 +241,12 @@ impl Layout {
                 );
             }
         }
-        write_atomic(&path, sweep.file().to_json().as_bytes())
+        Ok(true)
+    }
+
+    /// Records `sweep` in `sweep.json` (atomically).
+    pub fn record(&self, sweep: &Sweep) -> anyhow::Result<()> {
+        write_atomic(&self.sweep_file(), sweep.file().to_json().as_bytes())
     }
 
     /// The sweep file recorded in the directory.
@@ -274,9 +300,7 @@ impl Layout {
         }
         let partial = self.partial(&task.name);
         if partial.exists() {
-            let owner: Option<Owner> = std::fs::read_to_string(partial.join("owner.json"))
-                .ok()
-                .and_then(|t| serde_json::from_str(&t).ok());
+            let owner = owner_of(&partial);
             let beat = heartbeat_of(&partial);
             let age = now_s().saturating_sub(beat);
             let alive = owner.as_ref().is_some_and(|o| {
@@ -299,25 +323,34 @@ impl Layout {
         Ok(State::Missing)
     }
 
-    /// Takes `task` for this process: `None` when a live owner holds it already. A stale
-    /// partial directory is moved away, its checkpoint and frames carried into the new one
-    /// (so that the task resumes where it stopped), and the rest removed.
+    /// Takes `task` for this process: `None` when a live owner holds it already. The claim is
+    /// built aside (`.NAME.claim-PID-NANOS/` with `owner.json` and `heartbeat`) and renamed
+    /// to `.NAME.partial/` in one step, which fails when another process's claim is there
+    /// (never empty): no process ever sees a claim without its owner. A stale partial
+    /// directory is first moved away (only one process can), checked to still be the stale
+    /// one (else it is put back), and its checkpoint and frames carried into the new claim
+    /// (so that the task resumes where it stopped); the rest is removed.
     pub fn claim(&self, task: &Task, owner: &Owner) -> anyhow::Result<Option<Claim>> {
         let partial = self.partial(&task.name);
+        let nanos = SystemTime::now()
+            .duration_since(UNIX_EPOCH)
+            .map_or(0, |d| d.as_nanos());
         let mut stale = None;
         if partial.exists() {
             match self.state(task)? {
-                State::Stale(..) => {
+                State::Stale(seen, _) => {
                     let away = self.runs().join(format!(
-                        ".{}.stale-{}-{}",
+                        ".{}.stale-{}-{nanos}",
                         task.name,
-                        std::process::id(),
-                        SystemTime::now()
-                            .duration_since(UNIX_EPOCH)
-                            .map_or(0, |d| d.as_nanos())
+                        std::process::id()
                     ));
                     // Another process may have taken it over first: then leave it alone.
                     if std::fs::rename(&partial, &away).is_err() {
+                        return Ok(None);
+                    }
+                    if owner_of(&away) != seen {
+                        // A live claim came in between the look and the move: put it back.
+                        let _ = std::fs::rename(&away, &partial);
                         return Ok(None);
                     }
                     stale = Some(away);
@@ -325,41 +358,61 @@ impl Layout {
                 _ => return Ok(None),
             }
         }
-        match std::fs::create_dir(&partial) {
-            Ok(()) => {}
-            Err(e) if e.kind() == std::io::ErrorKind::AlreadyExists => return Ok(None),
-            Err(e) => {
-                return Err(e).with_context(|| format!("cannot create {}", partial.display()))
-            }
-        }
-        // What the stale owner got done — its checkpoint and frames — carries over; the rest
-        // of its directory goes.
-        if let Some(away) = stale {
-            for f in [
-                crate::rundir::CHECKPOINT,
-                "frames",
-                "frames.xyz",
-                "frames.pvd",
-                "obstacle.vtp",
-            ] {
-                if away.join(f).exists() {
-                    std::fs::rename(away.join(f), partial.join(f))
-                        .with_context(|| format!("cannot take over {}", away.join(f).display()))?;
+        let fresh = self.runs().join(format!(
+            ".{}.claim-{}-{nanos}",
+            task.name,
+            std::process::id()
+        ));
+        std::fs::create_dir(&fresh)
+            .with_context(|| format!("cannot create {}", fresh.display()))?;
+        let built = (|| -> anyhow::Result<()> {
+            write_file_durable(
+                &fresh.join("owner.json"),
+                (serde_json::to_string_pretty(owner)? + "\n").as_bytes(),
+            )?;
+            write_file_durable(
+                &fresh.join("heartbeat"),
+                format!("{}\n", now_s()).as_bytes(),
+            )?;
+            // What the stale owner got done — its checkpoint and frames — carries over.
+            if let Some(away) = &stale {
+                for f in [
+                    crate::rundir::CHECKPOINT,
+                    "frames",
+                    "frames.xyz",
+                    "frames.pvd",
+                    "obstacle.vtp",
+                ] {
+                    if away.join(f).exists() {
+                        std::fs::rename(away.join(f), fresh.join(f)).with_context(|| {
+                            format!("cannot take over {}", away.join(f).display())
+                        })?;
+                    }
                 }
             }
+            crate::files::sync_dir(&fresh)
+        })();
+        if let Err(e) = built {
+            let _ = std::fs::remove_dir_all(&fresh);
+            return Err(e);
+        }
+        // The rename fails when the place is taken (another claim is never empty).
+        if std::fs::rename(&fresh, &partial).is_err() {
+            let _ = std::fs::remove_dir_all(&fresh);
+            if let Some(away) = stale {
+                let _ = std::fs::remove_dir_all(away);
+            }
+            return Ok(None);
+        }
+        crate::files::sync_dir(&self.runs())?;
+        if let Some(away) = stale {
             std::fs::remove_dir_all(&away)
                 .with_context(|| format!("cannot remove {}", away.display()))?;
         }
-        let claim = Claim {
+        Ok(Some(Claim {
             dir: partial,
             last_beat: Instant::now(),
-        };
-        write_file_durable(
-            &claim.dir.join("owner.json"),
-            (serde_json::to_string_pretty(owner)? + "\n").as_bytes(),
-        )?;
-        claim.beat();
-        Ok(Some(claim))
+        }))
     }
 
     /// Records that `task` failed.
@@ -374,6 +427,13 @@ impl Layout {
     pub fn clear_failure(&self, name: &str) {
         let _ = std::fs::remove_file(self.failure(name));
     }
+}
+
+/// The owner recorded in a partial directory, if it reads.
+fn owner_of(partial: &Path) -> Option<Owner> {
+    std::fs::read_to_string(partial.join("owner.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str(&t).ok())
 }
 
 /// The heartbeat of a partial directory, Unix seconds (0 if unreadable).
@@ -418,20 +478,20 @@ impl Claim {
         &self.dir
     }
 
-    /// Writes `files` beside the run's own, and moves the directory to its final name.
+    /// Writes `files` beside the run's own, moves the directory to its final name, and only
+    /// then removes the claim's records and the run's checkpoint from it. On failure the
+    /// partial directory stays, checkpoint included: once this process is gone, the next
+    /// `sweep run` takes the task over and finishes it from there.
     pub fn publish(self, files: &[(String, String)], dir: &Path) -> anyhow::Result<()> {
-        let result = (|| {
-            std::fs::remove_file(self.dir.join("owner.json"))?;
-            std::fs::remove_file(self.dir.join("heartbeat"))?;
-            for (name, contents) in files {
-                write_file_durable(&self.dir.join(name), contents.as_bytes())?;
-            }
-            publish_dir(&self.dir, dir)
-        })();
-        if result.is_err() {
-            let _ = std::fs::remove_dir_all(&self.dir);
+        for (name, contents) in files {
+            write_file_durable(&self.dir.join(name), contents.as_bytes())?;
         }
-        result
+        publish_dir(&self.dir, dir)?;
+        for f in ["owner.json", "heartbeat"] {
+            let p = dir.join(f);
+            std::fs::remove_file(&p).with_context(|| format!("cannot remove {}", p.display()))?;
+        }
+        crate::rundir::remove_checkpoint(dir)
     }
 
     /// Gives the task up (interrupted or failed): its partial directory is removed.

@@ -35,6 +35,64 @@ pub struct MergeArgs {
     pub force: bool,
 }
 
+/// The file by which `--force` recognises a table written by `granlift sweep merge`.
+pub const MARKER: &str = ".granlift-merge";
+const MARKER_TEXT: &str =
+    "a table written by `granlift sweep merge`; `--force` replaces only directories holding this file\n";
+/// What a merge writes at the top of its table directory: all `--force` may replace.
+const TABLE_ENTRIES: [&str; 4] = [MARKER, "points.csv", "points.json", "points"];
+
+/// Refuses `--force` where it would delete what `granlift sweep merge` did not write: `out`
+/// may not exist, or be empty, or be an earlier table (its marker file and nothing but a
+/// table's entries); it may never be, or hold, an input directory or the current directory.
+fn check_replaceable(out: &std::path::Path, inputs: &[PathBuf]) -> anyhow::Result<()> {
+    if !out.exists() {
+        return Ok(());
+    }
+    let real = std::fs::canonicalize(out)
+        .with_context(|| format!("cannot resolve output directory {}", out.display()))?;
+    let here = std::env::current_dir()
+        .and_then(std::fs::canonicalize)
+        .context("cannot find the current directory")?;
+    if here.starts_with(&real) {
+        bail!(
+            "--out {} is the current directory or holds it: --force never replaces it; give a new directory, e.g. --out {}",
+            out.display(),
+            out.join("table").display()
+        );
+    }
+    for d in inputs {
+        let d = std::fs::canonicalize(d).unwrap_or_else(|_| d.clone());
+        if d.starts_with(&real) {
+            bail!(
+                "--out {} is or holds the sweep directory {} being merged: --force never replaces its input; give a new directory",
+                out.display(),
+                d.display()
+            );
+        }
+    }
+    if !crate::files::non_empty_dir(out) {
+        return Ok(());
+    }
+    if !real.join(MARKER).is_file() {
+        bail!(
+            "--out {} is not a table of `granlift sweep merge` (it has no {MARKER}): --force replaces only those; give a new directory, or remove it yourself",
+            out.display()
+        );
+    }
+    for e in std::fs::read_dir(&real).with_context(|| format!("cannot read {}", out.display()))? {
+        let name = e?.file_name();
+        if !TABLE_ENTRIES.iter().any(|t| name == *t) {
+            bail!(
+                "--out {} holds {}, which `granlift sweep merge` did not write: --force would delete it; move it away, or give a new directory",
+                out.display(),
+                real.join(&name).display()
+            );
+        }
+    }
+    Ok(())
+}
+
 /// A config value as a CSV cell.
 fn value_cell(v: &Value) -> String {
     match v {
@@ -191,9 +249,12 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
     }
     if !args.force && crate::files::non_empty_dir(&args.out) {
         bail!(
-            "output directory {} exists and is not empty (--force replaces it)",
+            "output directory {} exists and is not empty (--force replaces an earlier table of `granlift sweep merge`)",
             args.out.display()
         );
+    }
+    if args.force {
+        check_replaceable(&args.out, &args.dirs)?;
     }
     let sweep = layouts[0].read_sweep()?;
     // Each task: (directory of its run, summary), or why there is none.
@@ -338,6 +399,7 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         "failed": failed,
         "sweep": serde_json::to_value(sweep.file())?,
     });
+    files.insert(0, (MARKER.into(), MARKER_TEXT.into()));
     files.insert(0, ("points.csv".into(), csv));
     files.insert(
         1,
@@ -357,9 +419,11 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         found.iter().flatten().count(),
         args.out.display()
     );
-    Ok(if missing.is_empty() && failed.is_empty() {
-        ExitCode::SUCCESS
-    } else {
-        ExitCode::from(1)
-    })
+    Ok(
+        if missing.is_empty() && failed.is_empty() || args.allow_missing {
+            ExitCode::SUCCESS
+        } else {
+            ExitCode::from(1)
+        },
+    )
 }

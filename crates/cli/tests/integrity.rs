@@ -1,0 +1,620 @@
+//! Integrity under the faults an operator meets: a run checkpoint with a byte flipped at any
+//! of 200 seeded offsets is refused naming the file, or resumes to the identical results,
+//! never to different ones; a file size limit during the final write (SIGXFSZ not ignored by
+//! the caller) leaves a resumable run and says how to resume, and `--resume` ends with the
+//! results of the run never stopped; a symbolic link to an empty directory is written through
+//! and the current directory is refused before the first step; `sweep merge --force` never
+//! deletes its input, a directory holding other files or `.`, and replaces an earlier table;
+//! closed pipes end output quietly (SIGPIPE's status) and a vanished standard error changes
+//! neither a run's nor a sweep's exit status; several `sweep run` started together on one
+//! directory end with a complete, correct table; a refused `sweep run --update` changes
+//! nothing.
+
+use std::os::unix::process::ExitStatusExt;
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Output, Stdio};
+use std::time::{Duration, Instant};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_granlift"))
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("granlift-integrity-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn text(o: &Output) -> String {
+    format!(
+        "exit {:?}\nstdout: {}\nstderr: {}",
+        o.status.code(),
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    )
+}
+
+/// A small, short run (150 grains), with frames and a checkpoint every 200 steps.
+fn small(measure: u64) -> Vec<String> {
+    [
+        "--quiet",
+        "--set",
+        "system.n=150",
+        "--set",
+        "system.lx=28",
+        "--set",
+        "system.ly=28",
+        "--set",
+        "obstacle.a=3",
+        "--set",
+        "run.thermal_steps=300",
+        "--set",
+        &format!("run.measure_steps={measure}"),
+        "--set",
+        "run.block=500",
+        "--set",
+        "run.checkpoint_every=200",
+        "--set",
+        "output.frames_every=1000",
+    ]
+    .iter()
+    .map(|s| s.to_string())
+    .collect()
+}
+
+/// Every result file of a run directory (frames included), summary.json without its timings.
+fn results(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+                continue;
+            }
+            let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
+            let mut bytes = std::fs::read(&p).unwrap();
+            if rel == "summary.json" {
+                let mut s: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+                s.as_object_mut().unwrap().remove("perf");
+                bytes = serde_json::to_vec_pretty(&s).unwrap();
+            }
+            out.push((rel, bytes));
+        }
+    }
+    out.sort();
+    out
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+/// The step of the checkpoint in `dir`, if it has one that reads (the engine's part, after
+/// the 24-byte envelope header).
+fn checkpoint_step(dir: &Path) -> Option<u64> {
+    let bytes = std::fs::read(dir.join("checkpoint.bin")).ok()?;
+    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(bytes.get(24..)?).ok()?;
+    granlift_engine::Simulation::from_checkpoint(&engine)
+        .ok()
+        .map(|s| s.steps())
+}
+
+/// A small xorshift generator: the offsets and flips are the same on every run of the test.
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        self.0
+    }
+}
+
+/// Runs `args` under a file size limit of 50 KiB (bash counts 1024-byte blocks), the caller
+/// not ignoring SIGXFSZ (granlift must).
+fn limited(args: &[String], out: &Path) -> Output {
+    Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 50; exec '{}' run {} --out '{}'",
+            env!("CARGO_BIN_EXE_granlift"),
+            args.join(" "),
+            out.display()
+        ))
+        .output()
+        .unwrap()
+}
+
+/// The partial directory a failed run left in `dir`.
+fn partial_in(dir: &Path) -> PathBuf {
+    std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .find(|p| {
+            p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .contains(".partial-")
+        })
+        .expect("a partial directory")
+}
+
+#[test]
+fn a_damaged_checkpoint_is_refused_or_resumes_identically() {
+    let d = scratch("flips");
+    // A run stopped half-way at a known step: its frames.xyz outgrows the file size limit
+    // (12 kB a frame) at the frame of step 4000; its last checkpoint (36 kB) is kept.
+    let o = limited(&small(8000), &d.join("run"));
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let partial = partial_in(&d);
+    let step = checkpoint_step(&partial).expect("a checkpoint");
+    assert!((1000..8300).contains(&step), "checkpoint at step {step}");
+    // The stopped run, frozen: each case resumes a copy of it.
+    let frozen = d.join("frozen");
+    copy_dir(&partial, &frozen);
+    std::fs::remove_dir_all(&partial).unwrap();
+    let resume = |case: &Path| {
+        bin()
+            .args(["run", "--quiet", "--allow-unphysical", "--resume"])
+            .arg(case)
+            .output()
+            .unwrap()
+    };
+    let reference = d.join("reference");
+    copy_dir(&frozen, &reference);
+    let o = resume(&reference);
+    assert!(o.status.success(), "{}", text(&o));
+    let want = results(&reference);
+    let ck = std::fs::read(frozen.join("checkpoint.bin")).unwrap();
+    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut bad = Vec::new();
+    for k in 0..200 {
+        let at = (rng.next() % ck.len() as u64) as usize;
+        let flip = (rng.next() % 255 + 1) as u8;
+        let case = d.join(format!("case{k}"));
+        copy_dir(&frozen, &case);
+        let mut bytes = ck.clone();
+        bytes[at] ^= flip;
+        std::fs::write(case.join("checkpoint.bin"), &bytes).unwrap();
+        let o = resume(&case);
+        let err = String::from_utf8_lossy(&o.stderr).into_owned();
+        let what = format!("byte {at} of {} ^ {flip:#04x}", ck.len());
+        if o.status.success() {
+            if results(&case) != want {
+                bad.push(format!("{what}: resumed to different results"));
+            }
+        } else if !err.contains("checkpoint.bin") {
+            bad.push(format!("{what}: refused without naming the file: {err}"));
+        } else if !case.join("checkpoint.bin").exists() {
+            bad.push(format!("{what}: the refused resume moved the checkpoint"));
+        }
+        let _ = std::fs::remove_dir_all(&case);
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .contains(".partial")
+            {
+                let _ = std::fs::remove_dir_all(&p);
+            }
+        }
+    }
+    assert!(
+        bad.is_empty(),
+        "{} of 200 flips were not refused:\n{}",
+        bad.len(),
+        bad.join("\n")
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_checkpoint_of_another_configuration_is_refused() {
+    let d = scratch("mismatch");
+    // Two runs stopped by a signal publish their partial results and checkpoint; the
+    // checkpoint of one put beside the summary of the other is refused.
+    let mut stopped = Vec::new();
+    for (name, u) in [("a", "10"), ("b", "12")] {
+        let out = d.join(name);
+        let mut child = bin()
+            .arg("run")
+            .args(small(400_000))
+            .args(["--set", &format!("flow.u={u}")])
+            .arg("--out")
+            .arg(&out)
+            .spawn()
+            .unwrap();
+        let partial = d.join(format!(".{name}.partial-{}", child.id()));
+        while checkpoint_step(&partial).is_none() {
+            assert!(child.try_wait().unwrap().is_none());
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        let _ = Command::new("kill")
+            .args(["-TERM", &child.id().to_string()])
+            .status();
+        assert_eq!(child.wait().unwrap().code(), Some(143));
+        stopped.push(out);
+    }
+    std::fs::copy(
+        stopped[1].join("checkpoint.bin"),
+        stopped[0].join("checkpoint.bin"),
+    )
+    .unwrap();
+    let o = bin()
+        .args(["run", "--quiet", "--resume"])
+        .arg(&stopped[0])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("checkpoint.bin") && err.contains("flow.u"),
+        "{err}"
+    );
+    assert!(stopped[0].join("summary.json").exists(), "nothing moved");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_file_size_limit_at_the_final_write_leaves_a_resumable_run() {
+    let d = scratch("efbig");
+    // fields.csv of this run is 58 kB, over the limit; its checkpoint and frames.xyz 36 kB.
+    let mut args = small(2000);
+    args.extend(["--set".into(), "output.fields_vti=false".into()]);
+    let o = limited(&args, &d.join("out"));
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("cannot write") && err.contains("fields.csv") && err.contains("--resume"),
+        "{err}"
+    );
+    let r = bin()
+        .args(["run", "--quiet", "--resume"])
+        .arg(d.join("out"))
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", text(&r));
+    let o = bin()
+        .arg("run")
+        .args(&args)
+        .arg("--out")
+        .arg(d.join("whole"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        results(&d.join("out")) == results(&d.join("whole")),
+        "resumed results differ"
+    );
+    assert!(!d.join("out/checkpoint.bin").exists());
+    let left: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn output_paths_are_checked_before_the_first_step() {
+    let d = scratch("paths");
+    // A symbolic link to an empty directory: the results go into that directory.
+    std::fs::create_dir(d.join("target")).unwrap();
+    std::os::unix::fs::symlink("target", d.join("link")).unwrap();
+    let o = bin()
+        .arg("run")
+        .args(small(1000))
+        .arg("--out")
+        .arg(d.join("link"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(d.join("target/summary.json").exists());
+    assert!(std::fs::symlink_metadata(d.join("link"))
+        .unwrap()
+        .file_type()
+        .is_symlink());
+    // The current directory, empty, and its parent: refused at once, whatever the run's length.
+    let here = d.join("here");
+    std::fs::create_dir(&here).unwrap();
+    for out in [".", ".."] {
+        let start = Instant::now();
+        let o = bin()
+            .arg("run")
+            .args(small(1_000_000_000))
+            .args(["--out", out])
+            .current_dir(&here)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        assert!(
+            start.elapsed() < Duration::from_secs(20),
+            "not refused up front"
+        );
+        assert_eq!(
+            std::fs::read_dir(&here).unwrap().count(),
+            0,
+            "left something"
+        );
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// 2 points × 2 members of a tiny system.
+const SWEEP: &str = r#"
+seeds = 2
+[base]
+system = { n = 100, lx = 24.0, ly = 24.0, seed = 5 }
+obstacle = { a = 3.0 }
+run = { thermal_steps = 200, measure_steps = 1200, block = 300, field_every = 20 }
+[axes]
+"obstacle.phi" = [-0.5, 0.0]
+"#;
+
+fn sweep(file: &Path, out: &Path) -> Output {
+    bin()
+        .args(["sweep", "run", "--quiet", "--jobs", "1"])
+        .arg(file)
+        .arg("--out")
+        .arg(out)
+        .output()
+        .unwrap()
+}
+
+fn merge(dir: &Path, out: &Path, force: bool, cwd: &Path) -> Output {
+    let mut c = bin();
+    c.args(["sweep", "merge"])
+        .arg(dir)
+        .arg("--out")
+        .arg(out)
+        .current_dir(cwd);
+    if force {
+        c.arg("--force");
+    }
+    c.output().unwrap()
+}
+
+fn listing(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = walk(dir).into_iter().map(|(n, _)| n).collect();
+    v.sort();
+    v
+}
+
+fn walk(dir: &Path) -> Vec<(String, Vec<u8>)> {
+    let mut out = Vec::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
+            if p.is_dir() {
+                stack.push(p);
+                out.push((rel + "/", Vec::new()));
+            } else {
+                out.push((rel, std::fs::read(&p).unwrap()));
+            }
+        }
+    }
+    out.sort();
+    out
+}
+
+#[test]
+fn merge_force_deletes_only_an_earlier_table() {
+    let d = scratch("force");
+    let file = d.join("sweep.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let sw = d.join("sw");
+    let o = sweep(&file, &sw);
+    assert!(o.status.success(), "{}", text(&o));
+    std::fs::write(d.join("notes.txt"), "the user's notes\n").unwrap();
+    let before = listing(&d);
+    // Its input, a directory holding the input and other files, the current directory.
+    for (out, cwd) in [
+        (sw.clone(), d.clone()),
+        (d.clone(), d.clone()),
+        (PathBuf::from("."), d.clone()),
+        (PathBuf::from("."), sw.join("runs")),
+    ] {
+        let o = merge(&sw, &out, true, &cwd);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "--out {} in {}: {}",
+            out.display(),
+            cwd.display(),
+            text(&o)
+        );
+        assert_eq!(
+            listing(&d),
+            before,
+            "--out {} in {} changed files",
+            out.display(),
+            cwd.display()
+        );
+    }
+    // A directory of other files, and one that holds a table and another file.
+    let other = d.join("other");
+    std::fs::create_dir(&other).unwrap();
+    std::fs::write(other.join("keep.txt"), "keep\n").unwrap();
+    let o = merge(&sw, &other, true, &d);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(other.join("keep.txt").exists());
+    let table = d.join("table");
+    let o = merge(&sw, &table, false, &d);
+    assert!(o.status.success(), "{}", text(&o));
+    let first = walk(&table);
+    // An earlier table is replaced, to the same bits.
+    let o = merge(&sw, &table, true, &d);
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(walk(&table) == first);
+    std::fs::write(table.join("mine.txt"), "mine\n").unwrap();
+    let o = merge(&sw, &table, true, &d);
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("mine.txt"));
+    assert!(table.join("mine.txt").exists() && table.join("points.csv").exists());
+    let left: Vec<String> = std::fs::read_dir(&d)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.starts_with('.'))
+        .collect();
+    assert!(left.is_empty(), "left behind: {left:?}");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn sweeps_started_together_end_with_the_complete_table() {
+    let d = scratch("race");
+    let file = d.join("sweep.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let alone = d.join("alone");
+    let o = sweep(&file, &alone);
+    assert!(o.status.success(), "{}", text(&o));
+    let o = merge(&alone, &d.join("alone-table"), false, &d);
+    assert!(o.status.success(), "{}", text(&o));
+    let want = std::fs::read(d.join("alone-table/points.csv")).unwrap();
+    for round in 0..4 {
+        let out = d.join(format!("together{round}"));
+        let children: Vec<Child> = (0..4)
+            .map(|_| {
+                bin()
+                    .args(["sweep", "run", "--quiet", "--jobs", "2"])
+                    .arg(&file)
+                    .arg("--out")
+                    .arg(&out)
+                    .stdout(Stdio::null())
+                    .stderr(Stdio::piped())
+                    .spawn()
+                    .unwrap()
+            })
+            .collect();
+        for c in children {
+            let o = c.wait_with_output().unwrap();
+            assert!(o.status.success(), "round {round}: {}", text(&o));
+        }
+        assert!(
+            !out.join("failed").exists(),
+            "round {round}: false failures"
+        );
+        let table = d.join(format!("table{round}"));
+        let o = merge(&out, &table, false, &d);
+        assert!(o.status.success(), "round {round}: {}", text(&o));
+        assert!(
+            std::fs::read(table.join("points.csv")).unwrap() == want,
+            "round {round}: another table"
+        );
+        let hidden: Vec<String> = std::fs::read_dir(out.join("runs"))
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .filter(|n| n.starts_with('.'))
+            .collect();
+        assert!(hidden.is_empty(), "round {round}: left {hidden:?}");
+    }
+    // A refused `--update` changes nothing on disk: another φ for the points already run.
+    let changed = SWEEP
+        .replace("[-0.5, 0.0]", "[-0.5, 0.0, 0.5]")
+        .replace("measure_steps = 1200", "measure_steps = 1500");
+    let file2 = d.join("changed.toml");
+    std::fs::write(&file2, changed).unwrap();
+    let before = walk(&alone);
+    let o = bin()
+        .args(["sweep", "run", "--quiet", "--update"])
+        .arg(&file2)
+        .arg("--out")
+        .arg(&alone)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(
+        walk(&alone) == before,
+        "the refused --update changed the directory"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn closed_pipes_and_a_vanished_stderr() {
+    let d = scratch("pipes");
+    // Standard output closed before the first line: no panic, SIGPIPE's end.
+    for args in [vec!["theory"], vec!["theory", "--k", "0.2,0.5,0.8"]] {
+        let mut c = bin()
+            .args(&args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(c.stdout.take());
+        let o = c.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+        assert!(
+            o.status.signal() == Some(13) || o.status.code() == Some(141) || o.status.success(),
+            "{args:?}: {:?}",
+            o.status
+        );
+    }
+    // A run whose standard error has no reader: a warning, then its normal end.
+    let mut c = bin()
+        .arg("run")
+        .args(small(1000))
+        .args(["--set", "flow.u=40", "--out"])
+        .arg(d.join("run"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(c.stderr.take());
+    let s = c.wait().unwrap();
+    assert!(s.code() == Some(0) || s.code() == Some(3), "{s:?}");
+    // A sweep telling every task on a standard error without a reader.
+    let file = d.join("sweep.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let mut c = bin()
+        .args(["sweep", "run", "--jobs", "1"])
+        .arg(&file)
+        .arg("--out")
+        .arg(d.join("sw"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(c.stderr.take());
+    let s = c.wait().unwrap();
+    assert_eq!(s.code(), Some(0), "{s:?}");
+    assert_eq!(std::fs::read_dir(d.join("sw/runs")).unwrap().count(), 4);
+    // SIGHUP once the terminal is gone: 129, with the checkpoint written.
+    let mut c = bin()
+        .arg("run")
+        .args(small(400_000))
+        .arg("--out")
+        .arg(d.join("hup"))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    drop(c.stderr.take());
+    let partial = d.join(format!(".hup.partial-{}", c.id()));
+    while checkpoint_step(&partial).is_none() {
+        assert!(c.try_wait().unwrap().is_none());
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let _ = Command::new("kill")
+        .args(["-HUP", &c.id().to_string()])
+        .status();
+    assert_eq!(c.wait().unwrap().code(), Some(129));
+    assert!(d.join("hup/checkpoint.bin").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
