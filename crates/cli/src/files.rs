@@ -32,9 +32,11 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
     let name = path
         .file_name()
         .with_context(|| format!("output path {} has no file name", path.display()))?;
+    // Created 0666 less the umask, as any file the user makes (tempfile's default is 0600).
     let mut tmp = tempfile::Builder::new()
         .prefix(&format!(".{}.", name.to_string_lossy()))
         .suffix(".tmp")
+        .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666))
         .tempfile_in(dir)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     tmp.write_all(contents)
@@ -141,6 +143,23 @@ pub fn replaceable_dir(dir: &Path) -> anyhow::Result<PathBuf> {
         return Err(refused(e));
     }
     Ok(real)
+}
+
+/// Whether process `pid` of this host is alive and a granlift: a process id reused since by
+/// another program (its executable not this one, and `granlift` nowhere in its command line)
+/// does not hold a run. Where that cannot be read, a process that exists counts as alive.
+pub fn granlift_alive(pid: u32) -> bool {
+    let proc = PathBuf::from(format!("/proc/{pid}"));
+    if !proc.exists() {
+        return false;
+    }
+    let (Ok(exe), Ok(cmd)) = (
+        std::fs::read_link(proc.join("exe")),
+        std::fs::read(proc.join("cmdline")),
+    ) else {
+        return true;
+    };
+    std::env::current_exe().is_ok_and(|me| me == exe) || cmd.windows(8).any(|w| w == b"granlift")
 }
 
 /// The hidden temporary sibling in which `dir` is built: `.NAME.partial-PID`.

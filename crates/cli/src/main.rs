@@ -66,6 +66,7 @@ mod csv;
 mod export;
 mod files;
 mod interrupt;
+mod json;
 mod paper;
 mod plot;
 mod progress;

@@ -1,8 +1,8 @@
 //! Integrity under the faults an operator meets: a run checkpoint with a byte flipped at any
-//! of 200 seeded offsets is refused naming the file, or resumes to the identical results,
-//! never to different ones; a file size limit during the final write (SIGXFSZ not ignored by
+//! of 200 seeded offsets, or at any byte of its header and of what follows the engine's part,
+//! is refused naming the file, or resumes to the identical results, never to different ones; a file size limit during the final write (SIGXFSZ not ignored by
 //! the caller) leaves a resumable run and says how to resume, and `--resume` ends with the
-//! results of the run never stopped; a symbolic link to an empty directory is written through
+//! results of the run never stopped, even once its process id is another program's; a symbolic link to an empty directory is written through
 //! and the current directory is refused before the first step; `sweep merge --force` never
 //! deletes its input, a directory holding other files or `.`, and replaces an earlier table;
 //! closed pipes end output quietly (SIGPIPE's status) and a vanished standard error changes
@@ -178,10 +178,21 @@ fn a_damaged_checkpoint_is_refused_or_resumes_identically() {
     let want = results(&reference);
     let ck = std::fs::read(frozen.join("checkpoint.bin")).unwrap();
     let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    // 200 seeded offsets over the whole file, then every byte of the envelope's header and
+    // every byte after the engine's part (the frames' position, the wall time, the output
+    // switches: what the engine's own checksum does not cover).
+    let mut flips: Vec<(usize, u8)> = (0..200)
+        .map(|_| {
+            let at = (rng.next() % ck.len() as u64) as usize;
+            (at, (rng.next() % 255 + 1) as u8)
+        })
+        .collect();
+    let (engine, rest) = postcard::take_from_bytes::<Vec<u8>>(&ck[24..]).unwrap();
+    assert!(!engine.is_empty());
+    let tail = ck.len() - rest.len();
+    flips.extend((0..24).chain(tail..ck.len()).map(|at| (at, 1)));
     let mut bad = Vec::new();
-    for k in 0..200 {
-        let at = (rng.next() % ck.len() as u64) as usize;
-        let flip = (rng.next() % 255 + 1) as u8;
+    for (k, &(at, flip)) in flips.iter().enumerate() {
         let case = d.join(format!("case{k}"));
         copy_dir(&frozen, &case);
         let mut bytes = ck.clone();
@@ -213,8 +224,9 @@ fn a_damaged_checkpoint_is_refused_or_resumes_identically() {
     }
     assert!(
         bad.is_empty(),
-        "{} of 200 flips were not refused:\n{}",
+        "{} of {} flips were not refused:\n{}",
         bad.len(),
+        flips.len(),
         bad.join("\n")
     );
     let _ = std::fs::remove_dir_all(&d);
@@ -280,11 +292,21 @@ fn a_file_size_limit_at_the_final_write_leaves_a_resumable_run() {
         err.contains("cannot write") && err.contains("fields.csv") && err.contains("--resume"),
         "{err}"
     );
+    // Its process id since taken by another program (`sleep`): the partial directory is not
+    // "being run" by it.
+    let mut other = Command::new("sleep").arg("60").spawn().unwrap();
+    std::fs::rename(
+        partial_in(&d),
+        d.join(format!(".out.partial-{}", other.id())),
+    )
+    .unwrap();
     let r = bin()
         .args(["run", "--quiet", "--resume"])
         .arg(d.join("out"))
         .output()
         .unwrap();
+    let _ = other.kill();
+    let _ = other.wait();
     assert!(r.status.success(), "{}", text(&r));
     let o = bin()
         .arg("run")
@@ -420,6 +442,15 @@ fn merge_force_deletes_only_an_earlier_table() {
     let sw = d.join("sw");
     let o = sweep(&file, &sw);
     assert!(o.status.success(), "{}", text(&o));
+    // An absurd shard count is refused, not allocated.
+    let o = bin()
+        .args(["sweep", "status"])
+        .arg(&sw)
+        .args(["--shards", "1000000000000"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--shards 1000000000000 is more than"));
     std::fs::write(d.join("notes.txt"), "the user's notes\n").unwrap();
     let before = listing(&d);
     // Its input, a directory holding the input and other files, the current directory.

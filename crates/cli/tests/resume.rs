@@ -4,8 +4,8 @@
 //! (summary.json but its timings, forces.csv, fields.csv, profiles.csv, the frames); SIGINT,
 //! SIGTERM, SIGHUP and SIGUSR1 each stop a run with 128 + their number, write a checkpoint and
 //! the partial results, and the resumed run ends the same; a killed sweep task resumes from its
-//! checkpoint; two runs started in the same second get different directories; a disk that
-//! fills up leaves nothing behind.
+//! checkpoint; two runs started in the same second get different directories; a disk too
+//! full for even the checkpoint leaves nothing behind.
 
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
@@ -381,8 +381,11 @@ fn runs_started_together_get_their_own_directories() {
 #[test]
 fn a_full_disk_leaves_nothing_behind() {
     let d = scratch("full");
-    // `ulimit -f` makes every write past 400 KiB fail (EFBIG, SIGXFSZ ignored), as a full
-    // disk would: fields.csv of the default run is about 800 KB.
+    // `ulimit -f` makes every write past 400 blocks fail (EFBIG, SIGXFSZ ignored), as a full
+    // disk would: the final checkpoint of the default run, written before its results (about
+    // 450 kB), does not fit, so there is nothing to resume and nothing is left
+    // (crates/cli/tests/integrity.rs has the limit that the checkpoint fits and fields.csv
+    // does not: a resumable run).
     let o = Command::new("sh")
         .arg("-c")
         .arg(format!(
@@ -400,7 +403,7 @@ fn a_full_disk_leaves_nothing_behind() {
     );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
-        err.contains("cannot write") && err.contains(".csv"),
+        err.contains("cannot write") && err.contains("checkpoint.bin"),
         "names the file: {err}"
     );
     let left: Vec<String> = std::fs::read_dir(&d)

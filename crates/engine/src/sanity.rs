@@ -13,6 +13,8 @@
 //! | `drift_per_step` | fastest grain's travel per step, U(1 + f)Δt, over d | 0.05 | 0.2 | 0.011 |
 //! | `impact_overlap` | overlap of a head-on impact at U on the obstacle, U√(m/κ) for the linear laws (each law gives its own; a curvature-dependent one at the obstacle's most curved point), over d | 0.1 | 0.3 | 0.045 |
 //! | `contact_steps` | steps per grain–grain contact, π/√(2κ/m)/Δt (below) | 8 | — | 9.9 |
+//! | `step_resolution` | a grain's travel per step at U, U·Δt, over the rounding step of the box's largest coordinate, ε·max(L_X, L_Y) (error *below*) | — | 10³ | 4.5·10¹¹ |
+//! | `obstacle_resolution` | the obstacle's smallest length (b = k·a, a polygon's shortest edge) over d, and over its largest length (error *below*) | — | 10⁻⁶ | 8, 0.8 |
 //! | `inflow_spread` | f, the reinsertion's vertical spread over U | 0.5 | 1 | 0.1 |
 //! | `grain_overlap` | largest grain–grain overlap seen, over d | 0.1 | 0.3 | ≈ 0.03 |
 //! | `obstacle_overlap` | largest grain–obstacle overlap seen, over d | 0.1 | 0.3 | ≈ 0.05 |
@@ -145,10 +147,80 @@ pub fn before(cfg: &Config) -> Vec<Finding> {
             });
         }
     }
+    // A time step too small to move a grain: the stream's travel per step, in units of the
+    // spacing of f64 numbers at the box's largest coordinate (x + U Δt rounds back to x below
+    // one). Checked the other way round.
+    let extent = cfg.system.lx.max(cfg.system.ly);
+    let ulps = u * dt / (extent * f64::EPSILON);
+    if ulps < MIN_STEP_ULPS {
+        out.push(Finding {
+            code: "step_resolution".into(),
+            severity: Severity::Error,
+            value: ulps,
+            limit: MIN_STEP_ULPS,
+            message: format!("a grain at U moves {} d per step (U·Δt), only {} times the rounding step of its coordinates in a box of {} d: it barely moves, or not at all; raise run.dt (or flow.u)", num(u * dt), num(ulps), num(extent)),
+        });
+    }
+    if cfg.obstacle.enabled {
+        obstacle_resolution(cfg, &mut out);
+    }
     check(&mut out, "inflow_spread", f, (0.5, 1.0), |_| {
         format!("reinserted grains get vertical speeds up to {}·U, comparable to the stream: the inflow is no longer a stream along +x; lower flow.f", num(f))
     });
     out
+}
+
+/// Least travel per step of a grain at the stream speed, in rounding steps of the box's largest
+/// coordinate (`step_resolution`): below it rounding is a thousandth of every move or more.
+pub const MIN_STEP_ULPS: f64 = 1e3;
+/// Least size of the obstacle (its smallest length over d) and least aspect (its smallest
+/// length over its largest) that the geometry resolves (`obstacle_resolution`): below them the
+/// closest-point computation works on lengths near f64's rounding of the others (b² next to
+/// a², b²/a for the curvature), and the obstacle vanishes or the state turns non-finite.
+pub const MIN_OBSTACLE_SIZE: f64 = 1e-6;
+
+/// `obstacle_resolution`: an obstacle so small, or so thin for its length, that the geometry
+/// cannot resolve it, naming the keys that set its size.
+fn obstacle_resolution(cfg: &Config, out: &mut Vec<Finding>) {
+    use crate::config::ObstacleShape;
+    let o = &cfg.obstacle;
+    let (small, large, keys) = match (o.shape, &o.vertices) {
+        (ObstacleShape::Polygon, Some(v)) if v.len() >= 2 => {
+            let edge = |i: usize| {
+                let (p, q) = (v[i], v[(i + 1) % v.len()]);
+                (p[0] - q[0]).hypot(p[1] - q[1])
+            };
+            let shortest = (0..v.len()).map(edge).fold(f64::INFINITY, f64::min);
+            let widest = v
+                .iter()
+                .flat_map(|p| v.iter().map(move |q| (p[0] - q[0]).hypot(p[1] - q[1])))
+                .fold(0.0, f64::max);
+            (shortest, widest, "obstacle.vertices")
+        }
+        _ => (
+            o.a * o.k.min(1.0),
+            o.a * o.k.max(1.0),
+            "obstacle.a and obstacle.k",
+        ),
+    };
+    let aspect = small / large;
+    if !(small >= MIN_OBSTACLE_SIZE && aspect >= MIN_OBSTACLE_SIZE) {
+        let (value, what) = if small < MIN_OBSTACLE_SIZE {
+            (small, format!("its smallest length is {} d", num(small)))
+        } else {
+            (
+                aspect,
+                format!("its smallest length is {} of its largest", num(aspect)),
+            )
+        };
+        out.push(Finding {
+            code: "obstacle_resolution".into(),
+            severity: Severity::Error,
+            value,
+            limit: MIN_OBSTACLE_SIZE,
+            message: format!("the obstacle is too small or too thin for the geometry to resolve ({what}, limit {}): grains would miss it or the state turn non-finite; raise {keys}", num(MIN_OBSTACLE_SIZE)),
+        });
+    }
 }
 
 /// The checks of a finished (or stopped) run of `cfg`, from its diagnostics.

@@ -223,10 +223,11 @@ fn members(seeds: &Value, place: &str) -> Result<Vec<u64>, SweepError> {
                 return Err(bad("the list of members is empty"));
             }
             let mut out = Vec::with_capacity(list.len());
+            let mut seen = std::collections::HashSet::with_capacity(list.len());
             for v in list {
                 match v.as_u64() {
                     Some(m) if m >= 1 => {
-                        if out.contains(&m) {
+                        if !seen.insert(m) {
                             return Err(bad(&format!("member {m} is listed twice")));
                         }
                         out.push(m);

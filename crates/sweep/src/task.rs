@@ -231,6 +231,9 @@ fn grid_points(
     let count: usize = axes.iter().map(|a| a.values.len()).product();
     let mut points: Vec<Point> = Vec::with_capacity(count);
     let mut configs = Vec::with_capacity(count);
+    // Names seen so far, to their point: a lookup, not a scan (planning stays linear).
+    let mut named: std::collections::HashMap<String, usize> =
+        std::collections::HashMap::with_capacity(count);
     for p in 0..count {
         let mut params = Vec::with_capacity(keys.len());
         let mut rest = p;
@@ -278,7 +281,7 @@ fn grid_points(
             place: place(),
             source: source.into(),
         })?;
-        if let Some(q) = points.iter().position(|o| o.name == name) {
+        if let Some(&q) = named.get(&name) {
             return Err(SweepError::Invalid {
                 key: "axes".into(),
                 reason: format!(
@@ -286,6 +289,7 @@ fn grid_points(
                 ),
             });
         }
+        named.insert(name.clone(), points.len());
         points.push(Point {
             index: *index,
             name,

@@ -573,6 +573,32 @@ impl Points {
             .filter(|h| *h != "grid")
             .cloned()
             .collect();
+        // Every row whole, every statistic (the columns from `n_runs` on, the point's name
+        // aside) a finite number or empty (no data): a damaged table is named, not plotted
+        // with rows missing.
+        let file = table.join("points.csv");
+        for (k, r) in rows.iter().enumerate() {
+            let line = k + 2;
+            if r.len() != header.len() {
+                bail!(
+                    "{} line {line} has {} cells, the header {}: the table is damaged; merge it again (granlift sweep merge ... --force)",
+                    file.display(),
+                    r.len(),
+                    header.len()
+                );
+            }
+            for (cell, name) in r.iter().zip(&header).skip(n) {
+                if name != "point"
+                    && !cell.is_empty()
+                    && !cell.parse::<f64>().is_ok_and(f64::is_finite)
+                {
+                    bail!(
+                        "{} line {line}, column `{name}`: `{cell}` is not a finite number: the table is damaged; merge it again (granlift sweep merge ... --force)",
+                        file.display()
+                    );
+                }
+            }
+        }
         Ok(Self { header, rows, axes })
     }
 
@@ -776,6 +802,22 @@ fn write(
     Ok(())
 }
 
+/// Refuses a chart with nothing to draw (a header-only file, cells all empty), naming
+/// where the data should have come from.
+fn with_data(ch: Chart, source: &Path) -> anyhow::Result<Chart> {
+    let any = ch
+        .series
+        .iter()
+        .any(|s| s.points.iter().any(|p| p.0.is_finite() && p.1.is_finite()));
+    if !any {
+        bail!(
+            "nothing to plot: {} has no data rows (a run without measured steps, or no point with data)",
+            source.display()
+        );
+    }
+    Ok(ch)
+}
+
 /// Runs the subcommand.
 pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
     match &args.kind {
@@ -808,6 +850,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
                 Some("theory_lift"),
                 "Lift on the obstacle (± one standard error across runs; theory at the measured ν)",
             )?;
+            let ch = with_data(ch, &a.table.join("points.csv"))?;
             write(&ch, a.out.as_deref(), a.table.join("plot-lift"), a.force)?;
         }
         Kind::Field(a) => {
@@ -824,7 +867,10 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
         Kind::Profiles(a) => {
-            let ch = profile_chart(&a.out.dir, a.quantity)?;
+            let ch = with_data(
+                profile_chart(&a.out.dir, a.quantity)?,
+                &a.out.dir.join("profiles.csv"),
+            )?;
             let q = a
                 .quantity
                 .to_possible_value()
@@ -846,7 +892,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
         Kind::Forces(a) => {
-            let ch = forces_chart(&a.dir)?;
+            let ch = with_data(forces_chart(&a.dir)?, &a.dir.join("forces.csv"))?;
             write(&ch, a.out.as_deref(), a.dir.join("plot-forces"), a.force)?;
         }
         Kind::Paper(a) => {

@@ -62,7 +62,7 @@ pub struct ReproduceArgs {
     #[arg(long, value_name = "DIR", required_unless_present = "print")]
     out: Option<PathBuf>,
     /// Runs at once, each on one thread [default: the number of cores].
-    #[arg(long, value_name = "J")]
+    #[arg(long, value_name = "J", allow_hyphen_values = true)]
     jobs: Option<usize>,
     /// Only the tasks of shard I of N; the figures are drawn by the run that finds every
     /// task done.

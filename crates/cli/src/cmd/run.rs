@@ -68,10 +68,10 @@ pub fn load_config(path: Option<&Path>, sets: &[String]) -> anyhow::Result<RunFi
                 .extension()
                 .is_some_and(|e| e.eq_ignore_ascii_case("json"));
             if is_json {
-                serde_json::from_str(&text)
+                crate::json::object(&text)
                     .with_context(|| format!("config {} is not valid JSON", p.display()))?
             } else {
-                let t: toml::Value = toml::from_str(&text)
+                let t: toml::Value = toml::from_str(crate::json::without_bom(&text))
                     .with_context(|| format!("config {} is not valid TOML", p.display()))?;
                 granlift_runfile::toml_tree(t)?
             }
@@ -185,7 +185,7 @@ fn resume_source(dir: &Path) -> anyhow::Result<PathBuf> {
         }
         if pid
             .parse::<u32>()
-            .is_ok_and(|p| p != std::process::id() && Path::new(&format!("/proc/{p}")).exists())
+            .is_ok_and(|p| p != std::process::id() && crate::files::granlift_alive(p))
         {
             bail!("{} is being run by process {pid}", dir.display());
         }

@@ -43,13 +43,18 @@ pub struct ExecOptions {
     #[arg(long, value_name = "DIR")]
     pub out: PathBuf,
     /// Runs at once in this process, each on one thread [default: the number of cores].
-    #[arg(long, value_name = "J")]
+    #[arg(long, value_name = "J", allow_hyphen_values = true)]
     pub jobs: Option<usize>,
     /// Only the tasks of shard I of N (1 <= I <= N): those whose id modulo N is I - 1.
-    #[arg(long, value_name = "I/N", conflicts_with = "task")]
+    #[arg(
+        long,
+        value_name = "I/N",
+        conflicts_with = "task",
+        allow_hyphen_values = true
+    )]
     pub shard: Option<Shard>,
     /// Only task K (its id in `granlift sweep plan`).
-    #[arg(long, value_name = "K")]
+    #[arg(long, value_name = "K", allow_hyphen_values = true)]
     pub task: Option<usize>,
     /// Record this sweep in DIR even if DIR holds another one (tasks already run are kept
     /// where their configurations match; a finished task that differs is still an error).

@@ -276,8 +276,13 @@ impl Layout {
         }
         let text = std::fs::read_to_string(&path)
             .with_context(|| format!("cannot read {}", path.display()))?;
-        let v = serde_json::from_str(&text)
-            .with_context(|| format!("{} is not JSON", path.display()))?;
+        let v = serde_json::from_str(&text).with_context(|| {
+            format!(
+                "{} is not JSON (damaged?): remove the directory {} and the next `granlift sweep run` runs the task again",
+                path.display(),
+                self.run_dir(name).display()
+            )
+        })?;
         Ok(Some(v))
     }
 
@@ -303,9 +308,9 @@ impl Layout {
             let owner = owner_of(&partial);
             let beat = heartbeat_of(&partial);
             let age = now_s().saturating_sub(beat);
-            let alive = owner.as_ref().is_some_and(|o| {
-                o.host != host_name() || Path::new(&format!("/proc/{}", o.pid)).exists()
-            });
+            let alive = owner
+                .as_ref()
+                .is_some_and(|o| o.host != host_name() || crate::files::granlift_alive(o.pid));
             return Ok(match owner {
                 Some(o) if alive && age < STALE_AFTER_S => State::Running(o, age),
                 o => State::Stale(o, age),
@@ -409,10 +414,17 @@ impl Layout {
             std::fs::remove_dir_all(&away)
                 .with_context(|| format!("cannot remove {}", away.display()))?;
         }
-        Ok(Some(Claim {
+        let claim = Claim {
             dir: partial,
             last_beat: Instant::now(),
-        }))
+        };
+        // Another process may have run and published the task since this one looked: its
+        // claim was gone, and the task is done.
+        if self.run_dir(&task.name).join("summary.json").exists() {
+            claim.abandon();
+            return Ok(None);
+        }
+        Ok(Some(claim))
     }
 
     /// Records that `task` failed.

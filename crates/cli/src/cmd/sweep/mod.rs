@@ -62,7 +62,12 @@ pub fn load_sweep(path: &Path) -> anyhow::Result<Sweep> {
     let json = path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-    Sweep::parse(&text, json).with_context(|| format!("in sweep file {}", path.display()))
+    if json {
+        crate::json::object(&text)
+            .with_context(|| format!("sweep file {} is not valid JSON", path.display()))?;
+    }
+    Sweep::parse(crate::json::without_bom(&text), json)
+        .with_context(|| format!("in sweep file {}", path.display()))
 }
 
 /// The tasks selected by `--shard` or `--task` (all when neither is given).

@@ -25,7 +25,7 @@ pub struct PlanArgs {
     #[arg(long)]
     json: bool,
     /// Runs at once to estimate for (as `sweep run --jobs`) [default: the number of cores].
-    #[arg(long, value_name = "J")]
+    #[arg(long, value_name = "J", allow_hyphen_values = true)]
     jobs: Option<usize>,
     /// Aggregate speed in ns per particle-step with J runs at once, instead of measuring it.
     #[arg(long, value_name = "NS")]

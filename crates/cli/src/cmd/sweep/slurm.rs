@@ -18,6 +18,24 @@ use granlift_sweep::Sweep;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
+/// A path as the value of an `#SBATCH` option: double-quoted where it holds white space
+/// (sbatch splits its directives at white space outside quotes); a path with a double quote
+/// or a line break cannot be written there.
+fn sbatch_path(p: &std::path::Path) -> anyhow::Result<String> {
+    let s = p.to_string_lossy();
+    if s.contains('"') || s.contains('\n') {
+        bail!(
+            "{} holds a double quote or a line break, which an #SBATCH line cannot carry: give another --out",
+            p.display()
+        );
+    }
+    Ok(if s.contains(char::is_whitespace) {
+        format!("\"{s}\"")
+    } else {
+        s.into_owned()
+    })
+}
+
 /// Flags of `granlift sweep slurm`.
 #[derive(Debug, Args)]
 pub struct SlurmArgs {
@@ -57,7 +75,7 @@ pub struct SlurmOptions {
     pub granlift: Option<PathBuf>,
     /// Largest array the cluster accepts [default: MaxArraySize from `scontrol show config`,
     /// or SLURM's default 1001].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     pub max_array_size: Option<usize>,
     /// Further `#SBATCH` options for both jobs, e.g. `--sbatch=--account=myproject`
     /// (repeatable).
@@ -185,6 +203,9 @@ pub fn scripts(
             bail!("--partition `{p}`: expected a SLURM partition name");
         }
     }
+    if args.max_array_size == Some(0) {
+        bail!("--max-array-size must be >= 1 (the cluster's MaxArraySize, `scontrol show config`)");
+    }
     if args.array_limit == Some(0) {
         bail!("--array-limit must be >= 1");
     }
@@ -272,13 +293,13 @@ pub fn scripts(
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=1
 #SBATCH --time={time}
-#SBATCH --output={logs}/task-%a.out
+#SBATCH --output={task_log}
 #SBATCH --open-mode=append
 {common}set -euo pipefail
 exec {exe} sweep run {dir}/sweep.json --out {dir} {select} --jobs 1
 ",
         last = elements - 1,
-        logs = slurm.join("logs").to_string_lossy(),
+        task_log = sbatch_path(&slurm.join("logs").join("task-%a.out"))?,
         exe = sh_path(&exe),
     );
     let merge = format!(
@@ -288,11 +309,11 @@ exec {exe} sweep run {dir}/sweep.json --out {dir} {select} --jobs 1
 #SBATCH --ntasks=1
 #SBATCH --cpus-per-task=1
 #SBATCH --time=01:00:00
-#SBATCH --output={logs}/merge.out
+#SBATCH --output={merge_log}
 {common}set -euo pipefail
 exec {exe} {last_cmd}
 ",
-        logs = slurm.join("logs").to_string_lossy(),
+        merge_log = sbatch_path(&slurm.join("logs").join("merge.out"))?,
         exe = sh_path(&exe),
     );
     let submit = "#!/bin/bash

@@ -16,7 +16,7 @@ pub struct StatusArgs {
     /// The sweep directory.
     dir: PathBuf,
     /// Group the tasks into N shards [default: as recorded in DIR].
-    #[arg(long, value_name = "N")]
+    #[arg(long, value_name = "N", allow_hyphen_values = true)]
     shards: Option<u64>,
     /// Print JSON.
     #[arg(long)]
@@ -61,6 +61,14 @@ pub fn run(args: &StatusArgs) -> anyhow::Result<ExitCode> {
     if args.shards == Some(0) {
         anyhow::bail!("--shards must be >= 1");
     }
+    // A table row per shard: more shards than tasks would only list empty ones (and a huge
+    // count would not fit in memory).
+    let tasks = sweep.tasks().len().max(1) as u64;
+    if let Some(n) = args.shards.filter(|&n| n > tasks) {
+        anyhow::bail!(
+            "--shards {n} is more than the sweep's {tasks} task(s): give at most {tasks}"
+        );
+    }
     let count = args.shards.unwrap_or_else(|| {
         sweep
             .tasks()
@@ -69,6 +77,8 @@ pub fn run(args: &StatusArgs) -> anyhow::Result<ExitCode> {
             .filter_map(|(t, s)| recorded_count(&layout, &t.name, s))
             .max()
             .unwrap_or(1)
+            // A damaged record must not size the table.
+            .min(tasks)
     });
     let mut table = vec![[0usize; 6]; count as usize];
     for (t, s) in sweep.tasks().iter().zip(&states) {

@@ -1,0 +1,125 @@
+//! Strict reading of the JSON files a user writes (run configs, sweep files): a document
+//! must be an object (an array would be read field by field by position), a key given twice
+//! in one object is an error naming it (serde_json keeps the last silently; TOML refuses it),
+//! and a leading byte-order mark (U+FEFF, as some editors write) is accepted.
+
+use serde::de::{DeserializeSeed, Deserializer, Error as _, MapAccess, SeqAccess, Visitor};
+use serde_json::{Map, Number, Value};
+use std::fmt;
+
+/// `text` without a leading byte-order mark.
+pub fn without_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
+/// Parses `text` (a leading byte-order mark allowed) as a JSON object, refusing a key given
+/// twice in one object (naming its dotted path) and a document that is not an object.
+pub fn object(text: &str) -> anyhow::Result<Value> {
+    let mut de = serde_json::Deserializer::from_str(without_bom(text));
+    let v = Strict(String::new()).deserialize(&mut de)?;
+    de.end()?;
+    if !v.is_object() {
+        anyhow::bail!(
+            "the document is {}, not an object of sections (`{{\"flow\": {{\"u\": 10}}}}`)",
+            match v {
+                Value::Array(_) => "an array",
+                Value::Null => "null",
+                Value::Bool(_) => "a boolean",
+                Value::Number(_) => "a number",
+                Value::String(_) => "a string",
+                Value::Object(_) => "an object",
+            }
+        );
+    }
+    Ok(v)
+}
+
+/// A JSON value whose objects have no repeated key; the field is its dotted path.
+struct Strict(String);
+
+impl<'de> DeserializeSeed<'de> for Strict {
+    type Value = Value;
+    fn deserialize<D: Deserializer<'de>>(self, d: D) -> Result<Value, D::Error> {
+        d.deserialize_any(self)
+    }
+}
+
+impl<'de> Visitor<'de> for Strict {
+    type Value = Value;
+    fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+        f.write_str("a JSON value")
+    }
+    fn visit_bool<E>(self, v: bool) -> Result<Value, E> {
+        Ok(Value::Bool(v))
+    }
+    fn visit_i64<E>(self, v: i64) -> Result<Value, E> {
+        Ok(Value::Number(v.into()))
+    }
+    fn visit_u64<E>(self, v: u64) -> Result<Value, E> {
+        Ok(Value::Number(v.into()))
+    }
+    fn visit_f64<E>(self, v: f64) -> Result<Value, E> {
+        Ok(Number::from_f64(v).map_or(Value::Null, Value::Number))
+    }
+    fn visit_str<E>(self, v: &str) -> Result<Value, E> {
+        Ok(Value::String(v.to_owned()))
+    }
+    fn visit_string<E>(self, v: String) -> Result<Value, E> {
+        Ok(Value::String(v))
+    }
+    fn visit_unit<E>(self) -> Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_none<E>(self) -> Result<Value, E> {
+        Ok(Value::Null)
+    }
+    fn visit_some<D: Deserializer<'de>>(self, d: D) -> Result<Value, D::Error> {
+        d.deserialize_any(self)
+    }
+    fn visit_seq<A: SeqAccess<'de>>(self, mut seq: A) -> Result<Value, A::Error> {
+        let mut out = Vec::new();
+        while let Some(v) = seq.next_element_seed(Strict(format!("{}[{}]", self.0, out.len())))? {
+            out.push(v);
+        }
+        Ok(Value::Array(out))
+    }
+    fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<Value, A::Error> {
+        let mut out = Map::new();
+        while let Some(key) = map.next_key::<String>()? {
+            let path = if self.0.is_empty() {
+                key.clone()
+            } else {
+                format!("{}.{key}", self.0)
+            };
+            if out.contains_key(&key) {
+                return Err(A::Error::custom(format!(
+                    "key `{path}` is given twice: keep one"
+                )));
+            }
+            let v = map.next_value_seed(Strict(path))?;
+            out.insert(key, v);
+        }
+        Ok(Value::Object(out))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn objects_only_no_repeated_key_bom_accepted() {
+        assert!(object("{\"flow\": {\"u\": 10}}").is_ok());
+        assert!(object("\u{feff}{\"flow\": {\"u\": 10}}").is_ok());
+        let e = object("[]").unwrap_err().to_string();
+        assert!(e.contains("an array"), "{e}");
+        let e = object("{\"flow\": {\"u\": 10, \"u\": 20}}")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`flow.u` is given twice"), "{e}");
+        let e = object("{\"a\": [{\"b\": 1, \"b\": 2}]}")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("`a[0].b`"), "{e}");
+    }
+}
