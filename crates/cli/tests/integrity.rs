@@ -8,7 +8,7 @@
 //! closed pipes end output quietly (SIGPIPE's status) and a vanished standard error changes
 //! neither a run's nor a sweep's exit status; several `sweep run` started together on one
 //! directory end with a complete, correct table; a refused `sweep run --update` changes
-//! nothing.
+//! nothing; files written atomically take the user's umask (not tempfile's 0600).
 
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
@@ -647,5 +647,27 @@ fn closed_pipes_and_a_vanished_stderr() {
         .status();
     assert_eq!(c.wait().unwrap().code(), Some(129));
     assert!(d.join("hup/checkpoint.bin").exists());
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn outputs_take_the_users_umask() {
+    use std::os::unix::fs::PermissionsExt;
+    let d = scratch("umask");
+    for (umask, want) in [("022", 0o644), ("077", 0o600), ("002", 0o664)] {
+        let csv = d.join(format!("theory-{umask}.csv"));
+        let o = Command::new("sh")
+            .arg("-c")
+            .arg(format!(
+                "umask {umask}; exec '{}' theory --csv '{}'",
+                env!("CARGO_BIN_EXE_granlift"),
+                csv.display()
+            ))
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+        let mode = std::fs::metadata(&csv).unwrap().permissions().mode() & 0o777;
+        assert_eq!(mode, want, "umask {umask}: mode {mode:o}");
+    }
     let _ = std::fs::remove_dir_all(&d);
 }
