@@ -243,7 +243,20 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
     let stop = crate::interrupt::stop_signals();
     type Start = Result<(Simulation, granlift_runfile::OutputConfig), Resumed>;
     let (out, partial, created, start): (PathBuf, PathBuf, bool, Start) = match &args.resume {
-        Some(dir) => {
+        Some(given) => {
+            // A partial directory given itself (`.NAME.partial-PID`) resumes the run of NAME,
+            // whose results then go to NAME, not into the hidden directory.
+            let named = given.file_name().map(|n| n.to_string_lossy().into_owned());
+            let dir = &match named
+                .as_deref()
+                .and_then(|n| n.strip_prefix('.'))
+                .and_then(|n| n.rsplit_once(".partial-"))
+            {
+                Some((name, pid)) if !name.is_empty() && pid.parse::<u32>().is_ok() => {
+                    crate::files::parent_of(given).join(name)
+                }
+                _ => given.clone(),
+            };
             let src = resume_source(dir)?;
             // A stopped run's published results record its configuration: the checkpoint
             // beside them must be of that configuration.
