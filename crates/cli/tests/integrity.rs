@@ -294,15 +294,13 @@ fn a_file_size_limit_at_the_final_write_leaves_a_resumable_run() {
     );
     // Its process id since taken by another program (`sleep`): the partial directory is not
     // "being run" by it.
+    // Given the hidden partial directory itself, the results still go to `out`.
     let mut other = Command::new("sleep").arg("60").spawn().unwrap();
-    std::fs::rename(
-        partial_in(&d),
-        d.join(format!(".out.partial-{}", other.id())),
-    )
-    .unwrap();
+    let hidden = d.join(format!(".out.partial-{}", other.id()));
+    std::fs::rename(partial_in(&d), &hidden).unwrap();
     let r = bin()
         .args(["run", "--quiet", "--resume"])
-        .arg(d.join("out"))
+        .arg(&hidden)
         .output()
         .unwrap();
     let _ = other.kill();
