@@ -8,7 +8,8 @@
 //! closed pipes end output quietly (SIGPIPE's status) and a vanished standard error changes
 //! neither a run's nor a sweep's exit status; several `sweep run` started together on one
 //! directory end with a complete, correct table; a refused `sweep run --update` changes
-//! nothing; files written atomically take the user's umask (not tempfile's 0600).
+//! nothing; files written atomically take the user's umask (not tempfile's 0600); a plot
+//! of a file the run was told not to write names the `[output]` switch.
 
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
@@ -666,6 +667,33 @@ fn outputs_take_the_users_umask() {
         assert!(o.status.success(), "{}", text(&o));
         let mode = std::fs::metadata(&csv).unwrap().permissions().mode() & 0o777;
         assert_eq!(mode, want, "umask {umask}: mode {mode:o}");
+    }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_plot_of_a_file_switched_off_names_the_switch() {
+    let d = scratch("switch");
+    let run = d.join("run");
+    let o = bin()
+        .arg("run")
+        .args(small(1000))
+        .args([
+            "--set",
+            "output.forces=false",
+            "--set",
+            "output.profiles=false",
+            "--out",
+        ])
+        .arg(&run)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    for (kind, key) in [("forces", "output.forces"), ("profiles", "output.profiles")] {
+        let o = bin().args(["plot", kind]).arg(&run).output().unwrap();
+        assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains(&format!("{key} = false")), "{kind}: {err}");
     }
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -160,6 +160,35 @@ struct SnapshotArgs {
 
 /// The configuration of a run directory (summary.json) or a point directory (point.json).
 pub fn config_of(dir: &Path) -> anyhow::Result<Config> {
+    Ok(run_file_of(dir)?.engine)
+}
+
+/// The file `name` of a run or point directory, refused with the `[output]` switch that
+/// turns it on where the run was made without it.
+fn output_file(dir: &Path, name: &str) -> anyhow::Result<std::path::PathBuf> {
+    let file = dir.join(name);
+    if file.exists() {
+        return Ok(file);
+    }
+    let out = run_file_of(dir)?.output;
+    let off = match name {
+        "forces.csv" => (!out.forces).then_some("output.forces"),
+        "fields.csv" => (!out.fields).then_some("output.fields"),
+        "profiles.csv" => (!out.profiles).then_some("output.profiles"),
+        "snapshot.csv" => (!out.snapshot).then_some("output.snapshot"),
+        _ => None,
+    };
+    match off {
+        Some(key) => bail!(
+            "{} has no {name}: the run was made with {key} = false; run it again with --set {key}=true",
+            dir.display()
+        ),
+        None => Ok(file),
+    }
+}
+
+/// The run file (configuration and output switches) of a run or point directory.
+fn run_file_of(dir: &Path) -> anyhow::Result<granlift_runfile::RunFile> {
     for (file, key) in [("summary.json", "config"), ("point.json", "config")] {
         let p = dir.join(file);
         if p.exists() {
@@ -168,7 +197,6 @@ pub fn config_of(dir: &Path) -> anyhow::Result<Config> {
             let v: serde_json::Value = serde_json::from_str(&text)
                 .with_context(|| format!("{} is not JSON", p.display()))?;
             return granlift_runfile::RunFile::from_value(v[key].clone())
-                .map(|r| r.engine)
                 .with_context(|| format!("the configuration in {}", p.display()));
         }
     }
@@ -310,7 +338,7 @@ pub fn field_map(
     window: Option<&str>,
 ) -> anyhow::Result<Map> {
     let cfg = config_of(dir)?;
-    let file = dir.join("fields.csv");
+    let file = output_file(dir, "fields.csv")?;
     let t = read_table(&file)?;
     let c = |n: &str| column(&t, n, &file);
     let (ix, iy, dens, af, vx, vy) = (
@@ -390,7 +418,7 @@ pub fn field_map(
 /// The grains of a snapshot.
 pub fn snapshot_map(dir: &Path, window: Option<&str>) -> anyhow::Result<Map> {
     let cfg = config_of(dir)?;
-    let file = dir.join("snapshot.csv");
+    let file = output_file(dir, "snapshot.csv")?;
     if !file.exists() {
         bail!(
             "{} has no snapshot.csv (run with --set output.snapshot=true)",
@@ -430,7 +458,7 @@ pub fn profile_series(
     dir: &Path,
     q: ProfileQuantity,
 ) -> anyhow::Result<Vec<(f64, f64, Option<f64>)>> {
-    let file = dir.join("profiles.csv");
+    let file = output_file(dir, "profiles.csv")?;
     let t = read_table(&file)?;
     let c = |n: &str| column(&t, n, &file);
     let (lo, hi) = (c("alpha_lo")?, c("alpha_hi")?);
@@ -485,7 +513,7 @@ pub fn profile_chart(dir: &Path, q: ProfileQuantity) -> anyhow::Result<Chart> {
 /// The block time series of forces.csv.
 pub fn forces_chart(dir: &Path) -> anyhow::Result<Chart> {
     let cfg = config_of(dir)?;
-    let file = dir.join("forces.csv");
+    let file = output_file(dir, "forces.csv")?;
     let t = read_table(&file)?;
     let c = |n: &str| column(&t, n, &file);
     let (step, lift, drag) = (c("step")?, c("lift")?, c("drag")?);
