@@ -32,9 +32,11 @@ pub fn write_atomic(path: &Path, contents: &[u8]) -> anyhow::Result<()> {
     let name = path
         .file_name()
         .with_context(|| format!("output path {} has no file name", path.display()))?;
+    // Created 0666 less the umask, as any file the user makes (tempfile's default is 0600).
     let mut tmp = tempfile::Builder::new()
         .prefix(&format!(".{}.", name.to_string_lossy()))
         .suffix(".tmp")
+        .permissions(std::os::unix::fs::PermissionsExt::from_mode(0o666))
         .tempfile_in(dir)
         .with_context(|| format!("cannot create a temporary file in {}", dir.display()))?;
     tmp.write_all(contents)
@@ -100,6 +102,66 @@ pub fn publish_dir(tmp: &Path, dir: &Path) -> anyhow::Result<()> {
     sync_dir(parent_of(dir))
 }
 
+/// Checks, before any work, that the existing empty directory `dir` can be replaced by a
+/// directory built beside it, and returns the path to build for: a symbolic link is followed
+/// (the results go into the directory it names); the current directory and its ancestors,
+/// and a directory that cannot be renamed over (a mount point, a parent that cannot be
+/// written), are refused with what to give instead. The test is the real thing: an empty
+/// directory made beside `dir` is renamed over it, so `dir` is then that directory, still
+/// empty.
+pub fn replaceable_dir(dir: &Path) -> anyhow::Result<PathBuf> {
+    let real = std::fs::canonicalize(dir)
+        .with_context(|| format!("cannot resolve output directory {}", dir.display()))?;
+    let here = std::env::current_dir().context("cannot find the current directory")?;
+    let here = std::fs::canonicalize(&here).unwrap_or(here);
+    if here.starts_with(&real) {
+        bail!(
+            "output directory {} is the current directory or holds it: give a new directory inside it, e.g. --out {}",
+            dir.display(),
+            dir.join("run").display()
+        );
+    }
+    let name = real
+        .file_name()
+        .with_context(|| format!("output directory {} has no name", dir.display()))?;
+    let probe = parent_of(&real).join(format!(
+        ".{}.probe-{}",
+        name.to_string_lossy(),
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir(&probe);
+    let refused = |e: std::io::Error| {
+        anyhow::anyhow!(
+            "output directory {} cannot be replaced by the run's directory ({e}; a mount point, or a parent that cannot be written?): give a new directory inside it, e.g. --out {}",
+            dir.display(),
+            dir.join("run").display()
+        )
+    };
+    std::fs::create_dir(&probe).map_err(refused)?;
+    if let Err(e) = std::fs::rename(&probe, &real) {
+        let _ = std::fs::remove_dir(&probe);
+        return Err(refused(e));
+    }
+    Ok(real)
+}
+
+/// Whether process `pid` of this host is alive and a granlift: a process id reused since by
+/// another program (its executable not this one, and `granlift` nowhere in its command line)
+/// does not hold a run. Where that cannot be read, a process that exists counts as alive.
+pub fn granlift_alive(pid: u32) -> bool {
+    let proc = PathBuf::from(format!("/proc/{pid}"));
+    if !proc.exists() {
+        return false;
+    }
+    let (Ok(exe), Ok(cmd)) = (
+        std::fs::read_link(proc.join("exe")),
+        std::fs::read(proc.join("cmdline")),
+    ) else {
+        return true;
+    };
+    std::env::current_exe().is_ok_and(|me| me == exe) || cmd.windows(8).any(|w| w == b"granlift")
+}
+
 /// The hidden temporary sibling in which `dir` is built: `.NAME.partial-PID`.
 pub fn partial_sibling(dir: &Path) -> anyhow::Result<PathBuf> {
     let name = dir
@@ -161,14 +223,25 @@ pub fn replace_dir(dir: &Path, files: &[(String, String)]) -> anyhow::Result<()>
     ));
     let _ = std::fs::remove_dir_all(&fresh);
     write_dir(&fresh, files)?;
+    let swapped = swap_in(dir, &fresh);
+    if swapped.is_err() {
+        let _ = std::fs::remove_dir_all(&fresh);
+    }
+    swapped
+}
+
+/// Moves `dir` aside, `fresh` into its place, and removes the old one.
+fn swap_in(dir: &Path, fresh: &Path) -> anyhow::Result<()> {
     let old = parent_of(dir).join(format!(
         ".{}.old-{}",
         dir.file_name().unwrap_or_default().to_string_lossy(),
         std::process::id()
     ));
     std::fs::rename(dir, &old).with_context(|| format!("cannot move {} aside", dir.display()))?;
-    std::fs::rename(&fresh, dir)
-        .with_context(|| format!("cannot move output to {}", dir.display()))?;
+    if let Err(e) = std::fs::rename(fresh, dir) {
+        let _ = std::fs::rename(&old, dir);
+        return Err(e).with_context(|| format!("cannot move output to {}", dir.display()));
+    }
     sync_dir(parent_of(dir))?;
     std::fs::remove_dir_all(&old)
         .with_context(|| format!("cannot remove the old {}", old.display()))

@@ -160,6 +160,35 @@ struct SnapshotArgs {
 
 /// The configuration of a run directory (summary.json) or a point directory (point.json).
 pub fn config_of(dir: &Path) -> anyhow::Result<Config> {
+    Ok(run_file_of(dir)?.engine)
+}
+
+/// The file `name` of a run or point directory, refused with the `[output]` switch that
+/// turns it on where the run was made without it.
+fn output_file(dir: &Path, name: &str) -> anyhow::Result<std::path::PathBuf> {
+    let file = dir.join(name);
+    if file.exists() {
+        return Ok(file);
+    }
+    let out = run_file_of(dir)?.output;
+    let off = match name {
+        "forces.csv" => (!out.forces).then_some("output.forces"),
+        "fields.csv" => (!out.fields).then_some("output.fields"),
+        "profiles.csv" => (!out.profiles).then_some("output.profiles"),
+        "snapshot.csv" => (!out.snapshot).then_some("output.snapshot"),
+        _ => None,
+    };
+    match off {
+        Some(key) => bail!(
+            "{} has no {name}: the run was made with {key} = false; run it again with --set {key}=true",
+            dir.display()
+        ),
+        None => Ok(file),
+    }
+}
+
+/// The run file (configuration and output switches) of a run or point directory.
+fn run_file_of(dir: &Path) -> anyhow::Result<granlift_runfile::RunFile> {
     for (file, key) in [("summary.json", "config"), ("point.json", "config")] {
         let p = dir.join(file);
         if p.exists() {
@@ -168,7 +197,6 @@ pub fn config_of(dir: &Path) -> anyhow::Result<Config> {
             let v: serde_json::Value = serde_json::from_str(&text)
                 .with_context(|| format!("{} is not JSON", p.display()))?;
             return granlift_runfile::RunFile::from_value(v[key].clone())
-                .map(|r| r.engine)
                 .with_context(|| format!("the configuration in {}", p.display()));
         }
     }
@@ -310,7 +338,7 @@ pub fn field_map(
     window: Option<&str>,
 ) -> anyhow::Result<Map> {
     let cfg = config_of(dir)?;
-    let file = dir.join("fields.csv");
+    let file = output_file(dir, "fields.csv")?;
     let t = read_table(&file)?;
     let c = |n: &str| column(&t, n, &file);
     let (ix, iy, dens, af, vx, vy) = (
@@ -390,7 +418,7 @@ pub fn field_map(
 /// The grains of a snapshot.
 pub fn snapshot_map(dir: &Path, window: Option<&str>) -> anyhow::Result<Map> {
     let cfg = config_of(dir)?;
-    let file = dir.join("snapshot.csv");
+    let file = output_file(dir, "snapshot.csv")?;
     if !file.exists() {
         bail!(
             "{} has no snapshot.csv (run with --set output.snapshot=true)",
@@ -430,7 +458,7 @@ pub fn profile_series(
     dir: &Path,
     q: ProfileQuantity,
 ) -> anyhow::Result<Vec<(f64, f64, Option<f64>)>> {
-    let file = dir.join("profiles.csv");
+    let file = output_file(dir, "profiles.csv")?;
     let t = read_table(&file)?;
     let c = |n: &str| column(&t, n, &file);
     let (lo, hi) = (c("alpha_lo")?, c("alpha_hi")?);
@@ -485,7 +513,7 @@ pub fn profile_chart(dir: &Path, q: ProfileQuantity) -> anyhow::Result<Chart> {
 /// The block time series of forces.csv.
 pub fn forces_chart(dir: &Path) -> anyhow::Result<Chart> {
     let cfg = config_of(dir)?;
-    let file = dir.join("forces.csv");
+    let file = output_file(dir, "forces.csv")?;
     let t = read_table(&file)?;
     let c = |n: &str| column(&t, n, &file);
     let (step, lift, drag) = (c("step")?, c("lift")?, c("drag")?);
@@ -573,6 +601,32 @@ impl Points {
             .filter(|h| *h != "grid")
             .cloned()
             .collect();
+        // Every row whole, every statistic (the columns from `n_runs` on, the point's name
+        // aside) a finite number or empty (no data): a damaged table is named, not plotted
+        // with rows missing.
+        let file = table.join("points.csv");
+        for (k, r) in rows.iter().enumerate() {
+            let line = k + 2;
+            if r.len() != header.len() {
+                bail!(
+                    "{} line {line} has {} cells, the header {}: the table is damaged; merge it again (granlift sweep merge ... --force)",
+                    file.display(),
+                    r.len(),
+                    header.len()
+                );
+            }
+            for (cell, name) in r.iter().zip(&header).skip(n) {
+                if name != "point"
+                    && !cell.is_empty()
+                    && !cell.parse::<f64>().is_ok_and(f64::is_finite)
+                {
+                    bail!(
+                        "{} line {line}, column `{name}`: `{cell}` is not a finite number: the table is damaged; merge it again (granlift sweep merge ... --force)",
+                        file.display()
+                    );
+                }
+            }
+        }
         Ok(Self { header, rows, axes })
     }
 
@@ -776,6 +830,22 @@ fn write(
     Ok(())
 }
 
+/// Refuses a chart with nothing to draw (a header-only file, cells all empty), naming
+/// where the data should have come from.
+fn with_data(ch: Chart, source: &Path) -> anyhow::Result<Chart> {
+    let any = ch
+        .series
+        .iter()
+        .any(|s| s.points.iter().any(|p| p.0.is_finite() && p.1.is_finite()));
+    if !any {
+        bail!(
+            "nothing to plot: {} has no data rows (a run without measured steps, or no point with data)",
+            source.display()
+        );
+    }
+    Ok(ch)
+}
+
 /// Runs the subcommand.
 pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
     match &args.kind {
@@ -808,6 +878,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
                 Some("theory_lift"),
                 "Lift on the obstacle (± one standard error across runs; theory at the measured ν)",
             )?;
+            let ch = with_data(ch, &a.table.join("points.csv"))?;
             write(&ch, a.out.as_deref(), a.table.join("plot-lift"), a.force)?;
         }
         Kind::Field(a) => {
@@ -824,7 +895,10 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
         Kind::Profiles(a) => {
-            let ch = profile_chart(&a.out.dir, a.quantity)?;
+            let ch = with_data(
+                profile_chart(&a.out.dir, a.quantity)?,
+                &a.out.dir.join("profiles.csv"),
+            )?;
             let q = a
                 .quantity
                 .to_possible_value()
@@ -846,7 +920,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
             )?;
         }
         Kind::Forces(a) => {
-            let ch = forces_chart(&a.dir)?;
+            let ch = with_data(forces_chart(&a.dir)?, &a.dir.join("forces.csv"))?;
             write(&ch, a.out.as_deref(), a.dir.join("plot-forces"), a.force)?;
         }
         Kind::Paper(a) => {
