@@ -7,10 +7,13 @@
 //! enlarged by d/2, the curve that grain centres actually hit. It is assembled here, outside
 //! the engine, so that the engine does not depend on its own oracle, by the theory crate's
 //! `theory_beside`, the one function that sweeps and `granlift reproduce` use too: no theory,
-//! and a note saying why, for a shape it was not derived for.
+//! and a note saying why, for a shape it was not derived for. [`summary_document`] is the
+//! `summary.json` document itself, as every program that writes one (the `granlift` binary,
+//! the Python package) builds it.
 
 use granlift_engine::Summary;
 use granlift_engine::{MASS, RADIUS};
+use granlift_runfile::OutputConfig;
 use granlift_theory::{Beside, RunStream, TheoryError};
 use serde::{Deserialize, Serialize};
 
@@ -80,4 +83,43 @@ pub fn theory_note(s: &Summary) -> Option<String> {
 /// without a sample of ν, or where it does not apply ([`beside`]).
 pub fn theory_beside(s: &Summary) -> Result<Option<TheoryReport>, TheoryError> {
     Ok(beside(s)?.theory)
+}
+
+/// The `summary.json` document of a run (docs/outputs.md): the [`RunReport`] of `summary`, its
+/// `config` being the run file's (the engine's configuration with the output switches
+/// `output`). A theory that cannot be evaluated must not cost the run its summary: it is then
+/// `null` with a `theory_note` saying why, and the error is returned beside the document for
+/// the caller to tell.
+///
+/// ```
+/// use granlift::engine::{Config, Simulation};
+/// let mut sim = Simulation::new(Config::small())?;
+/// let wall = sim.run(&mut |_| {})?;
+/// let s = sim.summary(wall)?;
+/// let (doc, error) = granlift::report::summary_document(&s, &Default::default())?;
+/// assert!(error.is_none() && doc["theory"]["lift"].is_number());
+/// assert_eq!(doc["config"]["output"]["snapshot"], false);
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
+pub fn summary_document(
+    summary: &Summary,
+    output: &OutputConfig,
+) -> Result<(serde_json::Value, Option<TheoryError>), serde_json::Error> {
+    let (theory, theory_note, error) = match beside(summary) {
+        Ok(b) => (b.theory, b.note, None),
+        Err(e) => {
+            let note = format!("no dilute-stream theory: it could not be evaluated: {e}");
+            (None, Some(note), Some(e))
+        }
+    };
+    let report = RunReport {
+        summary: summary.clone(),
+        theory,
+        theory_note,
+    };
+    let mut doc = serde_json::to_value(&report)?;
+    if let Some(c) = doc.get_mut("config").and_then(|c| c.as_object_mut()) {
+        c.insert("output".into(), serde_json::to_value(output)?);
+    }
+    Ok((doc, error))
 }

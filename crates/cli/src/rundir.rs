@@ -9,26 +9,13 @@ use crate::files::{write_atomic, write_file_durable};
 use anyhow::Context;
 use granlift_engine::sanity::{self, Finding, Severity};
 use granlift_engine::{Every, Simulation, Summary};
-use granlift_runfile::OutputConfig;
-use serde::{Deserialize, Serialize};
+use granlift_runfile::{OutputConfig, RunCheckpoint};
 use std::cell::RefCell;
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// The checkpoint file of a run directory being built.
 pub const CHECKPOINT: &str = "checkpoint.bin";
-
-/// What `checkpoint.bin` holds: the engine's checkpoint (first, so that a checkpoint of
-/// another format says so by the engine's error), how far the frames had got, the wall time
-/// spent so far and the run's output switches (which the engine does not know), the latter as
-/// JSON text of `[output]`, so that a switch added later reads as its default.
-#[derive(Serialize, Deserialize)]
-struct RunCheckpoint {
-    engine: Vec<u8>,
-    frames: Option<(Vec<(f64, String)>, u64)>,
-    wall_seconds: f64,
-    output: String,
-}
 
 /// Where a resumed run stands: its simulation, its output switches, its frames so far and its
 /// wall time.
@@ -53,10 +40,10 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     crate::files::remove_stale_temps(dir)?;
     let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
     let damaged = || format!("{} is damaged or truncated", path.display());
-    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(&bytes).with_context(damaged)?;
+    let engine = RunCheckpoint::engine_part(&bytes).with_context(damaged)?;
     let sim =
         Simulation::from_checkpoint(&engine).with_context(|| format!("in {}", path.display()))?;
-    let ck: RunCheckpoint = postcard::from_bytes(&bytes).with_context(damaged)?;
+    let ck = RunCheckpoint::decode(&bytes).with_context(damaged)?;
     let output = serde_json::from_str(&ck.output)
         .with_context(|| format!("the output switches in {}", path.display()))?;
     Ok(Some(Resumed {
@@ -83,7 +70,7 @@ fn write_checkpoint(
         wall_seconds,
         output: serde_json::to_string(output).context("encoding the output switches")?,
     };
-    let bytes = postcard::to_allocvec(&ck).context("encoding the checkpoint")?;
+    let bytes = ck.encode().context("encoding the checkpoint")?;
     write_atomic(&dir.join(CHECKPOINT), &bytes)
 }
 
@@ -200,23 +187,9 @@ pub fn run_files(
 ) -> anyhow::Result<Vec<(String, String)>> {
     // summary.json: the summary with the theory beside it (docs/outputs.md); its `config` is
     // the run file's, the engine's configuration with the output switches.
-    // A theory that cannot be evaluated must not cost the run its files: `null`, and say why.
-    let (theory, theory_note) = match granlift::report::beside(summary) {
-        Ok(b) => (b.theory, b.note),
-        Err(e) => {
-            eprintln!("granlift: warning: summary.json has no theory block: {e}");
-            let note = format!("no dilute-stream theory: it could not be evaluated: {e}");
-            (None, Some(note))
-        }
-    };
-    let report = granlift::report::RunReport {
-        summary: summary.clone(),
-        theory,
-        theory_note,
-    };
-    let mut doc = serde_json::to_value(&report)?;
-    if let Some(c) = doc.get_mut("config").and_then(|c| c.as_object_mut()) {
-        c.insert("output".into(), serde_json::to_value(output)?);
+    let (doc, error) = granlift::report::summary_document(summary, output)?;
+    if let Some(e) = error {
+        eprintln!("granlift: warning: summary.json has no theory block: {e}");
     }
     let mut files = vec![(
         "summary.json".to_string(),

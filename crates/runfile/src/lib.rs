@@ -17,7 +17,12 @@
 //!
 //! A run file's document tree is the engine's with an `output` table beside the engine's
 //! sections; [`RunFile`] serialises to that tree and back exactly (floats bit for bit, with
-//! serde_json's `float_roundtrip`).
+//! serde_json's `float_roundtrip`). [`RunCheckpoint`] is a run directory's `checkpoint.bin`
+//! as bytes.
+
+pub mod checkpoint;
+
+pub use checkpoint::RunCheckpoint;
 
 use granlift_engine::{Config, EngineError};
 use serde::{Deserialize, Serialize};
