@@ -35,10 +35,13 @@ CHILD = textwrap.dedent(
 def test_sigint_raises_keyboard_interrupt_with_a_whole_state(tmp_path):
     ck = tmp_path / "ck.bin"
     p = subprocess.Popen([sys.executable, "-c", CHILD, str(ck)], stdout=subprocess.PIPE, text=True)
-    assert p.stdout.readline().strip() == "started"
-    time.sleep(0.5)
-    os.kill(p.pid, signal.SIGINT)
-    out, _ = p.communicate(timeout=60)
+    try:
+        assert p.stdout.readline().strip() == "started"
+        time.sleep(0.5)
+        os.kill(p.pid, signal.SIGINT)
+        out, _ = p.communicate(timeout=60)
+    finally:
+        p.kill()
     assert p.returncode == 0, out
     word, steps = out.split()
     assert word == "interrupted" and int(steps) > 1

@@ -64,8 +64,16 @@ def test_sweep_plan_run_merge(granlift_bin, tmp_path):
     assert isinstance(df, pd.DataFrame) and list(df["lift_mean"]) == table["lift_mean"].tolist()
 
 
-def test_bad_sweep_file(tmp_path):
+def test_bad_sweep_file(tmp_path, granlift_bin):
+    """Rejected with the binary's message: the error and its causes (here the base
+    configuration's), joined as `granlift sweep plan` prints them."""
+    from conftest import cli_error
+
     f = tmp_path / "s.toml"
-    f.write_text("seeds = 0\n")
-    with pytest.raises(granlift.ConfigError, match="in sweep file"):
-        granlift.sweep.plan(f)
+    for text in ("seeds = 0\n", "seeds = 1\n[base]\nobstacle = { a = -1.0 }\n"):
+        f.write_text(text)
+        want = cli_error(granlift_bin, "sweep", "plan", f)
+        with pytest.raises(granlift.ConfigError) as e:
+            granlift.sweep.plan(f)
+        assert str(e.value) == want
+    assert "obstacle.a" in want
