@@ -9,84 +9,13 @@ use crate::files::{write_atomic, write_file_durable};
 use anyhow::Context;
 use granlift_engine::sanity::{self, Finding, Severity};
 use granlift_engine::{Every, Simulation, Summary};
-use granlift_runfile::OutputConfig;
-use serde::{Deserialize, Serialize};
+use granlift_runfile::{OutputConfig, RunCheckpoint};
 use std::cell::RefCell;
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// The checkpoint file of a run directory being built.
 pub const CHECKPOINT: &str = "checkpoint.bin";
-
-/// What `checkpoint.bin` holds inside its envelope ([`seal`]): the engine's checkpoint, how far the frames had got, the wall time
-/// spent so far and the run's output switches (which the engine does not know), the latter as
-/// JSON text of `[output]`, so that a switch added later reads as its default.
-#[derive(Serialize, Deserialize)]
-struct RunCheckpoint {
-    engine: Vec<u8>,
-    frames: Option<(Vec<(f64, String)>, u64)>,
-    wall_seconds: f64,
-    output: String,
-}
-
-/// The first bytes of a run's `checkpoint.bin` (docs/outputs.md, "Checkpoints").
-const RUN_MAGIC: [u8; 8] = *b"GLRUNCK\n";
-/// The layout of the run checkpoint's envelope; a later one must still read this one.
-const RUN_VERSION: u32 = 1;
-/// Magic, version, payload length, CRC-32C of the payload.
-const RUN_HEADER: usize = 8 + 4 + 8 + 4;
-
-/// Wraps the postcard payload of a [`RunCheckpoint`] in its envelope: magic, version, length
-/// and CRC-32C (Castagnoli) of the payload, all little-endian, so that any damage to the
-/// file, the frames' position and the output switches included, is found before anything
-/// is decoded.
-fn seal(payload: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(RUN_HEADER + payload.len());
-    out.extend_from_slice(&RUN_MAGIC);
-    out.extend_from_slice(&RUN_VERSION.to_le_bytes());
-    out.extend_from_slice(&(payload.len() as u64).to_le_bytes());
-    out.extend_from_slice(&crc32c::crc32c(payload).to_le_bytes());
-    out.extend_from_slice(payload);
-    out
-}
-
-/// The payload of a sealed checkpoint, or why the file cannot be trusted (naming `path` and
-/// what to do).
-fn unseal<'a>(bytes: &'a [u8], path: &Path) -> anyhow::Result<&'a [u8]> {
-    let what = |why: &str| {
-        anyhow::anyhow!(
-            "{} is damaged ({why}): it cannot be resumed; start the run again, or restore the file from a copy",
-            path.display()
-        )
-    };
-    if bytes.len() < RUN_HEADER || bytes[..8] != RUN_MAGIC {
-        return Err(what(
-            "not a granlift run checkpoint: wrong magic (one written before checkpoints carried a checksum is not read)",
-        ));
-    }
-    let word = |at: usize| u32::from_le_bytes(bytes[at..at + 4].try_into().unwrap_or([0; 4]));
-    let version = word(8);
-    if version != RUN_VERSION {
-        return Err(what(&format!(
-            "envelope version {version}, this granlift reads {RUN_VERSION}"
-        )));
-    }
-    let len = u64::from_le_bytes(bytes[12..20].try_into().unwrap_or([0; 8]));
-    let payload = &bytes[RUN_HEADER..];
-    if len != payload.len() as u64 {
-        return Err(what(&format!(
-            "length {len} recorded, {} bytes present: truncated or extended",
-            payload.len()
-        )));
-    }
-    let (want, got) = (word(20), crc32c::crc32c(payload));
-    if want != got {
-        return Err(what(&format!(
-            "checksum mismatch: CRC-32C {got:08x}, {want:08x} recorded"
-        )));
-    }
-    Ok(payload)
-}
 
 /// Where a resumed run stands: its simulation, its output switches, its frames so far and its
 /// wall time.
@@ -111,9 +40,12 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     // A kill -9 during an atomic write (a frame, the checkpoint) leaves its temporary file.
     crate::files::remove_stale_temps(dir)?;
     let bytes = std::fs::read(&path).with_context(|| format!("cannot read {}", path.display()))?;
-    let payload = unseal(&bytes, &path)?;
-    let damaged = || format!("{} is damaged or truncated", path.display());
-    let ck: RunCheckpoint = postcard::from_bytes(payload).with_context(damaged)?;
+    let ck = RunCheckpoint::decode(&bytes).map_err(|why| {
+        anyhow::anyhow!(
+            "{} is damaged ({why}): it cannot be resumed; start the run again, or restore the file from a copy",
+            path.display()
+        )
+    })?;
     let sim = Simulation::from_checkpoint(&ck.engine)
         .with_context(|| format!("in {}", path.display()))?;
     let output = serde_json::from_str(&ck.output)
@@ -142,8 +74,8 @@ fn write_checkpoint(
         wall_seconds,
         output: serde_json::to_string(output).context("encoding the output switches")?,
     };
-    let bytes = postcard::to_allocvec(&ck).context("encoding the checkpoint")?;
-    write_atomic(&dir.join(CHECKPOINT), &seal(&bytes))
+    let bytes = ck.encode().context("encoding the checkpoint")?;
+    write_atomic(&dir.join(CHECKPOINT), &bytes)
 }
 
 /// Removes the checkpoint of a finished run whose files are all in `dir`, durably.
@@ -270,23 +202,9 @@ pub fn run_files(
 ) -> anyhow::Result<Vec<(String, String)>> {
     // summary.json: the summary with the theory beside it (docs/outputs.md); its `config` is
     // the run file's, the engine's configuration with the output switches.
-    // A theory that cannot be evaluated must not cost the run its files: `null`, and say why.
-    let (theory, theory_note) = match granlift::report::beside(summary) {
-        Ok(b) => (b.theory, b.note),
-        Err(e) => {
-            eprintln!("granlift: warning: summary.json has no theory block: {e}");
-            let note = format!("no dilute-stream theory: it could not be evaluated: {e}");
-            (None, Some(note))
-        }
-    };
-    let report = granlift::report::RunReport {
-        summary: summary.clone(),
-        theory,
-        theory_note,
-    };
-    let mut doc = serde_json::to_value(&report)?;
-    if let Some(c) = doc.get_mut("config").and_then(|c| c.as_object_mut()) {
-        c.insert("output".into(), serde_json::to_value(output)?);
+    let (doc, error) = granlift::report::summary_document(summary, output)?;
+    if let Some(e) = error {
+        eprintln!("granlift: warning: summary.json has no theory block: {e}");
     }
     let mut files = vec![(
         "summary.json".to_string(),
