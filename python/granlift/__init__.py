@@ -521,7 +521,9 @@ class Simulation:
         if os.path.isdir(p):
             p = os.path.join(p, "checkpoint.bin")
         data = self._sim.save_bytes()
-        tmp = f"{p}.tmp-{os.getpid()}"
+        # Named as the binary's temporaries (`.NAME.PID.tmp`), which a resume clears away.
+        d, name = os.path.split(p)
+        tmp = os.path.join(d, f".{name}.{os.getpid()}.tmp")
         with open(tmp, "wb") as f:
             f.write(data)
             f.flush()

@@ -43,6 +43,11 @@ pub struct Simulation {
     output: OutputConfig,
     /// Stepping time so far, in seconds (checkpointed).
     wall: f64,
+    /// The frames a run of the binary had written when its checkpoint was restored here
+    /// (`checkpoint.bin`'s frame position), written back by `save` so that
+    /// `granlift run --resume` appends to them instead of starting them again; the steps
+    /// taken here write no frames.
+    frames: Option<(Vec<(f64, String)>, u64)>,
     /// Open views and the arrays they lent ([`crate::view`]).
     pub(crate) views: Arc<AtomicUsize>,
 }
@@ -75,6 +80,7 @@ impl Simulation {
             sim: Some(sim),
             output,
             wall,
+            frames: None,
             views: Arc::new(AtomicUsize::new(0)),
         }
     }
@@ -158,9 +164,8 @@ impl Simulation {
                 let target = max_steps.map(|n| start + n);
                 let began = Instant::now();
                 // Steps outside `run_observed`: past the configured run's end (unmeasured),
-                // and up to exactly the end of the thermalisation, where a hook's stop is
-                // not honoured before the measurement begins (the run goes on): those are
-                // the thermalisation's steps as `run_observed` takes them, unmeasured.
+                // and up to exactly the end of the thermalisation (the thermalisation's
+                // steps as `run_observed` takes them, unmeasured).
                 let plain = |sim: &mut Engine, n: u64, bridges: &mut [Bridge<'_>]| {
                     let mut obs: Vec<&mut dyn Observer> =
                         bridges.iter_mut().map(|b| b as &mut dyn Observer).collect();
@@ -482,7 +487,7 @@ impl Simulation {
             .map_err(|e| PyRuntimeError::new_err(e.to_string()))?;
         RunCheckpoint {
             engine,
-            frames: None,
+            frames: self.frames.clone(),
             wall_seconds: self.wall,
             output,
         }
@@ -514,6 +519,8 @@ impl Simulation {
             .map_err(in_file)?;
         let output: OutputConfig = serde_json::from_str(&ck.output)
             .map_err(|e| ConfigError::new_err(format!("the output switches in {name}: {e}")))?;
-        Ok(Self::of(sim, output, ck.wall_seconds))
+        let mut restored = Self::of(sim, output, ck.wall_seconds);
+        restored.frames = ck.frames;
+        Ok(restored)
     }
 }

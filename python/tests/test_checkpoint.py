@@ -42,10 +42,16 @@ def test_damaged_checkpoints_are_refused(tmp_path):
     sim = granlift.Simulation(small()).step(10)
     p = tmp_path / "ck.bin"
     sim.save(p)
-    data = bytearray(p.read_bytes())
-    data[len(data) // 2] ^= 0xFF
-    p.write_bytes(bytes(data))
-    with pytest.raises(granlift.ConfigError, match="checkpoint"):
+    good = p.read_bytes()
+    # A flip in the payload, in the magic, in the length; a truncation.
+    for at, why in [(len(good) // 2, "checksum mismatch"), (0, "wrong magic"), (13, "length")]:
+        data = bytearray(good)
+        data[at] ^= 0xFF
+        p.write_bytes(bytes(data))
+        with pytest.raises(granlift.ConfigError, match=f"damaged or truncated: .*{why}"):
+            granlift.Simulation.restore(p)
+    p.write_bytes(good[: len(good) - 1])
+    with pytest.raises(granlift.ConfigError, match="damaged or truncated: length"):
         granlift.Simulation.restore(p)
     p.write_bytes(b"not a checkpoint")
     with pytest.raises(ValueError):

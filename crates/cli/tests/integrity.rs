@@ -277,6 +277,34 @@ fn a_checkpoint_of_another_configuration_is_refused() {
         "{err}"
     );
     assert!(stopped[0].join("summary.json").exists(), "nothing moved");
+    // A summary.json of an older granlift, without a key added since (here `run.skin`, at
+    // its default), records the same configuration: the run's own checkpoint resumes.
+    let summary = stopped[1].join("summary.json");
+    let mut doc: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
+    let run = doc["config"]["run"].as_object_mut().unwrap();
+    assert!(run.remove("skin").is_some());
+    std::fs::write(&summary, serde_json::to_string(&doc).unwrap()).unwrap();
+    let mut child = bin()
+        .args(["run", "--quiet", "--resume"])
+        .arg(&stopped[1])
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Resuming moves the run into its partial directory: the check passed.
+    let partial = d.join(format!(".b.partial-{}", child.id()));
+    while !partial.exists() {
+        if let Some(status) = child.try_wait().unwrap() {
+            let mut err = String::new();
+            std::io::Read::read_to_string(&mut child.stderr.take().unwrap(), &mut err).unwrap();
+            panic!("the resume ended ({status}) instead of going on: {err}");
+        }
+        std::thread::sleep(Duration::from_millis(1));
+    }
+    let _ = Command::new("kill")
+        .args(["-TERM", &child.id().to_string()])
+        .status();
+    assert_eq!(child.wait().unwrap().code(), Some(143));
     let _ = std::fs::remove_dir_all(&d);
 }
 

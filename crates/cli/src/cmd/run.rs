@@ -200,9 +200,11 @@ fn resume_source(dir: &Path) -> anyhow::Result<PathBuf> {
     })
 }
 
-/// Refuses to resume `dir` when its `checkpoint.bin` is not of the configuration its
-/// `summary.json` records (a checkpoint copied from another run, or a summary edited).
-fn check_recorded_config(dir: &Path) -> anyhow::Result<()> {
+/// Refuses to resume `dir` when its checkpoint, already read as `ck`, is not of the
+/// configuration its `summary.json` records (a checkpoint copied from another run, or a
+/// summary edited). The recorded configuration is read as a run file, defaults filled in, so
+/// that a key added by a later granlift reads as its default on both sides.
+fn check_recorded_config(dir: &Path, ck: &Resumed) -> anyhow::Result<()> {
     let summary = dir.join("summary.json");
     if !summary.exists() {
         return Ok(());
@@ -217,14 +219,23 @@ fn check_recorded_config(dir: &Path) -> anyhow::Result<()> {
             summary.display()
         );
     };
-    let ck =
-        read_checkpoint(dir)?.with_context(|| format!("no checkpoint in {}", dir.display()))?;
-    let mut want = serde_json::to_value(ck.sim.config().resolved())?;
-    if let Some(c) = want.as_object_mut() {
-        c.insert("output".into(), serde_json::to_value(&ck.output)?);
-    }
+    let recorded = granlift_runfile::RunFile::from_value(recorded.clone()).map_err(|e| {
+        anyhow::anyhow!(
+            "{} records a configuration this granlift cannot read ({e}): restore it or remove it",
+            summary.display()
+        )
+    })?;
+    let as_doc = |engine: &granlift_engine::Config, output| -> anyhow::Result<serde_json::Value> {
+        let mut v = serde_json::to_value(engine.resolved())?;
+        if let Some(c) = v.as_object_mut() {
+            c.insert("output".into(), serde_json::to_value(output)?);
+        }
+        Ok(v)
+    };
+    let have = as_doc(&recorded.engine, &recorded.output)?;
+    let want = as_doc(ck.sim.config(), &ck.output)?;
     if let Some(d) = crate::cmd::sweep::layout::first_difference_in(
-        recorded,
+        &have,
         &want,
         "config",
         ("in summary.json", "in the checkpoint"),
@@ -258,15 +269,15 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                 _ => given.clone(),
             };
             let src = resume_source(dir)?;
-            // A stopped run's published results record its configuration: the checkpoint
-            // beside them must be of that configuration.
-            if src == *dir {
-                check_recorded_config(dir)?;
-            }
             // The checkpoint is read and checked before anything moves: a refused resume
             // leaves the directories as they were.
             let resumed = read_checkpoint(&src)?
                 .with_context(|| format!("no checkpoint in {}", src.display()))?;
+            // A stopped run's published results record its configuration: the checkpoint
+            // beside them must be of that configuration.
+            if src == *dir {
+                check_recorded_config(dir, &resumed)?;
+            }
             let partial = crate::files::partial_sibling(dir)?;
             if src != partial {
                 let _ = std::fs::remove_dir_all(&partial);
