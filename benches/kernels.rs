@@ -3,7 +3,7 @@
 
 #![allow(missing_docs)] // criterion_group! generates undocumented items
 
-use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion};
+use criterion::{black_box, criterion_group, criterion_main, BatchSize, Criterion, Throughput};
 use granlift::contact::{contact_force, BodyVelocity, ContactGeometry, ContactLaw, Vector};
 use granlift::geom::{Ellipse, Point};
 
@@ -19,7 +19,11 @@ impl SplitMix {
     }
 }
 
+/// Each measurement is of 1024 queries; the groups say so (`Throughput::Elements`), so that
+/// criterion also reports queries per second.
 fn closest_point(c: &mut Criterion) {
+    let mut g = c.benchmark_group("geom::closest_point");
+    g.throughput(Throughput::Elements(1024));
     for &k in &[0.8, 0.2, 0.02] {
         let e = Ellipse::from_aspect(10.0, k, Point::new(50.0, 50.0), -0.7).unwrap();
         let mut rng = SplitMix(42);
@@ -31,7 +35,7 @@ fn closest_point(c: &mut Criterion) {
                 q + e.normal_at(t) * (rng.next_f64() - 0.2)
             })
             .collect();
-        c.bench_function(&format!("geom::closest_point/k={k}"), |b| {
+        g.bench_function(format!("k={k}"), |b| {
             b.iter_batched(
                 || pts.clone(),
                 |pts| {
@@ -45,8 +49,10 @@ fn closest_point(c: &mut Criterion) {
             )
         });
     }
+    g.finish();
 }
 
+/// 1024 contacts per measurement, as above.
 fn kernels(c: &mut Criterion) {
     let law = ContactLaw::paper(10.0).unwrap();
     let mut rng = SplitMix(7);
@@ -65,7 +71,9 @@ fn kernels(c: &mut Criterion) {
             )
         })
         .collect();
-    c.bench_function("contact::disk_disk/paper", |b| {
+    let mut g = c.benchmark_group("contact::disk_disk");
+    g.throughput(Throughput::Elements(1024));
+    g.bench_function("paper", |b| {
         b.iter(|| {
             let mut s = Vector::zeros();
             for (d, vi, vj) in &pairs {
@@ -78,6 +86,7 @@ fn kernels(c: &mut Criterion) {
             s
         })
     });
+    g.finish();
     let e = Ellipse::from_aspect(10.0, 0.8, Point::new(50.0, 50.0), -0.7).unwrap();
     let disks: Vec<(Point, BodyVelocity)> = (0..1024)
         .map(|_| {
@@ -92,7 +101,9 @@ fn kernels(c: &mut Criterion) {
             )
         })
         .collect();
-    c.bench_function("contact::disk_ellipse/paper", |b| {
+    let mut g = c.benchmark_group("contact::disk_ellipse");
+    g.throughput(Throughput::Elements(1024));
+    g.bench_function("paper", |b| {
         b.iter(|| {
             let mut s = Vector::zeros();
             for (p, v) in &disks {
@@ -111,6 +122,7 @@ fn kernels(c: &mut Criterion) {
             s
         })
     });
+    g.finish();
 }
 
 criterion_group!(benches, closest_point, kernels);

@@ -1,9 +1,9 @@
 //! A glancing collision of two free grains, with either contact law, through the engine's own
 //! integrator: grain 0 at (5, 10) moving at (V, 0) with spin ω₀ hits grain 1 at rest at
 //! (8, 10 + b). Prints both grains' full-step velocities and spins after the collision, as
-//! one JSON line: what `benches/lammps/history.sh` sets beside LAMMPS' `gran/hooke` and
-//! `gran/hooke/history` (docs/model.md, "Tangential history"). Fails if the collision did not
-//! conserve momentum.
+//! one JSON line on stdout (and in words on stderr): what `benches/lammps/history.sh` sets
+//! beside LAMMPS' `gran/hooke` and `gran/hooke/history` (docs/model.md, "Tangential
+//! history"). Fails if the collision did not conserve momentum.
 //!
 //! `cargo run --release --example glancing -- law=hooke_history speed=1 impact=0.6 spin=0`
 //! (all arguments optional; the defaults are those).
@@ -50,6 +50,19 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     if (px - speed).abs() > 1e-12 * speed || py.abs() > 1e-12 * speed {
         return Err(format!("momentum not conserved: ({px}, {py}) after ({speed}, 0)").into());
     }
+    // Words for a reader on stderr; stdout stays the one JSON line the LAMMPS script reads.
+    eprintln!(
+        "glancing collision, law {}: grain 0 at speed {speed} (spin {spin}) met grain 1 at rest at \
+         impact parameter {impact} d; after {steps} steps grain 0 moves at ({:.6}, {:.6}) spinning \
+         {:.6}, grain 1 at ({:.6}, {:.6}) spinning {:.6}; momentum conserved (JSON below)",
+        law.name(),
+        p.vx[0],
+        p.vy[0],
+        p.omega[0],
+        p.vx[1],
+        p.vy[1],
+        p.omega[1]
+    );
     println!(
         "{{\"law\": \"{}\", \"speed\": {speed}, \"impact\": {impact}, \"spin\": {spin}, \"steps\": {steps}, \
          \"v0\": [{:.17e}, {:.17e}, {:.17e}], \"v1\": [{:.17e}, {:.17e}, {:.17e}]}}",

@@ -560,3 +560,42 @@ run = {{ thermal_steps = 200, measure_steps = 1200, block = 600, field_every = 2
         }
     }
 }
+
+/// The sweep docs/sweeps.md offers to try the commands on runs as written: 12 valid runs
+/// merged into 3 points, the lift positive at the interior tilt and the theory beside it.
+#[test]
+fn the_try_preset_runs_and_merges() {
+    let d = scratch("try");
+    let preset = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../presets/try.toml");
+    ok(bin()
+        .args(["sweep", "run", "--quiet"])
+        .arg(&preset)
+        .arg("--out")
+        .arg(d.join("try"))
+        .output()
+        .unwrap());
+    ok(bin()
+        .args(["sweep", "merge", "--out"])
+        .arg(d.join("table"))
+        .arg(d.join("try"))
+        .output()
+        .unwrap());
+    let table = std::fs::read_to_string(d.join("table/points.csv")).unwrap();
+    let mut rows = table.lines();
+    let head: Vec<&str> = rows.next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let rows: Vec<Vec<&str>> = rows.map(|r| r.split(',').collect()).collect();
+    assert_eq!(rows.len(), 3, "{table}");
+    for r in &rows {
+        assert_eq!(
+            (r[col("n_runs")], r[col("n_invalid")]),
+            ("4", "0"),
+            "{table}"
+        );
+    }
+    let interior = &rows[1];
+    let lift: f64 = interior[col("lift_mean")].parse().unwrap();
+    let theory: f64 = interior[col("theory_lift")].parse().unwrap();
+    assert!(lift > 0.0 && theory > lift, "lift {lift}, theory {theory}");
+    let _ = std::fs::remove_dir_all(&d);
+}

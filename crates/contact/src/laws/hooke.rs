@@ -22,7 +22,7 @@ use std::f64::consts::PI;
 /// The messages' formulas of both linear laws.
 const TEXTS: Texts = Texts {
     dt_reason: "is above a quarter of the grain-grain contact time pi/sqrt(2 kappa/m); contacts would be unresolved",
-    critical_reason: "is at or above critical damping 2*sqrt(kappa*m) for grain-obstacle contacts",
+    critical_reason: "is at or above critical damping 2*sqrt(kappa*m) for grain-obstacle contacts: lower contact.gamma_n or raise contact.kappa",
     impact_overlap: "U√(m/κ)",
     tangential_steps: "π√(m/6κ_t)/Δt; unstable below π/2",
 };
