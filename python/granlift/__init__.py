@@ -316,7 +316,8 @@ def _spec(obs: Any) -> tuple:
 
 
 class _Progress:
-    """tqdm when installed, a plain line on standard error otherwise."""
+    """tqdm when installed, a plain line on standard error otherwise; the plain line only
+    when standard error is a terminal (quiet in logs and pipes, as the binary is)."""
 
     def __init__(self, total: int, initial: int, show: bool) -> None:
         self._bar = None
@@ -330,6 +331,8 @@ class _Progress:
             self._bar = tqdm(total=total, initial=initial, unit="step", unit_scale=True)
         except ImportError:
             self._bar = None
+            isatty = getattr(sys.stderr, "isatty", None)
+            self._show = bool(isatty and isatty())
 
     def update(self, k: int) -> None:
         self._n += k

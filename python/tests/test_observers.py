@@ -91,3 +91,16 @@ def test_every_helper():
     sim.run(progress=False, observers=[granlift.every(250, lambda s: seen.append(s["step"]))])
     sim.run(steps=100, progress=False, observers=[granlift.every(50, lambda s: seen.append(s["step"]))])
     assert seen == [50, 100, 150, 200, 250, 500, 750, 1000, 1250, 1300]
+
+
+def test_progress_is_quiet_off_a_terminal(capsys):
+    """The plain progress line is for a terminal: captured (as in a log or a pipe) a run
+    prints nothing on standard error, as the binary does."""
+    try:
+        import tqdm  # noqa: F401
+
+        pytest.skip("tqdm draws the bar itself")
+    except ImportError:
+        pass
+    granlift.Simulation(small()).run()
+    assert "steps" not in capsys.readouterr().err
