@@ -109,7 +109,8 @@ pub fn publish_dir(tmp: &Path, dir: &Path) -> anyhow::Result<()> {
 /// written), are refused with what to give instead. The test is the real thing: an empty
 /// directory made beside `dir` is renamed over it, so `dir` is then that directory, still
 /// empty.
-pub fn replaceable_dir(dir: &Path) -> anyhow::Result<PathBuf> {
+/// `inner` is the name the refusal suggests for a new directory inside `dir`.
+pub fn replaceable_dir(dir: &Path, inner: &str) -> anyhow::Result<PathBuf> {
     let real = std::fs::canonicalize(dir)
         .with_context(|| format!("cannot resolve output directory {}", dir.display()))?;
     let here = std::env::current_dir().context("cannot find the current directory")?;
@@ -118,7 +119,7 @@ pub fn replaceable_dir(dir: &Path) -> anyhow::Result<PathBuf> {
         bail!(
             "output directory {} is the current directory or holds it: give a new directory inside it, e.g. --out {}",
             dir.display(),
-            dir.join("run").display()
+            dir.join(inner).display()
         );
     }
     let name = real
@@ -132,9 +133,9 @@ pub fn replaceable_dir(dir: &Path) -> anyhow::Result<PathBuf> {
     let _ = std::fs::remove_dir(&probe);
     let refused = |e: std::io::Error| {
         anyhow::anyhow!(
-            "output directory {} cannot be replaced by the run's directory ({e}; a mount point, or a parent that cannot be written?): give a new directory inside it, e.g. --out {}",
+            "output directory {} cannot be replaced by a directory built beside it ({e}; a mount point, or a parent that cannot be written?): give a new directory inside it, e.g. --out {}",
             dir.display(),
-            dir.join("run").display()
+            dir.join(inner).display()
         )
     };
     std::fs::create_dir(&probe).map_err(refused)?;
@@ -143,6 +144,22 @@ pub fn replaceable_dir(dir: &Path) -> anyhow::Result<PathBuf> {
         return Err(refused(e));
     }
     Ok(real)
+}
+
+/// Whether `dir` is a mount point: it lies on another device than its parent, so nothing can
+/// be renamed onto it or away from it (EBUSY), however empty it is.
+pub fn mount_point(dir: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    let Ok(real) = std::fs::canonicalize(dir) else {
+        return false;
+    };
+    match (
+        std::fs::metadata(&real),
+        std::fs::metadata(parent_of(&real)),
+    ) {
+        (Ok(d), Ok(p)) => d.dev() != p.dev(),
+        _ => false,
+    }
 }
 
 /// Whether process `pid` of this host is alive and a granlift: a process id reused since by

@@ -58,6 +58,20 @@ pub fn read_checkpoint(dir: &Path) -> anyhow::Result<Option<Resumed>> {
     }))
 }
 
+/// A run's configuration as one JSON document, as `summary.json` records it: the engine's
+/// resolved configuration with the output switches under `output`. Two runs are of the same
+/// configuration when these are equal; `first_difference_in` names where they are not.
+pub fn config_doc(
+    engine: &granlift_engine::Config,
+    output: &OutputConfig,
+) -> anyhow::Result<serde_json::Value> {
+    let mut v = serde_json::to_value(engine.resolved())?;
+    if let Some(c) = v.as_object_mut() {
+        c.insert("output".into(), serde_json::to_value(output)?);
+    }
+    Ok(v)
+}
+
 fn write_checkpoint(
     dir: &Path,
     (sim, output): (&Simulation, &OutputConfig),

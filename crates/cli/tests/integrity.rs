@@ -9,7 +9,12 @@
 //! neither a run's nor a sweep's exit status; several `sweep run` started together on one
 //! directory end with a complete, correct table; a refused `sweep run --update` changes
 //! nothing; files written atomically take the user's umask (not tempfile's 0600); a plot
-//! of a file the run was told not to write names the `[output]` switch.
+//! of a file the run was told not to write names the `[output]` switch; a full disk (a small
+//! tmpfs, in a mount namespace of the test's own) at a periodic checkpoint and at the final
+//! write leaves a run that `--resume` finishes identically; a run stopped before its first
+//! checkpoint says it must run again; an empty mount point as `--out` of `run` or `sweep
+//! merge` is refused before any work; a sweep refuses, and keeps, a task's checkpoint of
+//! another configuration.
 
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
@@ -723,5 +728,273 @@ fn a_plot_of_a_file_switched_off_names_the_switch() {
         let err = String::from_utf8_lossy(&o.stderr);
         assert!(err.contains(&format!("{key} = false")), "{kind}: {err}");
     }
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+/// Runs `script` with bash in a mount namespace of its own (`unshare -m`), where it may mount
+/// a small tmpfs that vanishes with it; `None` (and a line on stderr saying the test could not
+/// run) where this machine allows no such namespace (`unshare -m true` fails) or mount (the
+/// script exits 77 when its `mount` fails).
+fn in_mount_namespace(script: &str, envs: &[(&str, &Path)]) -> Option<Output> {
+    let can = Command::new("unshare")
+        .args(["-m", "true"])
+        .stderr(Stdio::null())
+        .status()
+        .is_ok_and(|s| s.success());
+    if !can {
+        eprintln!("not run: `unshare -m` is not allowed here");
+        return None;
+    }
+    let mut cmd = Command::new("unshare");
+    cmd.args(["-m", "bash", "-c", script]);
+    for (k, v) in envs {
+        cmd.env(k, v);
+    }
+    cmd.env("BIN", env!("CARGO_BIN_EXE_granlift"));
+    let o = cmd.output().unwrap();
+    if o.status.code() == Some(77) {
+        eprintln!("not run: no tmpfs can be mounted here: {}", text(&o));
+        return None;
+    }
+    Some(o)
+}
+
+#[test]
+fn a_full_disk_at_a_checkpoint_and_at_the_final_write_leaves_a_resumable_run() {
+    let d = scratch("enospc");
+    // The run's files, none of them over 60 kB: with room for one checkpoint (36 kB) and the
+    // frames but not for a second checkpoint beside it (written aside, then renamed), a
+    // periodic checkpoint fails; with room for both but not for the results (fields.csv
+    // 58 kB), the final write fails. Each leaves a run that `--resume` finishes, once there is
+    // room, with the files of the run never stopped.
+    let mut args = small(2000);
+    args.extend(["--set".into(), "output.fields_vti=false".into()]);
+    let o = bin()
+        .arg("run")
+        .args(&args)
+        .arg("--out")
+        .arg(d.join("whole"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    std::fs::create_dir(d.join("disk")).unwrap();
+    let script = format!(
+        r#"set -u
+mount -t tmpfs -o size=100k none "$D/disk" || exit 77
+"$BIN" run {args} --out "$D/disk/out" 2> "$D/first.err"; echo $? > "$D/first.rc"
+ls -A "$D/disk" > "$D/first.ls"
+mount -o remount,size=180k "$D/disk"
+"$BIN" run --quiet --resume "$D/disk/out" 2> "$D/second.err"; echo $? > "$D/second.rc"
+mount -o remount,size=64m "$D/disk"
+"$BIN" run --quiet --resume "$D/disk/out" 2> "$D/third.err"; echo $? > "$D/third.rc"
+ls -A "$D/disk" > "$D/third.ls"
+cp -a "$D/disk/out" "$D/out"
+"#,
+        args = args.join(" ")
+    );
+    let Some(o) = in_mount_namespace(&script, &[("D", &d)]) else {
+        return;
+    };
+    assert!(o.status.success(), "{}", text(&o));
+    let read = |f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    // A periodic checkpoint: no room for it, the last one kept.
+    assert_eq!(read("first.rc").trim(), "2", "{}", read("first.err"));
+    let first = read("first.err");
+    assert!(
+        first.contains("writing the checkpoint")
+            && first.contains("No space left on device")
+            && first.contains("nothing is lost")
+            && first.contains("--resume"),
+        "{first}"
+    );
+    assert!(
+        read("first.ls").contains(".out.partial-"),
+        "{}",
+        read("first.ls")
+    );
+    // The final write: no room for fields.csv.
+    assert_eq!(read("second.rc").trim(), "2", "{}", read("second.err"));
+    let second = read("second.err");
+    assert!(
+        second.contains("fields.csv")
+            && second.contains("No space left on device")
+            && second.contains("--resume"),
+        "{second}"
+    );
+    assert_eq!(read("third.rc").trim(), "0", "{}", read("third.err"));
+    assert_eq!(
+        read("third.ls").trim(),
+        "out",
+        "left behind: {}",
+        read("third.ls")
+    );
+    assert!(
+        results(&d.join("out")) == results(&d.join("whole")),
+        "resumed results differ"
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_run_stopped_before_its_first_checkpoint_says_it_must_run_again() {
+    let d = scratch("nockpt");
+    // The first checkpoint (36 kB) is over a 20 KiB file size limit: nothing to resume.
+    let o = Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 20; exec '{}' run {} --out '{}'",
+            env!("CARGO_BIN_EXE_granlift"),
+            small(2000).join(" "),
+            d.join("out").display()
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("checkpoint.bin")
+            && err.contains("File too large")
+            && err.contains("nothing to resume")
+            && err.contains("run it again"),
+        "{err}"
+    );
+    assert_eq!(listing(&d), Vec::<String>::new(), "left something");
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn an_empty_mount_point_as_out_is_refused_before_any_work() {
+    let d = scratch("mountpoint");
+    let file = d.join("sweep.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let o = sweep(&file, &d.join("sweep"));
+    assert!(o.status.success(), "{}", text(&o));
+    for m in ["run", "table"] {
+        std::fs::create_dir(d.join(m)).unwrap();
+    }
+    // `run --out` and `sweep merge --out` an empty mount point: each refused at once, naming
+    // a directory inside it to give instead, and nothing written there.
+    let script = format!(
+        r#"set -u
+mount -t tmpfs -o size=1m none "$D/run" || exit 77
+mount -t tmpfs -o size=1m none "$D/table" || exit 77
+"$BIN" run {args} --out "$D/run" 2> "$D/run.err"; echo $? > "$D/run.rc"
+"$BIN" sweep merge "$D/sweep" --out "$D/table" 2> "$D/merge.err"; echo $? > "$D/merge.rc"
+ls -A "$D/run" "$D/table" > "$D/after.ls"
+"$BIN" sweep merge "$D/sweep" --out "$D/table/t" 2> "$D/inside.err"; echo $? > "$D/inside.rc"
+"#,
+        args = small(1_000_000_000).join(" ")
+    );
+    let start = Instant::now();
+    let Some(o) = in_mount_namespace(&script, &[("D", &d)]) else {
+        return;
+    };
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(
+        start.elapsed() < Duration::from_secs(60),
+        "not refused up front"
+    );
+    let read = |f: &str| std::fs::read_to_string(d.join(f)).unwrap();
+    assert_eq!(read("run.rc").trim(), "2", "{}", read("run.err"));
+    assert!(
+        read("run.err").contains("mount point") && read("run.err").contains("/run/run"),
+        "{}",
+        read("run.err")
+    );
+    assert_eq!(read("merge.rc").trim(), "2", "{}", read("merge.err"));
+    assert!(
+        read("merge.err").contains("mount point") && read("merge.err").contains("table/table"),
+        "{}",
+        read("merge.err")
+    );
+    let after = read("after.ls");
+    assert!(
+        after.lines().all(|l| l.is_empty() || l.ends_with(':')),
+        "written into a mount point: {after}"
+    );
+    // A new directory inside it, as the refusal suggests, takes the table.
+    assert_eq!(read("inside.rc").trim(), "0", "{}", read("inside.err"));
+    let _ = std::fs::remove_dir_all(&d);
+}
+
+#[test]
+fn a_sweep_refuses_and_keeps_a_checkpoint_of_another_configuration() {
+    let d = scratch("sweepck");
+    let file = d.join("sweep.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    // Under a 40 KiB file size limit every task's fields.csv (43 kB) fails to write after
+    // its checkpoint (27 kB): each partial directory keeps the checkpoint of its task.
+    let out = d.join("sweep");
+    let o = Command::new("bash")
+        .arg("-c")
+        .arg(format!(
+            "ulimit -f 40; exec '{}' sweep run --quiet --jobs 1 '{}' --out '{}'",
+            env!("CARGO_BIN_EXE_granlift"),
+            file.display(),
+            out.display()
+        ))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let checkpoints = |dir: &Path| -> Vec<(String, Vec<u8>)> {
+        walk(dir)
+            .into_iter()
+            .filter(|(n, _)| n.ends_with("checkpoint.bin"))
+            .collect()
+    };
+    let before = checkpoints(&out.join("runs"));
+    assert_eq!(before.len(), 4, "{:?}", listing(&out));
+    // The sweep changed since (`--update`): the checkpoints are of another configuration.
+    // Each task fails naming its checkpoint and the difference; nothing is resumed, nothing
+    // restarted, every checkpoint kept as it was.
+    let changed = d.join("changed.toml");
+    std::fs::write(
+        &changed,
+        SWEEP.replace(
+            "obstacle = { a = 3.0 }",
+            "obstacle = { a = 3.0 }\nflow = { f = 0.2 }",
+        ),
+    )
+    .unwrap();
+    let o = bin()
+        .args(["sweep", "run", "--jobs", "1", "--update"])
+        .arg(&changed)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(
+        err.matches("checkpoint of another configuration").count(),
+        4,
+        "{err}"
+    );
+    assert!(
+        err.contains("checkpoint.bin")
+            && err.contains("config.flow.f (0.1 in the checkpoint, 0.2 in the sweep)")
+            && err.contains("to run the task afresh"),
+        "{err}"
+    );
+    assert!(
+        checkpoints(&out.join("runs")) == before,
+        "a checkpoint changed"
+    );
+    assert!(
+        !walk(&out.join("runs"))
+            .iter()
+            .any(|(n, _)| n.ends_with("summary.json") && !n.starts_with('.')),
+        "a task ran"
+    );
+    // Back to the sweep they were made for, the checkpoints finish their tasks.
+    let o = bin()
+        .args(["sweep", "run", "--quiet", "--jobs", "1", "--update"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    assert!(checkpoints(&out.join("runs")).is_empty());
     let _ = std::fs::remove_dir_all(&d);
 }

@@ -122,7 +122,7 @@ fn reserve_output(out: Option<&Path>) -> anyhow::Result<(PathBuf, bool)> {
             if !dir.is_dir() {
                 bail!("output {} exists and is not a directory", dir.display());
             }
-            let dir = crate::files::replaceable_dir(dir)?;
+            let dir = crate::files::replaceable_dir(dir, "run")?;
             return Ok((dir, false));
         }
         std::fs::create_dir_all(dir)
@@ -225,15 +225,8 @@ fn check_recorded_config(dir: &Path, ck: &Resumed) -> anyhow::Result<()> {
             summary.display()
         )
     })?;
-    let as_doc = |engine: &granlift_engine::Config, output| -> anyhow::Result<serde_json::Value> {
-        let mut v = serde_json::to_value(engine.resolved())?;
-        if let Some(c) = v.as_object_mut() {
-            c.insert("output".into(), serde_json::to_value(output)?);
-        }
-        Ok(v)
-    };
-    let have = as_doc(&recorded.engine, &recorded.output)?;
-    let want = as_doc(ck.sim.config(), &ck.output)?;
+    let have = crate::rundir::config_doc(&recorded.engine, &recorded.output)?;
+    let want = crate::rundir::config_doc(ck.sim.config(), &ck.output)?;
     if let Some(d) = crate::cmd::sweep::layout::first_difference_in(
         &have,
         &want,
@@ -391,6 +384,11 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                 let _ = std::fs::remove_dir_all(&partial);
                 if created {
                     let _ = std::fs::remove_dir(&out);
+                }
+                if !physics {
+                    eprintln!(
+                        "granlift: the run stopped before its first checkpoint was written, so there is nothing to resume: once the cause is fixed (disk space, file size limit...), run it again"
+                    );
                 }
             }
             return Err(e);

@@ -131,13 +131,42 @@ impl Ctx<'_> {
         // A task taken over from a process that was stopped or killed resumes from its
         // checkpoint.
         let dir = claim.dir().to_path_buf();
+        // A checkpoint that is damaged, or of another configuration than the sweep gives the
+        // task (a sweep file changed since, a directory copied in), is refused and kept, as
+        // `granlift run --resume` refuses it: the task fails, naming the file, until the user
+        // removes the partial directory.
         let start = match crate::rundir::read_checkpoint(&dir) {
             Ok(Some(r))
                 if r.sim.config() == &task.config.engine && r.output == task.config.output =>
             {
                 Err(r)
             }
-            Ok(_) => match Simulation::new(task.config.engine.clone()) {
+            Ok(Some(r)) => {
+                let docs = crate::rundir::config_doc(r.sim.config(), &r.output).and_then(|a| {
+                    Ok((
+                        a,
+                        crate::rundir::config_doc(&task.config.engine, &task.config.output)?,
+                    ))
+                });
+                let d = docs.ok().and_then(|(have, want)| {
+                    super::layout::first_difference_in(
+                        &have,
+                        &want,
+                        "config",
+                        ("in the checkpoint", "in the sweep"),
+                    )
+                });
+                return self.fail(
+                    task,
+                    format!(
+                        "{} is the checkpoint of another configuration than this sweep gives the task ({}); nothing was resumed: remove {} to run the task afresh, or run the sweep into another --out",
+                        dir.join(crate::rundir::CHECKPOINT).display(),
+                        d.unwrap_or_else(|| "they differ".into()),
+                        dir.display()
+                    ),
+                );
+            }
+            Ok(None) => match Simulation::new(task.config.engine.clone()) {
                 Ok(s) => Ok((s, task.config.output.clone())),
                 Err(e) => {
                     claim.abandon();
@@ -145,8 +174,13 @@ impl Ctx<'_> {
                 }
             },
             Err(e) => {
-                claim.abandon();
-                return self.fail(task, format!("{e:#}"));
+                return self.fail(
+                    task,
+                    format!(
+                        "{e:#} (in a sweep: remove {} to run the task afresh)",
+                        dir.display()
+                    ),
+                );
             }
         };
         let n = task.config.engine.system.n;

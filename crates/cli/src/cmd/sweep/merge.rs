@@ -14,7 +14,7 @@ use granlift_engine::Summary;
 use granlift_sweep::ensemble::{average_tables, Combine, Table};
 use granlift_sweep::{PointStats, Quantity};
 use serde_json::{json, Value};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 /// Flags of `granlift sweep merge`.
@@ -91,6 +91,32 @@ fn check_replaceable(out: &std::path::Path, inputs: &[PathBuf]) -> anyhow::Resul
         }
     }
     Ok(())
+}
+
+/// The directory to write the table into, checked before any work: a new path as given; an
+/// existing directory resolved (a symbolic link is written through, to the directory it
+/// names) and refused if it is a mount point or otherwise cannot be renamed over (the table
+/// is built beside it and moved into place).
+fn table_dir(out: &Path) -> anyhow::Result<PathBuf> {
+    if !out.exists() {
+        return Ok(out.to_path_buf());
+    }
+    if !out.is_dir() {
+        bail!("--out {} exists and is not a directory", out.display());
+    }
+    if crate::files::mount_point(out) {
+        bail!(
+            "--out {} is a mount point: the table is built beside it and renamed into place, which a mount point refuses; give a new directory inside it, e.g. --out {}",
+            out.display(),
+            out.join("table").display()
+        );
+    }
+    if crate::files::non_empty_dir(out) {
+        // An earlier table, which `--force` replaces (check_replaceable has said so).
+        return std::fs::canonicalize(out)
+            .with_context(|| format!("cannot resolve output directory {}", out.display()));
+    }
+    crate::files::replaceable_dir(out, "table")
 }
 
 /// A config value as a CSV cell.
@@ -256,6 +282,7 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
     if args.force {
         check_replaceable(&args.out, &args.dirs)?;
     }
+    let out = table_dir(&args.out)?;
     let sweep = layouts[0].read_sweep()?;
     // Each task: (directory of its run, summary), or why there is none.
     let mut found: Vec<Option<(PathBuf, Summary)>> = Vec::with_capacity(sweep.tasks().len());
@@ -409,9 +436,9 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         ),
     );
     if args.force {
-        crate::files::replace_dir(&args.out, &files)?;
+        crate::files::replace_dir(&out, &files)?;
     } else {
-        crate::files::write_dir(&args.out, &files)?;
+        crate::files::write_dir(&out, &files)?;
     }
     eprintln!(
         "granlift sweep merge: {} point(s) from {} run(s) written to {}",
