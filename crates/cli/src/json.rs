@@ -1,7 +1,9 @@
 //! Strict reading of the JSON files a user writes (run configs, sweep files): a document
 //! must be an object (an array would be read field by field by position), a key given twice
 //! in one object is an error naming it (serde_json keeps the last silently; TOML refuses it),
-//! and a leading byte-order mark (U+FEFF, as some editors write) is accepted.
+//! a leading byte-order mark (U+FEFF, as some editors write) is accepted, and an integer
+//! beyond 64 bits is an error naming it (serde_json would read it as the nearest float, and
+//! the message would then speak of a float the user never wrote).
 
 use serde::de::{DeserializeSeed, Deserializer, Error as _, MapAccess, SeqAccess, Visitor};
 use serde_json::{Map, Number, Value};
@@ -15,6 +17,11 @@ pub fn without_bom(text: &str) -> &str {
 /// Parses `text` (a leading byte-order mark allowed) as a JSON object, refusing a key given
 /// twice in one object (naming its dotted path) and a document that is not an object.
 pub fn object(text: &str) -> anyhow::Result<Value> {
+    if let Some((literal, line, column)) = oversized_integer(without_bom(text)) {
+        anyhow::bail!(
+            "the integer {literal} at line {line} column {column} does not fit in 64 bits (the largest is 18446744073709551615, the smallest -9223372036854775808)"
+        );
+    }
     let mut de = serde_json::Deserializer::from_str(without_bom(text));
     let v = Strict(String::new()).deserialize(&mut de)?;
     de.end()?;
@@ -32,6 +39,52 @@ pub fn object(text: &str) -> anyhow::Result<Value> {
         );
     }
     Ok(v)
+}
+
+/// The first integer literal of a JSON text (outside strings; no fraction, no exponent)
+/// that fits neither `u64` nor `i64`, with its line and column (from 1). Written by hand:
+/// serde_json hands such a literal to the visitor as an `f64`, indistinguishable from a
+/// float written as one, unless its `arbitrary_precision` feature is on, which would change
+/// every `Value` of the workspace.
+fn oversized_integer(text: &str) -> Option<(String, usize, usize)> {
+    let bytes = text.as_bytes();
+    let (mut i, mut in_string) = (0, false);
+    while i < bytes.len() {
+        let b = bytes[i];
+        if in_string {
+            match b {
+                b'\\' => i += 1,
+                b'"' => in_string = false,
+                _ => {}
+            }
+            i += 1;
+            continue;
+        }
+        if b == b'"' {
+            in_string = true;
+            i += 1;
+            continue;
+        }
+        if b == b'-' || b.is_ascii_digit() {
+            let start = i;
+            while i < bytes.len()
+                && matches!(bytes[i], b'-' | b'+' | b'.' | b'e' | b'E' | b'0'..=b'9')
+            {
+                i += 1;
+            }
+            let token = &text[start..i];
+            let integer = !token.contains(['.', 'e', 'E']);
+            if integer && token.parse::<u64>().is_err() && token.parse::<i64>().is_err() {
+                let before = &text[..start];
+                let line = before.matches('\n').count() + 1;
+                let column = before.rfind('\n').map_or(start, |n| start - n - 1) + 1;
+                return Some((token.to_string(), line, column));
+            }
+            continue;
+        }
+        i += 1;
+    }
+    None
 }
 
 /// A JSON value whose objects have no repeated key; the field is its dotted path.
@@ -106,6 +159,27 @@ impl<'de> Visitor<'de> for Strict {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn integers_beyond_64_bits_are_named() {
+        let e = object("{\"system\": {\n  \"seed\": 18446744073709551616}}").unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("18446744073709551616 at line 2 column 11"),
+            "{msg}"
+        );
+        let e = object("{\"a\": -9223372036854775809}").unwrap_err();
+        assert!(e.to_string().contains("-9223372036854775809"), "{e}");
+        // The limits themselves, floats, and digits inside strings read as before.
+        for ok in [
+            "{\"a\": 18446744073709551615}",
+            "{\"a\": -9223372036854775808}",
+            "{\"a\": 1e300, \"b\": 18446744073709551616.0}",
+            "{\"a\": \"18446744073709551616\", \"b\\\"99999999999999999999\": 1}",
+        ] {
+            assert!(object(ok).is_ok(), "{ok}");
+        }
+    }
 
     #[test]
     fn objects_only_no_repeated_key_bom_accepted() {

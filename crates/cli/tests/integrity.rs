@@ -998,3 +998,56 @@ fn a_sweep_refuses_and_keeps_a_checkpoint_of_another_configuration() {
     assert!(checkpoints(&out.join("runs")).is_empty());
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn a_damaged_summary_is_reported_and_the_rest_goes_on() {
+    let d = scratch("summary");
+    let file = d.join("sweep.toml");
+    std::fs::write(&file, SWEEP).unwrap();
+    let out = d.join("sweep");
+    let o = sweep(&file, &out);
+    assert!(o.status.success(), "{}", text(&o));
+    let task = out.join("runs/phi=0_member=1");
+    std::fs::write(task.join("summary.json"), "{\"lift\": 1.").unwrap();
+    let before = walk(&out.join("runs"));
+    let says = |o: &Output| {
+        let err =
+            String::from_utf8_lossy(&o.stderr).into_owned() + &String::from_utf8_lossy(&o.stdout);
+        assert!(
+            err.contains("phi=0_member=1/summary.json is not JSON")
+                && err.contains("remove the directory"),
+            "{}",
+            text(o)
+        );
+    };
+    // `status` counts it, names it, and says what to do.
+    let o = bin().args(["sweep", "status"]).arg(&out).output().unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    says(&o);
+    let head = String::from_utf8_lossy(&o.stdout);
+    assert!(head.contains("damaged"), "{head}");
+    // `sweep run` runs the others (here none is left), tells it, exits 1, and touches nothing.
+    let o = sweep(&file, &out);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    says(&o);
+    assert!(walk(&out.join("runs")) == before, "a run directory changed");
+    // `merge` stops naming it; `--allow-missing` merges the 3 others.
+    let o = merge(&out, &d.join("t1"), false, &d);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    says(&o);
+    let o = bin()
+        .args(["sweep", "merge", "--allow-missing"])
+        .arg(&out)
+        .arg("--out")
+        .arg(d.join("t2"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", text(&o));
+    says(&o);
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("from 3 run(s)"),
+        "{}",
+        text(&o)
+    );
+    let _ = std::fs::remove_dir_all(&d);
+}

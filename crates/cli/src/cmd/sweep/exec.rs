@@ -340,9 +340,13 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
     // The sweep is recorded only once nothing refuses it: a refused command changes nothing.
     let record = layout.check_record(sweep, args.update)?;
     let (mut todo, mut conflicts, mut done, mut elsewhere) = (Vec::new(), Vec::new(), 0, 0);
+    let mut damaged = Vec::new();
     for t in selected {
         match layout.state(t)? {
             State::Done => done += 1,
+            // Neither rerun (its directory is the user's to remove) nor a reason to stop the
+            // others: told, and the exit status says so.
+            State::Damaged(why) => damaged.push(format!("task {} {}: {why}", t.id, t.name)),
             State::Conflict(d) => conflicts.push(format!("task {} {}: {d}", t.id, t.name)),
             State::Running(..) => elsewhere += 1,
             State::Stale(..) | State::Failed(_) | State::Missing => todo.push(t),
@@ -370,10 +374,14 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
     bar.set_message(format!("0/{} tasks", todo.len()));
     if !args.quiet {
         eprintln!(
-            "granlift sweep: {} task(s) selected: {done} done already, {elsewhere} running elsewhere, {} to run, {jobs} at a time",
-            done + elsewhere + todo.len(),
+            "granlift sweep: {} task(s) selected: {done} done already, {elsewhere} running elsewhere, {} damaged, {} to run, {jobs} at a time",
+            done + elsewhere + damaged.len() + todo.len(),
+            damaged.len(),
             todo.len()
         );
+    }
+    for d in &damaged {
+        eprintln!("granlift sweep: damaged, not run: {d}");
     }
     let ctx = Ctx {
         layout: &layout,
@@ -423,7 +431,7 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
     }
     Ok(if interrupted {
         ExitCode::from(stop.exit_code().unwrap_or(130))
-    } else if failed > 0 {
+    } else if failed > 0 || !damaged.is_empty() {
         ExitCode::from(1)
     } else {
         ExitCode::SUCCESS

@@ -131,6 +131,9 @@ pub enum State {
     Failed(Failure),
     /// Never run (or its partial directory was removed).
     Missing,
+    /// Finished, but its `summary.json` cannot be read as JSON (the message says why and
+    /// what to do): neither rerun nor merged until the user removes or restores it.
+    Damaged(String),
 }
 
 /// The paths of a sweep directory.
@@ -297,7 +300,11 @@ impl Layout {
 
     /// The state of `task`.
     pub fn state(&self, task: &Task) -> anyhow::Result<State> {
-        if let Some(s) = self.summary_json(&task.name)? {
+        let summary = match self.summary_json(&task.name) {
+            Ok(s) => s,
+            Err(e) => return Ok(State::Damaged(format!("{e:#}"))),
+        };
+        if let Some(s) = summary {
             return Ok(match Self::config_difference(task, &s) {
                 None => State::Done,
                 Some(d) => State::Conflict(d),

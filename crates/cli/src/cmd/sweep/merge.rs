@@ -288,25 +288,41 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
     let mut found: Vec<Option<(PathBuf, Summary)>> = Vec::with_capacity(sweep.tasks().len());
     let (mut missing, mut failed) = (Vec::new(), Vec::new());
     for t in sweep.tasks() {
-        let mut hit = None;
+        let (mut hit, mut damaged) = (None, None);
         for l in &layouts {
-            if let Some(v) = l.summary_json(&t.name)? {
-                if let Some(d) = Layout::config_difference(t, &v) {
-                    bail!(
-                        "task {} {} in {} was run with another configuration: {d}",
-                        t.id,
-                        t.name,
-                        l.root.display()
-                    );
+            // A summary that does not read is reported with the failed tasks (what to do
+            // included), not a reason to stop the merge of the others.
+            let v = match l.summary_json(&t.name) {
+                Ok(Some(v)) => v,
+                Ok(None) => continue,
+                Err(e) => {
+                    damaged = Some(format!("{e:#}"));
+                    break;
                 }
-                let s = crate::rundir::summary_of(v).with_context(|| {
-                    format!("{} is not a granlift summary", l.run_dir(&t.name).display())
-                })?;
-                hit = Some((l.run_dir(&t.name), s));
-                break;
+            };
+            if let Some(d) = Layout::config_difference(t, &v) {
+                bail!(
+                    "task {} {} in {} was run with another configuration: {d}",
+                    t.id,
+                    t.name,
+                    l.root.display()
+                );
             }
+            match crate::rundir::summary_of(v) {
+                Ok(s) => hit = Some((l.run_dir(&t.name), s)),
+                Err(e) => {
+                    damaged = Some(format!(
+                        "{} is not a granlift summary ({e:#}): remove the directory {} and the next `granlift sweep run` runs the task again",
+                        l.run_dir(&t.name).join("summary.json").display(),
+                        l.run_dir(&t.name).display()
+                    ))
+                }
+            }
+            break;
         }
-        if hit.is_none() {
+        if let Some(e) = damaged {
+            failed.push(json!({"id": t.id, "name": t.name, "error": e}));
+        } else if hit.is_none() {
             let fail = layouts.iter().find_map(|l| match l.state(t) {
                 Ok(State::Failed(f)) => Some(f.error),
                 _ => None,

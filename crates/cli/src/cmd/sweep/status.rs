@@ -23,7 +23,9 @@ pub struct StatusArgs {
     json: bool,
 }
 
-const KINDS: [&str; 6] = ["done", "running", "stale", "failed", "missing", "conflict"];
+const KINDS: [&str; 7] = [
+    "done", "running", "stale", "failed", "missing", "conflict", "damaged",
+];
 
 fn kind(s: &State) -> usize {
     match s {
@@ -33,6 +35,7 @@ fn kind(s: &State) -> usize {
         State::Failed(_) => 3,
         State::Missing => 4,
         State::Conflict(_) => 5,
+        State::Damaged(_) => 6,
     }
 }
 
@@ -80,11 +83,11 @@ pub fn run(args: &StatusArgs) -> anyhow::Result<ExitCode> {
             // A damaged record must not size the table.
             .min(tasks)
     });
-    let mut table = vec![[0usize; 6]; count as usize];
+    let mut table = vec![[0usize; 7]; count as usize];
     for (t, s) in sweep.tasks().iter().zip(&states) {
         table[(Shard::of(t.id, count).index - 1) as usize][kind(s)] += 1;
     }
-    let mut totals = [0usize; 6];
+    let mut totals = [0usize; 7];
     for row in &table {
         for (t, v) in totals.iter_mut().zip(row) {
             *t += v;
@@ -110,13 +113,14 @@ pub fn run(args: &StatusArgs) -> anyhow::Result<ExitCode> {
                     v["host"] = json!(f.host);
                 }
                 State::Conflict(d) => v["error"] = json!(format!("config differs at {d}")),
+                State::Damaged(why) => v["error"] = json!(why),
                 _ => {}
             }
             v
         })
         .collect();
     if args.json {
-        let row = |r: &[usize; 6]| -> serde_json::Value {
+        let row = |r: &[usize; 7]| -> serde_json::Value {
             KINDS
                 .iter()
                 .zip(r)
@@ -149,7 +153,7 @@ pub fn run(args: &StatusArgs) -> anyhow::Result<ExitCode> {
         out += &format!(" {k:>9}");
     }
     out.push('\n');
-    let line = |label: String, r: &[usize; 6]| {
+    let line = |label: String, r: &[usize; 7]| {
         let mut s = format!("{label:>8}");
         for v in r {
             s += &format!(" {v:>9}");
