@@ -17,6 +17,11 @@ use std::path::Path;
 /// The checkpoint file of a run directory being built.
 pub const CHECKPOINT: &str = "checkpoint.bin";
 
+/// The configuration a run directory being built records from its start ([`config_doc`]'s
+/// document), so that `--resume` of a run killed before it wrote `summary.json` can still
+/// check that the checkpoint it finds is of that run; removed with the checkpoint.
+pub const RECORD: &str = ".config.json";
+
 /// Where a resumed run stands: its simulation, its output switches, its frames so far and its
 /// wall time.
 pub struct Resumed {
@@ -92,14 +97,18 @@ fn write_checkpoint(
     write_atomic(&dir.join(CHECKPOINT), &bytes)
 }
 
-/// Removes the checkpoint of a finished run whose files are all in `dir`, durably.
+/// Removes the checkpoint (and the [`RECORD`] of the configuration) of a finished run whose
+/// files are all in `dir`, durably.
 pub fn remove_checkpoint(dir: &Path) -> anyhow::Result<()> {
-    let ck = dir.join(CHECKPOINT);
-    match std::fs::remove_file(&ck) {
-        Ok(()) => crate::files::sync_dir(dir),
-        Err(e) if e.kind() == std::io::ErrorKind::NotFound => Ok(()),
-        Err(e) => Err(e).with_context(|| format!("cannot remove {}", ck.display())),
+    for name in [CHECKPOINT, RECORD] {
+        let f = dir.join(name);
+        match std::fs::remove_file(&f) {
+            Ok(()) => {}
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => {}
+            Err(e) => return Err(e).with_context(|| format!("cannot remove {}", f.display())),
+        }
     }
+    crate::files::sync_dir(dir)
 }
 
 /// How often (steps) a run's diagnostics are checked while it goes: cheap (a few

@@ -1051,3 +1051,48 @@ fn a_damaged_summary_is_reported_and_the_rest_goes_on() {
     );
     let _ = std::fs::remove_dir_all(&d);
 }
+
+#[test]
+fn a_killed_runs_checkpoint_swapped_for_another_runs_is_refused() {
+    let d = scratch("killedswap");
+    // Two runs killed outright after their first checkpoint: no summary.json, only the
+    // partial directories with the configuration each recorded at its start.
+    let mut partials = Vec::new();
+    for (name, u) in [("a", "10"), ("b", "12")] {
+        let mut child = bin()
+            .arg("run")
+            .args(small(400_000))
+            .args(["--set", &format!("flow.u={u}")])
+            .arg("--out")
+            .arg(d.join(name))
+            .spawn()
+            .unwrap();
+        let partial = d.join(format!(".{name}.partial-{}", child.id()));
+        while checkpoint_step(&partial).is_none() {
+            assert!(child.try_wait().unwrap().is_none());
+            std::thread::sleep(Duration::from_millis(1));
+        }
+        child.kill().unwrap();
+        child.wait().unwrap();
+        partials.push(partial);
+    }
+    std::fs::copy(
+        partials[1].join("checkpoint.bin"),
+        partials[0].join("checkpoint.bin"),
+    )
+    .unwrap();
+    let o = bin()
+        .args(["run", "--quiet", "--resume"])
+        .arg(d.join("a"))
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("checkpoint.bin")
+            && err.contains("config.flow.u (10.0 in .config.json, 12.0 in the checkpoint)"),
+        "{err}"
+    );
+    assert!(partials[0].join("checkpoint.bin").exists(), "nothing moved");
+    let _ = std::fs::remove_dir_all(&d);
+}

@@ -200,43 +200,55 @@ fn resume_source(dir: &Path) -> anyhow::Result<PathBuf> {
     })
 }
 
-/// Refuses to resume `dir` when its checkpoint, already read as `ck`, is not of the
-/// configuration its `summary.json` records (a checkpoint copied from another run, or a
-/// summary edited). The recorded configuration is read as a run file, defaults filled in, so
-/// that a key added by a later granlift reads as its default on both sides.
-fn check_recorded_config(dir: &Path, ck: &Resumed) -> anyhow::Result<()> {
+/// Refuses to resume `dir` when its checkpoint, already read as `ck` from `src`, is not of
+/// the configuration the run records: a stopped run's published `summary.json` in `dir`, or
+/// else the [`RECORD`](crate::rundir::RECORD) its partial directory `src` was given at its
+/// start (a run killed before it wrote a summary). A checkpoint copied from another run is
+/// refused, naming the first difference; a summary written by an older granlift, without a
+/// key added since, counts as that key's default.
+fn check_recorded_config(dir: &Path, src: &Path, ck: &Resumed) -> anyhow::Result<()> {
     let summary = dir.join("summary.json");
-    if !summary.exists() {
+    let record = src.join(crate::rundir::RECORD);
+    let (file, key) = if src == dir && summary.exists() {
+        (summary, Some("config"))
+    } else if record.exists() {
+        (record, None)
+    } else {
         return Ok(());
-    }
-    let text = std::fs::read_to_string(&summary)
-        .with_context(|| format!("cannot read {}", summary.display()))?;
-    let doc: serde_json::Value = serde_json::from_str(&text)
-        .with_context(|| format!("{} is not JSON: restore it or remove it", summary.display()))?;
-    let Some(recorded) = doc.get("config") else {
-        bail!(
-            "{} has no `config`: restore it or remove it",
-            summary.display()
-        );
     };
-    let recorded = granlift_runfile::RunFile::from_value(recorded.clone()).map_err(|e| {
+    let text = std::fs::read_to_string(&file)
+        .with_context(|| format!("cannot read {}", file.display()))?;
+    let doc: serde_json::Value = serde_json::from_str(&text)
+        .with_context(|| format!("{} is not JSON: restore it or remove it", file.display()))?;
+    let recorded = match key {
+        Some(k) => match doc.get(k) {
+            Some(v) => v.clone(),
+            None => bail!("{} has no `{k}`: restore it or remove it", file.display()),
+        },
+        None => doc,
+    };
+    let recorded = granlift_runfile::RunFile::from_value(recorded).map_err(|e| {
         anyhow::anyhow!(
             "{} records a configuration this granlift cannot read ({e}): restore it or remove it",
-            summary.display()
+            file.display()
         )
     })?;
     let have = crate::rundir::config_doc(&recorded.engine, &recorded.output)?;
     let want = crate::rundir::config_doc(ck.sim.config(), &ck.output)?;
+    let label = format!(
+        "in {}",
+        file.file_name().unwrap_or_default().to_string_lossy()
+    );
     if let Some(d) = crate::cmd::sweep::layout::first_difference_in(
         &have,
         &want,
         "config",
-        ("in summary.json", "in the checkpoint"),
+        (&label, "in the checkpoint"),
     ) {
         bail!(
             "{} is not the checkpoint of the run {} records: {d}; nothing was resumed (restore the run's own checkpoint.bin, or start it again)",
-            dir.join(CHECKPOINT).display(),
-            summary.display()
+            src.join(CHECKPOINT).display(),
+            file.display()
         );
     }
     Ok(())
@@ -268,9 +280,7 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
                 .with_context(|| format!("no checkpoint in {}", src.display()))?;
             // A stopped run's published results record its configuration: the checkpoint
             // beside them must be of that configuration.
-            if src == *dir {
-                check_recorded_config(dir, &resumed)?;
-            }
+            check_recorded_config(dir, &src, &resumed)?;
             let partial = crate::files::partial_sibling(dir)?;
             if src != partial {
                 let _ = std::fs::remove_dir_all(&partial);
@@ -308,10 +318,12 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
             let made = std::fs::create_dir(&partial)
                 .with_context(|| format!("cannot create {}", partial.display()))
                 .and_then(|()| {
-                    let probe = partial.join(".write-test");
-                    crate::files::write_file_durable(&probe, b"granlift\n")?;
-                    std::fs::remove_file(&probe)
-                        .with_context(|| format!("cannot remove {}", probe.display()))
+                    // The record of the configuration is also the test that it can be written.
+                    let doc = crate::rundir::config_doc(&cfg.engine, &cfg.output)?;
+                    crate::files::write_file_durable(
+                        &partial.join(crate::rundir::RECORD),
+                        (serde_json::to_string_pretty(&doc)? + "\n").as_bytes(),
+                    )
                 });
             if let Err(e) = made {
                 let _ = std::fs::remove_dir_all(&partial);
