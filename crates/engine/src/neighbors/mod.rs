@@ -109,7 +109,7 @@ pub(crate) struct ListReference<'a> {
 
 /// `dst` becomes a copy of `src`, four values per SIMD load and store (a plain copy is a
 /// `memcpy`, whose `rep movsb` costs a counted instruction per byte).
-fn copy_positions(dst: &mut Vec<f64>, src: &[f64]) {
+pub(crate) fn copy_positions(dst: &mut Vec<f64>, src: &[f64]) {
     use wide::f64x4;
     dst.resize(src.len(), 0.0);
     let full = src.len() - src.len() % 4;

@@ -104,8 +104,6 @@ pub(crate) struct Ballistic {
     /// The listed pairs of each grain: `pairs_of[start[i]..start[i + 1]]` indexes the list.
     start: Vec<u32>,
     pairs_of: Vec<u32>,
-    /// Cursors of the counting sort (scratch).
-    fill: Vec<u32>,
     /// The value of `since` at which every grain was last materialised (a cache flag: the
     /// stored positions of all ballistic grains are current while it equals `since`).
     all_at: Option<u64>,
@@ -271,10 +269,11 @@ impl Ballistic {
         // Every grain moves less than skin/2 before the next rebuild, and at least Δt times
         // the ballistic grains' largest speed is added to the bound per drift: the rebuild
         // comes within `h` drifts (one more for rounding in the sum).
+        let active = &mut self.active[..n];
         let mut vmax2 = 0.0f64;
-        for i in 0..n {
-            if !self.active[i] {
-                vmax2 = vmax2.max(vx[i] * vx[i] + vy[i] * vy[i]);
+        for ((&a, &u), &v) in active.iter().zip(vx).zip(vy) {
+            if !a {
+                vmax2 = vmax2.max(u * u + v * v);
             }
         }
         let h = if vmax2 > 0.0 {
@@ -294,11 +293,19 @@ impl Ballistic {
                 true
             }
         };
+        // The old flags are read only when `check_missed`, and then they are `n` long.
+        if self.was_active.len() != n {
+            self.was_active.resize(n, true);
+        }
+        let was_active = &self.was_active[..n];
         let mut missed = 0;
         for &(i, j) in c.pairs {
             let (i, j) = (i as usize, j as usize);
-            let was_apart = check_missed && !self.was_active[i] && !self.was_active[j];
-            let unsure = predict && !self.active[i] && !self.active[j];
+            if i >= n || j >= n {
+                continue;
+            }
+            let was_apart = check_missed && !was_active[i] && !was_active[j];
+            let unsure = predict && !active[i] && !active[j];
             if !(was_apart || unsure) {
                 continue;
             }
@@ -307,40 +314,58 @@ impl Ballistic {
                 missed += 1;
             }
             if unsure && on_course(dx, dy, vx[i] - vx[j], vy[i] - vy[j], t, 1.0 + MARGIN) {
-                self.active[i] = true;
-                self.active[j] = true;
+                active[i] = true;
+                active[j] = true;
             }
         }
-        // The speeds of the grains left ballistic.
-        self.vmax2 = (0..n)
-            .filter(|&i| !self.active[i])
-            .map(|i| vx[i] * vx[i] + vy[i] * vy[i])
-            .fold(0.0, f64::max);
+        // The active grains in index order, and the speeds of the grains left ballistic (one
+        // pass; the largest of the same values in any order).
         self.active_list.clear();
-        self.active_list
-            .extend((0..n as u32).filter(|&i| self.active[i as usize]));
+        let mut vmax2 = 0.0f64;
+        for (i, ((&a, &u), &v)) in active.iter().zip(vx).zip(vy).enumerate() {
+            if a {
+                self.active_list.push(i as u32);
+            } else {
+                vmax2 = vmax2.max(u * u + v * v);
+            }
+        }
+        self.vmax2 = vmax2;
         self.watched.clear();
         self.watched.resize(n, false);
         self.watch_list.clear();
         self.watch_woken = 0;
         self.checked.clear();
-        for &(i, j) in c.pairs {
-            let (a, b) = (self.active[i as usize], self.active[j as usize]);
-            if a || b {
-                self.checked.push((i, j));
-                for (k, on) in [(i, a), (j, b)] {
-                    if !on && !self.watched[k as usize] {
-                        self.watched[k as usize] = true;
-                        self.watch_list.push(k);
+        // The checked pairs and watched grains, and in the same pass the number of listed
+        // pairs of each grain (the counting sort of `fill_index`).
+        self.start.clear();
+        self.start.resize(n + 1, 0);
+        {
+            let (start, watched) = (&mut self.start[..n + 1], &mut self.watched[..n]);
+            let (checked, watch_list) = (&mut self.checked, &mut self.watch_list);
+            for &(i, j) in c.pairs {
+                let (iu, ju) = (i as usize, j as usize);
+                if iu >= n || ju >= n {
+                    continue;
+                }
+                start[iu + 1] += 1;
+                start[ju + 1] += 1;
+                let (a, b) = (active[iu], active[ju]);
+                if a || b {
+                    checked.push((i, j));
+                    if !a && !watched[iu] {
+                        watched[iu] = true;
+                        watch_list.push(i);
+                    }
+                    if !b && !watched[ju] {
+                        watched[ju] = true;
+                        watch_list.push(j);
                     }
                 }
             }
         }
-        self.index_pairs(c.pairs, n);
-        self.x0.clear();
-        self.x0.extend_from_slice(x);
-        self.y0.clear();
-        self.y0.extend_from_slice(y);
+        self.fill_index(c.pairs, n);
+        crate::neighbors::copy_positions(&mut self.x0, x);
+        crate::neighbors::copy_positions(&mut self.y0, y);
         self.since = 0;
         self.all_at = None;
         self.engaged = true;
@@ -351,51 +376,97 @@ impl Ballistic {
     fn index_pairs(&mut self, pairs: &[(u32, u32)], n: usize) {
         self.start.clear();
         self.start.resize(n + 1, 0);
+        let start = &mut self.start[..n + 1];
         for &(i, j) in pairs {
-            self.start[i as usize + 1] += 1;
-            self.start[j as usize + 1] += 1;
-        }
-        for k in 0..n {
-            self.start[k + 1] += self.start[k];
-        }
-        self.pairs_of.clear();
-        self.pairs_of.resize(2 * pairs.len(), 0);
-        let mut fill = std::mem::take(&mut self.fill);
-        fill.clear();
-        fill.extend_from_slice(&self.start[..n]);
-        for (k, &(i, j)) in pairs.iter().enumerate() {
-            for g in [i, j] {
-                self.pairs_of[fill[g as usize] as usize] = k as u32;
-                fill[g as usize] += 1;
+            let (i, j) = (i as usize, j as usize);
+            if i < n && j < n {
+                start[i + 1] += 1;
+                start[j + 1] += 1;
             }
         }
-        self.fill = fill;
+        self.fill_index(pairs, n);
+    }
+
+    /// The counting sort of [`Ballistic::index_pairs`] once `start[g + 1]` holds the number of
+    /// listed `pairs` of grain `g`: the running sums, then each pair's index under both its
+    /// grains, in list order (`start[g]` serves as grain `g`'s cursor and is restored after).
+    fn fill_index(&mut self, pairs: &[(u32, u32)], n: usize) {
+        let start = &mut self.start[..n + 1];
+        for k in 0..n {
+            start[k + 1] += start[k];
+        }
+        // Every slot is written below: no need to clear the old contents.
+        self.pairs_of.resize(start[n] as usize, 0);
+        let pairs_of = &mut self.pairs_of[..];
+        for (k, &(i, j)) in pairs.iter().enumerate() {
+            let (i, j) = (i as usize, j as usize);
+            if i >= n || j >= n {
+                continue;
+            }
+            for g in [i, j] {
+                if let Some(s) = pairs_of.get_mut(start[g] as usize) {
+                    *s = k as u32;
+                }
+                start[g] += 1;
+            }
+        }
+        // The cursors end at the next grain's start: shift them back.
+        for g in (1..=n).rev() {
+            start[g] = start[g - 1];
+        }
+        start[0] = 0;
     }
 
     /// Wakes every watched ballistic grain that received a force at this evaluation: it is
     /// stepped from now on (its position is current: it was materialised for this step), and
     /// its listed pairs with ballistic partners become checked (their partners watched).
     pub(crate) fn wake_touched(&mut self, p: &Particles, pairs: &[(u32, u32)]) {
+        let n = self.active.len();
+        if p.len() != n || self.start.len() != n + 1 {
+            return;
+        }
+        let (fx, fy, tq) = (&p.fx[..n], &p.fy[..n], &p.torque[..n]);
+        let Self {
+            active,
+            active_list,
+            watched,
+            watch_list,
+            watch_woken,
+            checked,
+            start,
+            pairs_of,
+            wakes,
+            ..
+        } = self;
+        let (active, watched) = (&mut active[..n], &mut watched[..n]);
+        let start = &start[..n + 1];
         let mut k = 0;
-        while k < self.watch_list.len() {
-            let i = self.watch_list[k] as usize;
+        while k < watch_list.len() {
+            let i = watch_list[k] as usize;
             k += 1;
-            if self.active[i] || (p.fx[i] == 0.0 && p.fy[i] == 0.0 && p.torque[i] == 0.0) {
+            if i >= n || active[i] {
                 continue;
             }
-            self.active[i] = true;
-            self.active_list.push(i as u32);
-            self.wakes += 1;
-            self.watch_woken += 1;
-            let (s, e) = (self.start[i] as usize, self.start[i + 1] as usize);
-            for q in s..e {
-                let (a, b) = pairs[self.pairs_of[q] as usize];
+            // No force (each component ±0, exactly what `== 0.0` tests) in one test of the
+            // bits with the signs shifted out.
+            if (fx[i].to_bits() | fy[i].to_bits() | tq[i].to_bits()) << 1 == 0 {
+                continue;
+            }
+            active[i] = true;
+            active_list.push(i as u32);
+            *wakes += 1;
+            *watch_woken += 1;
+            let (s, e) = (start[i] as usize, start[i + 1] as usize);
+            for &q in pairs_of.get(s..e).unwrap_or_default() {
+                let Some(&(a, b)) = pairs.get(q as usize) else {
+                    continue;
+                };
                 let other = if a as usize == i { b } else { a } as usize;
-                if !self.active[other] {
-                    self.checked.push((a, b));
-                    if !self.watched[other] {
-                        self.watched[other] = true;
-                        self.watch_list.push(other as u32);
+                if other < n && !active[other] {
+                    checked.push((a, b));
+                    if !watched[other] {
+                        watched[other] = true;
+                        watch_list.push(other as u32);
                     }
                 }
             }

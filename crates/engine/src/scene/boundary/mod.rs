@@ -114,7 +114,10 @@ impl Boundary for Periodic {
 /// A grain crossing an edge leaves (counted by the engine as an exit of this axis).
 #[inline(always)]
 fn exit1(q: f64, l: f64, out: &mut usize) {
-    *out += (q < 0.0 || q >= l) as usize;
+    // A branch, not a sum of the comparisons: grains leave rarely.
+    if q < 0.0 || q >= l {
+        *out += 1;
+    }
 }
 
 /// [`exit1`] of four lanes.
@@ -208,9 +211,14 @@ pub(crate) fn wrap4(v: f64x4, l: f64x4) -> f64x4 {
     w.cmp_ge(l).blend(zero, w)
 }
 
-/// [`wrap4`] of one value.
+/// [`wrap4`] of one value. A coordinate strictly inside `(0, l)`, nearly every one, is
+/// returned as it is, which is what the selects give it (`v + 0 − 0 = v` for `v ≠ 0`), after
+/// one test instead of the selects.
 #[inline(always)]
 pub(crate) fn wrap1(v: f64, l: f64) -> f64 {
+    if v > 0.0 && v < l {
+        return v;
+    }
     let w = v + if v < 0.0 { l } else { 0.0 } - if v >= l { l } else { 0.0 };
     if w >= l {
         0.0
