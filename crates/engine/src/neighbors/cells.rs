@@ -100,26 +100,33 @@ impl CellList {
     /// [`CellList::build`] for `n` grains whose cells are already in [`CellList::cells_mut`]:
     /// the counting sort.
     pub(crate) fn build_from_cells(&mut self, n: usize) {
-        let (nx, ny) = (self.nx, self.ny);
+        let m = self.nx * self.ny;
         self.in_order = false;
-        self.start.iter_mut().for_each(|s| *s = 0);
-        for &c in &self.cell_of[..n] {
-            self.start[c as usize + 1] += 1;
+        // Every array sliced to its length once and each cell clamped to the last (which
+        // `CellGeometry::cell` already does), so that the loops carry no bounds checks.
+        let start = &mut self.start[..m + 1];
+        let (cells, sorted) = (&self.cell_of[..n], &mut self.sorted[..n]);
+        start.fill(0);
+        for &c in cells {
+            start[(c as usize).min(m - 1) + 1] += 1;
         }
-        for c in 0..nx * ny {
-            self.start[c + 1] += self.start[c];
+        let mut sum = 0;
+        for s in &mut start[1..] {
+            sum += *s;
+            *s = sum;
         }
         // Fill by a moving cursor per cell; reuses `start` shifted by one as the cursor.
-        for i in 0..n {
-            let c = self.cell_of[i] as usize;
-            let slot = self.start[c] as usize;
-            self.sorted[slot] = i as u32;
-            self.start[c] += 1;
+        for (i, &c) in cells.iter().enumerate() {
+            let c = (c as usize).min(m - 1);
+            if let Some(s) = sorted.get_mut(start[c] as usize) {
+                *s = i as u32;
+            }
+            start[c] += 1;
         }
-        for c in (1..=nx * ny).rev() {
-            self.start[c] = self.start[c - 1];
+        for c in (1..=m).rev() {
+            start[c] = start[c - 1];
         }
-        self.start[0] = 0;
+        start[0] = 0;
     }
 
     /// Calls `f(i, j, dx, dy)` once for every pair closer than `range` in the cell sense
