@@ -46,6 +46,10 @@ pub(crate) struct Scratch {
     pub(crate) history_writes: Vec<Entry>,
     /// The history entries of each slab when the grains are sorted into slabs.
     pub(crate) slab_history: Vec<Vec<Entry>>,
+    /// The grains of the near-obstacle list that can touch the obstacle before the next
+    /// rebuild (a subset in the same order, `forces::obstacle`), and the neighbour-list
+    /// rebuild they were found after.
+    pub(crate) obstacle_touch: (Option<u64>, Vec<u32>),
 }
 
 impl Scratch {

@@ -156,6 +156,31 @@ impl<'a, M: Model> ObstacleKernel<'a, M> {
     }
 }
 
+/// Fills `touch` with the grains of the near-obstacle list of `nl` (in its order) that can
+/// touch the obstacle `e` before the next rebuild, from their positions `x`, `y` now (any
+/// time between two rebuilds): those whose centre is nearer its boundary than `d/2 + skin/2`
+/// (plus a margin far above the closest point's rounding). The distance to a boundary
+/// changes by at most the displacement, and every grain moves less than `skin/2` between
+/// rebuilds, so a grain left out cannot touch before the next one: the contacts, and their
+/// order, are those of the whole list, whose other grains the broad and narrow phase would
+/// reject one by one at every step.
+fn touch_candidates(
+    e: &granlift_geom::Shape,
+    nl: &crate::neighbors::VerletList,
+    x: &[f64],
+    y: &[f64],
+    touch: &mut Vec<u32>,
+) {
+    let r = RADIUS + 0.5 * nl.skin + 1e-6;
+    touch.clear();
+    touch.extend(nl.near_obstacle.iter().copied().filter(|&i| {
+        let i = i as usize;
+        let q = Point::new(x[i], y[i]);
+        // (A NaN position is left out: the broad phase rejects it too.)
+        e.may_touch(q, r) && e.closest_point(q).distance < r
+    }));
+}
+
 /// Grain `i`'s obstacle contact, if any, applied to it and recorded.
 #[inline]
 pub(super) fn apply_hit<M: Model>(
@@ -263,7 +288,12 @@ impl Parts<'_> {
                 }
             }
         } else {
-            for &i in nl.near_obstacle.iter().filter(|&&i| !nl.fresh[i as usize]) {
+            let (built, touch) = &mut self.scratch.obstacle_touch;
+            if *built != Some(nl.rebuilds) {
+                touch_candidates(&ob.e, nl, &p.x, &p.y, touch);
+                *built = Some(nl.rebuilds);
+            }
+            for &i in touch.iter().filter(|&&i| !nl.fresh[i as usize]) {
                 apply_hit(&ob, p, i as usize, self.meas, &mut total, (log, w));
             }
         }
@@ -328,6 +358,53 @@ mod tests {
             assert!(ob
                 .hit(0, c.x + 4.6 * n.x, c.y + 4.6 * n.y, || [0.0; 3])
                 .is_none());
+        }
+    }
+    /// The touch list keeps every grain of the near-obstacle list that touches the obstacle
+    /// at any step up to the next rebuild, under both schemes and for a curved and a flat
+    /// shape, and leaves most of the near list out.
+    #[test]
+    fn touch_list_keeps_every_grain_that_touches() {
+        for shape in [
+            crate::config::ObstacleShape::Ellipse,
+            crate::config::ObstacleShape::Rectangle,
+        ] {
+            for ballistic in [false, true] {
+                let mut cfg = crate::Config::default();
+                cfg.obstacle.shape = shape;
+                cfg.run.ballistic = ballistic;
+                let mut s = crate::Simulation::new(cfg).unwrap();
+                let ob = ObstacleKernel::new(
+                    s.scene.obstacle().unwrap().clone(),
+                    Hooke::from_params(ContactLaw::paper(10.0).unwrap()).unwrap(),
+                    f64::INFINITY,
+                    (false, false),
+                    None,
+                );
+                let (mut hits, mut near, mut kept) = (0, 0, 0);
+                for _ in 0..3000 {
+                    s.step().unwrap();
+                    let (built, touch) = &s.scratch.obstacle_touch;
+                    assert_eq!(*built, Some(s.nlist.rebuilds));
+                    let p = &s.state.p;
+                    for &i in &s.nlist.near_obstacle {
+                        let k = i as usize;
+                        if s.nlist.fresh[k] {
+                            continue;
+                        }
+                        near += 1;
+                        kept += touch.contains(&i) as usize;
+                        if ob.hit(k, p.x[k], p.y[k], || [0.0; 3]).is_some() {
+                            hits += 1;
+                            assert!(touch.contains(&i), "{shape:?}, grain {i} touches");
+                        }
+                    }
+                }
+                assert!(
+                    hits > 100 && 2 * kept < near,
+                    "{hits} hits, {kept} of {near}"
+                );
+            }
         }
     }
 }
