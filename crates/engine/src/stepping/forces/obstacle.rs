@@ -2,6 +2,12 @@
 //! phase by the shape's closest point): the kernel of one contact ([`ObstacleKernel::hit`]),
 //! and the evaluation of them all in a fixed order, each recorded in the force on the
 //! obstacle, the built-in measurements and, while an observer watches, the contact log.
+//!
+//! Outside the slabs, the grains tried each step are a *touch list* found once per rebuild:
+//! those of the near-obstacle list whose centre lies within `d/2 + skin/2` of the boundary
+//! (the signed distance changes by at most a grain's displacement, which stays below
+//! `skin/2` until the next rebuild). It is a subset in the list's order, so the contacts and
+//! the order of their sums are the same as over the whole near list.
 
 use super::{fixed_body_force, writes, HistoryView};
 use crate::measure::observe::ObstacleContact;
