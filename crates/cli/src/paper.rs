@@ -23,8 +23,9 @@ use crate::cmd::plot::{
     cell_is, field_map, profile_series, snapshot_map, table_chart, Points, ProfileQuantity,
     Quantity,
 };
-use crate::plot::chart::{weighted_line_fit, Chart, Series};
+use crate::plot::chart::{weighted_line_fit, Chart, Panels, Series};
 use crate::plot::save_both;
+use crate::plot::style::{self, Look};
 use anyhow::Context;
 use serde_json::{json, Value};
 use std::f64::consts::PI;
@@ -176,13 +177,20 @@ fn val_json(v: Option<Val>) -> Value {
     }
 }
 
-/// `Σ lift / Σ theory` over the interior φ of the selected rows.
-fn lift_ratio(rows: &Rows, sel: &[&Vec<String>]) -> Option<Val> {
+/// The theories the measured lift is compared with in `lift_ratio_a` and `lift_phi_scaled`:
+/// the column of `points.csv` holding each point's theory lift, and the theory's name in
+/// legends. A theory added here gets its series in the first figure and its row of panels
+/// in the second.
+const THEORIES: [(&str, &str); 1] = [("theory_lift", "dilute theory")];
+
+/// `Σ lift / Σ theory` over the interior φ of the selected rows, the theory's lift from the
+/// column `theory`.
+fn lift_ratio(rows: &Rows, sel: &[&Vec<String>], theory: &str) -> Option<Val> {
     let (mut l, mut sl2, mut t, mut st2, mut n) = (0.0, 0.0, 0.0, 0.0, 0);
     for p in interior(rows, sel) {
         let r = at_phi(rows, sel, p)?;
         let (lm, ls) = (rows.num(r, "lift_mean")?, rows.num(r, "lift_sem"));
-        let tl = rows.num(r, "theory_lift")?;
+        let tl = rows.num(r, theory)?;
         let rel_nu = rows
             .num(r, "nu_sem")
             .zip(rows.num(r, "nu"))
@@ -263,19 +271,25 @@ fn e_of(g: f64) -> f64 {
     crate::cmd::plot::paper_e(g).unwrap_or(f64::NAN)
 }
 
-/// Writes a chart as NAME.svg/.png and its points as NAME.csv.
-fn chart_files(ch: &Chart, out: &Path, name: &str, force: bool) -> anyhow::Result<()> {
-    let mut csv = String::from("series,x,y,y_sem\n");
+/// Appends a chart's points to CSV text: `[panel,]series,x,y,y_sem` rows.
+fn series_csv(csv: &mut String, panel: Option<&str>, ch: &Chart) {
     for s in &ch.series {
         for (x, y, e) in &s.points {
             let _ = writeln!(
                 csv,
-                "{},{x},{y},{}",
+                "{}{},{x},{y},{}",
+                panel.map_or(String::new(), |p| format!("{},", crate::csv::text_cell(p))),
                 crate::csv::text_cell(&s.label),
                 e.map_or(String::new(), |e| e.to_string())
             );
         }
     }
+}
+
+/// Writes a chart as NAME.svg/.png and its points as NAME.csv.
+fn chart_files(ch: &Chart, out: &Path, name: &str, force: bool) -> anyhow::Result<()> {
+    let mut csv = String::from("series,x,y,y_sem\n");
+    series_csv(&mut csv, None, ch);
     write_new(&out.join(format!("{name}.csv")), csv.as_bytes(), force)?;
     save_both(ch, &out.join(name), force)
 }
@@ -336,9 +350,8 @@ pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Re
                     )?;
                     pts.push((p / PI, f.lift));
                 }
-                let mut s = Series::curve(format!("k = {k}"), c, pts);
-                s.dashed = false;
-                ch.series.push(s);
+                ch.series
+                    .push(Series::solid_curve(format!("k = {k}"), c, pts));
             }
             chart_files(&ch, out, "lift_theo_k", force)?;
             Ok(true)
@@ -426,16 +439,18 @@ pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Re
                 }
                 any = true;
                 let label = format!("e = {}", e_of(*g));
+                // e by colour and marker (and the fit's dash pattern) alike.
+                let look = Look::grouped(c, c, gammas.len());
                 ch.series.push(Series::measured(
                     label.clone(),
-                    c,
+                    look,
                     pts.iter().map(|&(a, m, s)| (a, m, Some(s))).collect(),
                 ));
                 if let Some((b, e, c0, _)) = fit {
                     let (a0, a1) = (pts[0].0, pts[pts.len() - 1].0);
                     ch.series.push(Series::curve(
                         format!("fit: <L> ~ a^({b:.2} ± {e:.2})"),
-                        c,
+                        look,
                         [a0, a1]
                             .iter()
                             .map(|&a| (a, (c0 + b * a.ln()).exp()))
@@ -447,6 +462,131 @@ pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Re
                 return Ok(false);
             }
             chart_files(&ch, out, "lift_vs_a", force)?;
+            Ok(true)
+        })(),
+    )?;
+
+    // lift_ratio_a: Σ lift / Σ theory over the interior φ versus a, k = 0.8, each e (marker)
+    // and theory (colour), with the paper's values at a = 10 and 40 (the ranges the claims
+    // take). lift_phi_scaled: lift versus φ for every a, the theory scaled by that ratio, a
+    // panel per e (and theory).
+    let sizes = [5.0f64, 10.0, 20.0, 30.0, 40.0];
+    let standard_at = |a: f64, g: f64| {
+        rows.select(&with(
+            &STANDARD,
+            &[
+                ("obstacle.k", "0.8".into()),
+                ("obstacle.a", a.to_string()),
+                ("contact.gamma_n", g.to_string()),
+            ],
+        ))
+    };
+    figure(
+        "lift_ratio_a",
+        (|| {
+            let mut ch = Chart::new(
+                "Simulated over theory lift, Σ lift / Σ theory over the interior tilts, k = 0.8",
+                "a [d]",
+                "simulation / theory [1]",
+            );
+            for (ti, (col, name)) in THEORIES.iter().enumerate() {
+                for (gi, g) in gammas.iter().enumerate() {
+                    let pts: Vec<(f64, f64, Option<f64>)> = sizes
+                        .iter()
+                        .filter_map(|&a| {
+                            lift_ratio(&rows, &standard_at(a, *g), col).map(|v| (a, v.value, v.sem))
+                        })
+                        .collect();
+                    if !pts.is_empty() {
+                        ch.series.push(Series::measured(
+                            format!("{name}, e = {}", e_of(*g)),
+                            Look::grouped(ti, gi, gammas.len()),
+                            pts,
+                        ));
+                    }
+                }
+            }
+            if ch.series.is_empty() {
+                return Ok(false);
+            }
+            // The paper's "factor of 2" at a = 10 and "about 4" at a = 40 (dilute theory,
+            // e = 0.952) as the ranges the claims take.
+            let mut paper = Series::measured(
+                "the paper (dilute theory, e = 0.952)",
+                Look {
+                    color: 6,
+                    marker: Some(style::Marker::Diamond),
+                    dash: style::Dash::Solid,
+                },
+                vec![(10.0, 0.515, Some(0.115)), (40.0, 0.255, Some(0.055))],
+            );
+            paper.line = false;
+            ch.series.push(paper);
+            ch.zero_line = true;
+            chart_files(&ch, out, "lift_ratio_a", force)?;
+            Ok(true)
+        })(),
+    )?;
+    figure(
+        "lift_phi_scaled",
+        (|| {
+            let mut panels = Panels {
+                title: "Lift versus tilt, k = 0.8, and the theory scaled by the ratio of lift_ratio_a for each a".into(),
+                charts: Vec::new(),
+                cols: gammas.len(),
+            };
+            for (col, name) in THEORIES {
+                for g in gammas {
+                    let mut ch = Chart::new(
+                        format!("e = {}: {name} × (Σ lift / Σ theory at that a)", e_of(g)),
+                        "φ / π (tilt of the major axis from +x, counter-clockwise)",
+                        "lift [m d per time unit²]",
+                    );
+                    ch.zero_line = true;
+                    ch.size = (760, 600);
+                    for (ai, &a) in sizes.iter().enumerate() {
+                        let sel = standard_at(a, g);
+                        let Some(ratio) = lift_ratio(&rows, &sel, col) else {
+                            continue;
+                        };
+                        let mut sim = Vec::new();
+                        let mut theory = Vec::new();
+                        for r in &sel {
+                            let Some(p) = rows.num(r, "obstacle.phi") else {
+                                continue;
+                            };
+                            if let Some(l) = rows.num(r, "lift_mean") {
+                                sim.push((p / PI, l, rows.num(r, "lift_sem")));
+                            }
+                            if let Some(t) = rows.num(r, col) {
+                                theory.push((p / PI, t * ratio.value));
+                            }
+                        }
+                        sim.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        theory.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        let look = Look::nth(ai);
+                        ch.series
+                            .push(Series::measured(format!("a = {a}"), look, sim));
+                        ch.series.push(Series::curve(
+                            format!("{name} × {:.2}, a = {a}", ratio.value),
+                            look,
+                            theory,
+                        ));
+                    }
+                    if !ch.series.is_empty() {
+                        panels.charts.push(ch);
+                    }
+                }
+            }
+            if panels.charts.is_empty() {
+                return Ok(false);
+            }
+            let mut csv = String::from("panel,series,x,y,y_sem\n");
+            for ch in &panels.charts {
+                series_csv(&mut csv, Some(&ch.title), ch);
+            }
+            write_new(&out.join("lift_phi_scaled.csv"), csv.as_bytes(), force)?;
+            save_both(&panels, &out.join("lift_phi_scaled"), force)?;
             Ok(true)
         })(),
     )?;
@@ -655,8 +795,8 @@ pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Re
             ],
         ))
     };
-    let ratio_a10 = lift_ratio(&rows, &sel("10", "10", &STANDARD));
-    let ratio_a40 = lift_ratio(&rows, &sel("40", "10", &STANDARD));
+    let ratio_a10 = lift_ratio(&rows, &sel("10", "10", &STANDARD), "theory_lift");
+    let ratio_a40 = lift_ratio(&rows, &sel("40", "10", &STANDARD), "theory_lift");
     let (beta, beta_e0608) = (
         betas.first().copied().flatten(),
         betas.get(1).copied().flatten(),

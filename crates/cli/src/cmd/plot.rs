@@ -11,6 +11,7 @@ use crate::csv::read_table;
 use crate::export::outline;
 use crate::plot::chart::{Chart, Series};
 use crate::plot::map::{Layer, Map};
+use crate::plot::style::Look;
 use crate::plot::{save, save_both};
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
@@ -749,7 +750,43 @@ pub fn table_chart(
     let what = quantity.replace('_', " ");
     let mut ch = Chart::new(title, x_label, format!("{what} [m d per time unit²]"));
     ch.zero_line = true;
-    for (k, g) in groups.iter().enumerate() {
+    // One channel per variable: the varying key with the most values (γ_n only when it is the
+    // one key) picks the colour; the values of the others, together, the marker of the
+    // measured series and the dash pattern of their theory.
+    let count = |i: usize| {
+        let mut v: Vec<&String> = groups.iter().map(|g| &g[i]).collect();
+        v.dedup();
+        v.sort();
+        v.dedup();
+        v.len()
+    };
+    let primary = varying
+        .iter()
+        .copied()
+        .max_by_key(|&i| (others[i] != "contact.gamma_n", count(i), usize::MAX - i));
+    let index_of =
+        |vals: &mut Vec<Vec<String>>, v: Vec<String>| match vals.iter().position(|x| *x == v) {
+            Some(p) => p,
+            None => {
+                vals.push(v);
+                vals.len() - 1
+            }
+        };
+    let (mut firsts, mut seconds): (Vec<Vec<String>>, Vec<Vec<String>>) = (Vec::new(), Vec::new());
+    let coded: Vec<(usize, usize)> = groups
+        .iter()
+        .map(|g| {
+            let p: Vec<String> = primary.iter().map(|&i| g[i].clone()).collect();
+            let q: Vec<String> = varying
+                .iter()
+                .filter(|&&i| Some(i) != primary)
+                .map(|&i| g[i].clone())
+                .collect();
+            (index_of(&mut firsts, p), index_of(&mut seconds, q))
+        })
+        .collect();
+    let ns = seconds.len();
+    for (g, &(i, j)) in groups.iter().zip(&coded) {
         let keys: Vec<String> = varying.iter().map(|&i| others[i].clone()).collect();
         let vals: Vec<String> = varying.iter().map(|&i| g[i].clone()).collect();
         let label = group_label(&keys, &vals);
@@ -772,21 +809,24 @@ pub fn table_chart(
         }
         measured.sort_by(|a, b| a.0.total_cmp(&b.0));
         curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let look = Look::grouped(i, j, ns);
         ch.series.push(Series::measured(
             if label.is_empty() {
                 "simulation".to_string()
             } else {
                 label.clone()
             },
-            k,
+            look,
             measured,
         ));
         if !curve.is_empty() {
-            // One legend entry for all the theory curves (same colours as their series).
-            let first = !ch.series.iter().any(|s| s.dashed);
             ch.series.push(Series::curve(
-                if first { "dilute theory (dashed)" } else { "" },
-                k,
+                if label.is_empty() {
+                    "dilute theory".to_string()
+                } else {
+                    format!("dilute theory, {label}")
+                },
+                look,
                 curve,
             ));
         }

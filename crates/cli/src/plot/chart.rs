@@ -1,55 +1,75 @@
-//! x–y charts: series of points with optional error bars (± one standard error), solid or
-//! dashed, with markers or not; linear or log–log axes.
+//! x–y charts: series of points with optional error bars (± one standard error), each with
+//! its [`Look`] (colour, marker, dash pattern: the one style of [`super::style`]); linear or
+//! log–log axes; the legend in a column to the right of the plot area, out of the data. A
+//! [`Panels`] figure sets charts side by side (small multiples), each with its own legend.
 
-use super::{font, pe, Figure, PALETTE};
-use plotters::chart::{ChartContext, SeriesAnno};
+use super::style::{self, Look};
+use super::{font, pe, Figure};
+use plotters::chart::ChartContext;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
 /// One series of a chart.
 #[derive(Debug, Clone)]
 pub struct Series {
-    /// Legend text.
+    /// Legend text (empty: no legend entry).
     pub label: String,
     /// `(x, y, error of y)`; points with a non-finite coordinate are left out.
     pub points: Vec<(f64, f64, Option<f64>)>,
-    /// Dashed line (e.g. the theory) instead of solid.
-    pub dashed: bool,
-    /// Markers at the points.
+    /// Colour, marker and dash pattern.
+    pub look: Look,
+    /// Markers at the points (the look's marker).
     pub markers: bool,
     /// Line between the points.
     pub line: bool,
-    /// Index into the palette.
-    pub color: usize,
 }
 
 impl Series {
-    /// A measured series: markers, error bars, a thin line.
+    /// A measured series: a solid line, the look's markers at the points, error bars.
     pub fn measured(
         label: impl Into<String>,
-        color: usize,
+        look: impl Into<Look>,
         points: Vec<(f64, f64, Option<f64>)>,
     ) -> Self {
         Self {
             label: label.into(),
             points,
-            dashed: false,
+            look: look.into(),
             markers: true,
             line: true,
-            color,
         }
     }
 
-    /// A curve: a dashed line without markers.
-    pub fn curve(label: impl Into<String>, color: usize, points: Vec<(f64, f64)>) -> Self {
+    /// A curve (a theory, a fit): the theory look of `look` (same colour, dashed, no
+    /// markers).
+    pub fn curve(label: impl Into<String>, look: impl Into<Look>, points: Vec<(f64, f64)>) -> Self {
         Self {
             label: label.into(),
             points: points.into_iter().map(|(x, y)| (x, y, None)).collect(),
-            dashed: true,
+            look: look.into().theory(),
             markers: false,
             line: true,
-            color,
         }
+    }
+
+    /// A solid curve without markers (a theory drawn on its own).
+    pub fn solid_curve(
+        label: impl Into<String>,
+        look: impl Into<Look>,
+        points: Vec<(f64, f64)>,
+    ) -> Self {
+        let mut s = Self::curve(label, look, points);
+        s.look.dash = style::Dash::Solid;
+        s
+    }
+
+    /// The look as drawn (no marker when markers are off).
+    pub fn drawn_look(&self) -> Look {
+        let mut l = self.look;
+        if !self.markers {
+            l.marker = None;
+        }
+        l
     }
 }
 
@@ -68,9 +88,17 @@ pub struct Chart {
     pub log: bool,
     /// Horizontal line at y = 0.
     pub zero_line: bool,
-    /// Size in pixels.
+    /// Size in pixels of the chart without its legend (the legend's column is added on the
+    /// right).
     pub size: (u32, u32),
 }
+
+/// Legend geometry: a line per entry, the sample's width, the space around.
+const LEGEND_LINE: i32 = 21;
+const LEGEND_SAMPLE: i32 = 30;
+const LEGEND_PAD: i32 = 10;
+/// A generous width per legend character at 14 px (DejaVu Sans averages under 7).
+const LEGEND_CHAR: u32 = 7;
 
 impl Chart {
     /// A linear chart of the usual size.
@@ -88,6 +116,27 @@ impl Chart {
             zero_line: false,
             size: (960, 640),
         }
+    }
+
+    /// The legend's entries.
+    fn entries(&self) -> Vec<&Series> {
+        self.series.iter().filter(|s| !s.label.is_empty()).collect()
+    }
+
+    /// Entries per legend column at the chart's height.
+    fn per_column(&self) -> usize {
+        ((self.size.1 as i32 - 80) / LEGEND_LINE).max(1) as usize
+    }
+
+    /// The legend column's width in pixels (0 without entries).
+    pub fn legend_width(&self) -> u32 {
+        let e = self.entries();
+        if e.is_empty() {
+            return 0;
+        }
+        let chars = e.iter().map(|s| s.label.chars().count()).max().unwrap_or(0) as u32;
+        let cols = e.len().div_ceil(self.per_column()) as u32;
+        cols * (chars * LEGEND_CHAR + (LEGEND_SAMPLE + 3 * LEGEND_PAD) as u32) + LEGEND_PAD as u32
     }
 
     /// The plotted points of a series: `(x, y, y_lo, y_hi)`, finite ones only (and positive
@@ -140,73 +189,119 @@ impl Chart {
             let w = if b > a { b - a } else { a.abs().max(1.0) };
             (a - f * w, b + f * w)
         };
-        // Room above the data for the legend, a line per labelled series.
-        let entries = self.series.iter().filter(|s| !s.label.is_empty()).count();
-        let (ya, yb) = pad(y0, y1, 0.08);
-        let top = if entries > 0 {
-            0.05 * entries as f64 * (yb - ya)
-        } else {
-            0.0
-        };
-        (pad(x0, x1, 0.03), (ya, yb + top))
+        (pad(x0, x1, 0.03), pad(y0, y1, 0.06))
     }
 
-    /// Draws the series and the legend on a chart of either kind of axes.
+    /// Draws the series on a chart of either kind of axes, in pixels: lines first, then the
+    /// error bars, then the markers on top.
     fn series_on<'a, DB: DrawingBackend + 'a, X, Y>(
         &self,
-        chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+        chart: &ChartContext<'a, DB, Cartesian2d<X, Y>>,
     ) -> anyhow::Result<()>
     where
         X: Ranged<ValueType = f64>,
         Y: Ranged<ValueType = f64>,
     {
-        for s in &self.series {
-            let color = PALETTE[s.color % PALETTE.len()];
-            let pts = self.plotted(s);
-            let line: Vec<(f64, f64)> = pts.iter().map(|p| (p.0, p.1)).collect();
-            let style = color.stroke_width(2);
-            // One legend entry per series, on whatever it draws first.
-            let legend = |anno: &mut SeriesAnno<'_, DB>| {
-                if !s.label.is_empty() {
-                    let len = if s.dashed { 8 } else { 20 };
-                    anno.label(s.label.clone()).legend(move |(x, y)| {
-                        PathElement::new(vec![(x, y), (x + len, y)], color.stroke_width(2))
-                    });
-                }
-            };
-            let mut labelled = false;
-            if s.line && line.len() > 1 {
-                let anno = if s.dashed {
-                    pe(chart.draw_series(DashedLineSeries::new(line.clone(), 8, 5, style)))?
-                } else {
-                    pe(chart.draw_series(LineSeries::new(line.clone(), style)))?
-                };
-                legend(anno);
-                labelled = true;
-            }
-            if s.markers {
-                let anno = pe(chart.draw_series(
-                    line.iter()
-                        .map(|&(x, y)| Circle::new((x, y), 4, color.filled())),
-                ))?;
-                if !labelled {
-                    legend(anno);
-                }
-                pe(
-                    chart.draw_series(pts.iter().filter(|p| p.3 > p.2).map(|&(x, y, lo, hi)| {
-                        ErrorBar::new_vertical(x, lo, y, hi, color.stroke_width(1), 8)
-                    })),
-                )?;
+        let area = chart.plotting_area().strip_coord_spec();
+        let base = area.get_base_pixel();
+        let px = |x: f64, y: f64| {
+            let (a, b) = chart.backend_coord(&(x, y));
+            (a - base.0, b - base.1)
+        };
+        type Drawn = (Look, Vec<(f64, f64, f64, f64)>);
+        let drawn: Vec<Drawn> = self
+            .series
+            .iter()
+            .map(|s| (s.drawn_look(), self.plotted(s)))
+            .collect();
+        for (s, (look, pts)) in self.series.iter().zip(&drawn) {
+            if s.line {
+                let line: Vec<(i32, i32)> = pts.iter().map(|p| px(p.0, p.1)).collect();
+                style::line(&area, &line, look)?;
             }
         }
-        if self.series.iter().any(|s| !s.label.is_empty()) {
-            pe(chart
-                .configure_series_labels()
-                .background_style(WHITE.mix(0.85))
-                .border_style(RGBColor(180, 180, 180))
-                .label_font(font(14))
-                .position(SeriesLabelPosition::UpperRight)
-                .draw())?;
+        for (look, pts) in &drawn {
+            for &(x, _, lo, hi) in pts.iter().filter(|p| p.3 > p.2) {
+                let (xp, lp) = px(x, lo);
+                let (_, hp) = px(x, hi);
+                style::error_bar(&area, xp, lp, hp, look)?;
+            }
+        }
+        for (look, pts) in &drawn {
+            for &(x, y, _, _) in pts {
+                style::marker(&area, px(x, y), look)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Draws the legend's entries in columns on `area` (the column right of the plot).
+    fn legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        top: i32,
+    ) -> anyhow::Result<()> {
+        let e = self.entries();
+        if e.is_empty() {
+            return Ok(());
+        }
+        let per = self.per_column();
+        let cols = e.len().div_ceil(per);
+        let col_w = (self.legend_width() as i32 - LEGEND_PAD) / cols as i32;
+        let rows = e.len().min(per) as i32;
+        let (w, _) = area.dim_in_pixel();
+        pe(area.draw(&Rectangle::new(
+            [
+                (0, top),
+                (w as i32 - LEGEND_PAD, top + rows * LEGEND_LINE + LEGEND_PAD),
+            ],
+            RGBColor(180, 180, 180).stroke_width(1),
+        )))?;
+        for (n, s) in e.iter().enumerate() {
+            let (c, r) = ((n / per) as i32, (n % per) as i32);
+            let x = LEGEND_PAD + c * col_w;
+            let y = top + LEGEND_PAD / 2 + LEGEND_LINE / 2 + r * LEGEND_LINE;
+            style::sample(area, (x, y), &s.drawn_look(), s.line)?;
+            pe(area.draw(&Text::new(
+                s.label.clone(),
+                (x + LEGEND_SAMPLE + LEGEND_PAD, y - 8),
+                font(14),
+            )))?;
+        }
+        Ok(())
+    }
+}
+
+/// Charts side by side (small multiples): a title over a grid of panels, each a [`Chart`] with
+/// its own axes and legend, all of the same size.
+#[derive(Debug, Clone)]
+pub struct Panels {
+    /// Title above the panels.
+    pub title: String,
+    /// The panels, row by row.
+    pub charts: Vec<Chart>,
+    /// Panels per row.
+    pub cols: usize,
+}
+
+impl Figure for Panels {
+    fn size(&self) -> (u32, u32) {
+        let cols = self.cols.clamp(1, self.charts.len().max(1));
+        let rows = self.charts.len().div_ceil(cols).max(1);
+        let (w, h) = self
+            .charts
+            .iter()
+            .map(|c| c.size())
+            .fold((0, 0), |a, b| (a.0.max(b.0), a.1.max(b.1)));
+        (w * cols as u32, h * rows as u32 + 40)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
+        let cols = self.cols.clamp(1, self.charts.len().max(1));
+        let rows = self.charts.len().div_ceil(cols).max(1);
+        let inner = pe(root.titled(&self.title, font(22)))?;
+        for (c, area) in self.charts.iter().zip(inner.split_evenly((rows, cols))) {
+            c.draw(&area)?;
         }
         Ok(())
     }
@@ -227,12 +322,15 @@ fn tick(v: f64, span: f64) -> String {
 
 impl Figure for Chart {
     fn size(&self) -> (u32, u32) {
-        self.size
+        (self.size.0 + self.legend_width(), self.size.1)
     }
 
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> anyhow::Result<()> {
         let ((x0, x1), (y0, y1)) = self.ranges();
-        let mut builder = ChartBuilder::on(root);
+        let (w, _) = root.dim_in_pixel();
+        let lw = self.legend_width().min(w / 2);
+        let (plot, legend) = root.split_horizontally(w - lw);
+        let mut builder = ChartBuilder::on(&plot);
         builder
             .caption(&self.title, font(20))
             .margin(14)
@@ -256,11 +354,18 @@ impl Figure for Chart {
                     .draw())?
             };
         }
+        // The legend's top at the plot area's.
+        macro_rules! top {
+            ($chart:expr) => {
+                $chart.plotting_area().get_base_pixel().1 - root.get_base_pixel().1
+            };
+        }
         if self.log {
             let mut chart =
                 pe(builder.build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale()))?;
             mesh!(chart);
-            return self.series_on(&mut chart);
+            self.series_on(&chart)?;
+            return self.legend(&legend, top!(chart));
         }
         let mut chart = pe(builder.build_cartesian_2d(x0..x1, y0..y1))?;
         mesh!(chart);
@@ -270,7 +375,8 @@ impl Figure for Chart {
                 RGBColor(120, 120, 120).stroke_width(1),
             )))?;
         }
-        self.series_on(&mut chart)
+        self.series_on(&chart)?;
+        self.legend(&legend, top!(chart))
     }
 }
 

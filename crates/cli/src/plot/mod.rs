@@ -2,6 +2,7 @@
 //!
 //! - [`chart`]: x–y charts of series with error bars (lift versus φ, profiles versus α, force
 //!   time series, the theory curves, log–log fits).
+//! - [`style`]: the one style of every chart: palette, markers, dash patterns, error bars.
 //! - [`map`]: spatial plots in the box's own coordinates (d), square bins kept square: a field
 //!   over its bins with a colour bar and optional velocity arrows, and the grains of a
 //!   snapshot; the obstacle outline and its points A, B, C, D on both.
@@ -12,6 +13,7 @@
 
 pub mod chart;
 pub mod map;
+pub mod style;
 
 use anyhow::{anyhow, bail, Context};
 use plotters::coord::Shift;
@@ -115,23 +117,6 @@ pub fn save_both(fig: &impl Figure, stem: &Path, force: bool) -> anyhow::Result<
     save(fig, &with(".svg"), force)?;
     save(fig, &with(".png"), force)
 }
-
-/// The colours of successive series: Okabe–Ito's eight (colour-blind safe), then four darker
-/// ones.
-pub const PALETTE: [RGBColor; 12] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(0, 0, 0),
-    RGBColor(240, 228, 66),
-    RGBColor(128, 0, 32),
-    RGBColor(90, 60, 150),
-    RGBColor(130, 90, 40),
-    RGBColor(120, 120, 120),
-];
 
 /// A caption font of `size` pixels.
 pub fn font(size: u32) -> TextStyle<'static> {
