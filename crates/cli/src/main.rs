@@ -65,6 +65,7 @@ mod cmd;
 mod csv;
 mod export;
 mod files;
+mod html;
 mod interrupt;
 mod json;
 mod paper;

@@ -5,7 +5,10 @@
 //! Points are found by their configuration values in `points.csv` (a = 10, k = 0.8, …), not by
 //! grid names, so a user's own preset draws whatever figures its points allow; a figure whose
 //! points are absent is skipped and listed in the report. Each figure is written as its data
-//! (`NAME.csv`) and its plot (`NAME.svg`, `NAME.png`), named after the paper's LaTeX label.
+//! (`NAME.csv`) and its plot (`NAME.svg`, `NAME.png`), named after the paper's LaTeX label
+//! (`lift_ratio_a` and `lift_phi_scaled` are not the paper's: the simulated over the theory
+//! lift versus a, and the lift with each a's theory scaled by that ratio). The report is
+//! written twice: `report.md` beside the figures, `report.html` with them embedded.
 //!
 //! How the claims are formed (each `{value, sem}`; sems from the spread across runs):
 //! - `ratio_a10`, `ratio_a40`: `Σ lift / Σ theory lift` over the interior φ of the grid (the
@@ -306,7 +309,28 @@ fn copy_data(src: &Path, dst: &Path, force: bool) -> anyhow::Result<()> {
     write_new(dst, &bytes, force)
 }
 
-/// Draws every figure the table allows into `out` and writes `report.md` and `claims.json`.
+/// The configuration of the table's first point, less the keys the table has a column for
+/// (they vary): `(section.key, value)` in the config's order.
+fn params(rows: &Rows) -> Vec<(String, String)> {
+    let mut v = Vec::new();
+    for (sec, keys) in rows.fixed.as_object().into_iter().flatten() {
+        for (k, val) in keys.as_object().into_iter().flatten() {
+            let key = format!("{sec}.{k}");
+            if rows.pts.col(&key).is_ok() {
+                continue;
+            }
+            let text = match val {
+                Value::String(t) => t.clone(),
+                other => other.to_string(),
+            };
+            v.push((key, text));
+        }
+    }
+    v
+}
+
+/// Draws every figure the table allows into `out` and writes `report.md`, `report.html` and
+/// `claims.json`.
 /// `about` describes the run (preset, statistics) for the report.
 pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Result<Outcome> {
     std::fs::create_dir_all(out).with_context(|| format!("cannot create {}", out.display()))?;
@@ -1002,6 +1026,50 @@ pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Re
         let _ = writeln!(md, "- skipped: {s}");
     }
     write_new(&out.join("report.md"), md.as_bytes(), force)?;
+
+    // The same on one page, the figures embedded.
+    let mut figs = Vec::new();
+    for f in &done {
+        let p = out.join(format!("{f}.png"));
+        figs.push((
+            f.clone(),
+            std::fs::read(&p).with_context(|| format!("cannot read {}", p.display()))?,
+        ));
+    }
+    let page = crate::html::Page {
+        title: "The paper's claims, reproduced",
+        about,
+        params: params(&rows),
+        claims: claims
+            .iter()
+            .map(|(k, v, paper, verdict)| crate::html::Claim {
+                key: k.to_string(),
+                paper: paper.to_string(),
+                value: fmt(*v),
+                verdict: verdict.clone(),
+            })
+            .collect(),
+        tables: vec![crate::html::Table {
+            heading: "Friction, contacts and the guard".into(),
+            text: "The fraction of grain–obstacle contacts (each counted once) and of contact-steps at the Coulomb limit, with the tangential guard on (the default) and off (LAMMPS gran/hooke); report.md says why they differ.".into(),
+            columns: vec![
+                "friction set".into(),
+                "contacts at the Coulomb limit".into(),
+                "contact-steps at the Coulomb limit".into(),
+            ],
+            rows: vec![
+                vec!["γ_t = 5000, μ = 0.1, guard on".into(), fmt(cf_contacts), fmt(cf_steps)],
+                vec!["γ_t = 5000, μ = 0.1, guard off".into(), fmt(ng_contacts), fmt(ng_steps)],
+            ],
+        }],
+        figures: figs,
+        skipped: skipped.clone(),
+    };
+    write_new(
+        &out.join("report.html"),
+        crate::html::page(&page).as_bytes(),
+        force,
+    )?;
     Ok(Outcome {
         figures: done,
         skipped,

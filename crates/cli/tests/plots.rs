@@ -32,7 +32,9 @@ fn ok(o: Output) -> Output {
 
 /// Decodes a PNG: its size and the fraction of its pixels that are not white.
 fn png_stats(path: &Path) -> (u32, u32, f64) {
-    let dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    let mut dec = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
+    // Palette images (most charts) as RGB.
+    dec.set_transformations(png::Transformations::EXPAND);
     let mut r = dec.read_info().unwrap();
     let mut buf = vec![0; r.output_buffer_size()];
     let info = r.next_frame(&mut buf).unwrap();
@@ -518,6 +520,29 @@ fn reproduce_draws_what_its_points_allow_and_resumes() {
     ] {
         distinct_lines(&out.join(format!("{f}.svg")), n);
     }
+    // report.html: one page, every drawn figure embedded as a PNG data URI.
+    let html = std::fs::read_to_string(out.join("report.html")).unwrap();
+    let drawn = said
+        .split("wrote ")
+        .nth(1)
+        .and_then(|t| t.split(' ').next())
+        .and_then(|n| n.parse::<usize>().ok())
+        .unwrap();
+    assert_eq!(
+        html.matches("<img alt=").count(),
+        drawn,
+        "report.html embeds every figure"
+    );
+    assert_eq!(
+        html.matches("src=\"data:image/png;base64,iVBORw0KGgo")
+            .count(),
+        drawn
+    );
+    assert!(html.contains("<td class=\"agrees\">") || html.contains("<td class=\"differs\">"));
+    assert!(
+        !html.contains("src=\"http") && !html.contains("src=\"/"),
+        "self-contained"
+    );
     let report = std::fs::read_to_string(out.join("report.md")).unwrap();
     assert!(
         report.contains("skipped: config_4_6"),

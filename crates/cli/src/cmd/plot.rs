@@ -971,7 +971,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
                 a.force,
             )?;
             println!(
-                "wrote {} figures, report.md and claims.json to {} ({} skipped)",
+                "wrote {} figures, report.md, report.html and claims.json to {} ({} skipped)",
                 o.figures.len(),
                 a.out.display(),
                 o.skipped.len()

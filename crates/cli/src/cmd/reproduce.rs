@@ -4,7 +4,7 @@
 //! `presets/paper-quick.toml`, built into the binary; `--print` shows it). `reproduce` runs its
 //! tasks into `DIR/sweep/` exactly as `granlift sweep run` does — resumable, `--jobs`,
 //! `--shard I/N` — and once every task is done, merges them into `DIR/table/` and draws the
-//! figures, `report.md` and `claims.json` into `DIR`. With `--slurm` it writes (and with
+//! figures, `report.md`, `report.html` and `claims.json` into `DIR`. With `--slurm` it writes (and with
 //! `--submit` submits) the job array of the tasks and a last job that runs this command again
 //! to merge and draw.
 
@@ -119,7 +119,7 @@ pub fn merge_and_draw(sweep_dir: &Path, out: &Path, about: &str) -> anyhow::Resu
     let o = crate::paper::figures(&out.join("table"), out, about, true)?;
     let claims = std::fs::read_to_string(out.join("claims.json")).unwrap_or_default();
     println!(
-        "wrote {} figures, report.md and claims.json to {}{}",
+        "wrote {} figures, report.md, report.html and claims.json to {}{}",
         o.figures.len(),
         out.display(),
         if o.skipped.is_empty() {

@@ -72,13 +72,42 @@ pub fn png(fig: &impl Figure) -> anyhow::Result<Vec<u8>> {
         fig.draw(&root)?;
         pe(root.present())?;
     }
+    encode_png(&rgb, w, h)
+}
+
+/// Encodes RGB pixels as PNG, losslessly: with a palette when the image has at most 256
+/// colours (a chart's usually has), as RGB otherwise; best compression, adaptive filters.
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> anyhow::Result<Vec<u8>> {
+    let mut colours: Vec<[u8; 3]> = Vec::new();
+    let mut index = std::collections::BTreeMap::new();
+    let mut indexed = Vec::with_capacity(rgb.len() / 3);
+    for p in rgb.chunks_exact(3) {
+        let c = [p[0], p[1], p[2]];
+        let i = *index.entry(c).or_insert_with(|| {
+            colours.push(c);
+            colours.len() - 1
+        });
+        if colours.len() > 256 {
+            break;
+        }
+        indexed.push(i as u8);
+    }
     let mut out = Vec::new();
     {
         let mut enc = ::png::Encoder::new(&mut out, w, h);
-        enc.set_color(::png::ColorType::Rgb);
         enc.set_depth(::png::BitDepth::Eight);
+        enc.set_compression(::png::Compression::Best);
+        enc.set_adaptive_filter(::png::AdaptiveFilterType::Adaptive);
+        let data: &[u8] = if colours.len() <= 256 {
+            enc.set_color(::png::ColorType::Indexed);
+            enc.set_palette(colours.concat());
+            &indexed
+        } else {
+            enc.set_color(::png::ColorType::Rgb);
+            rgb
+        };
         let mut w = enc.write_header().context("encoding PNG")?;
-        w.write_image_data(&rgb).context("encoding PNG")?;
+        w.write_image_data(data).context("encoding PNG")?;
     }
     Ok(out)
 }
@@ -121,4 +150,35 @@ pub fn save_both(fig: &impl Figure, stem: &Path, force: bool) -> anyhow::Result<
 /// A caption font of `size` pixels.
 pub fn font(size: u32) -> TextStyle<'static> {
     ("sans-serif", size).into_font().color(&BLACK)
+}
+
+#[cfg(test)]
+mod tests {
+    /// Decodes a PNG to RGB.
+    fn decode(bytes: &[u8]) -> (::png::ColorType, Vec<u8>) {
+        let mut dec = ::png::Decoder::new(std::io::Cursor::new(bytes));
+        dec.set_transformations(::png::Transformations::EXPAND);
+        let mut r = dec.read_info().unwrap();
+        let stored = r.info().color_type;
+        let mut buf = vec![0; r.output_buffer_size()];
+        let info = r.next_frame(&mut buf).unwrap();
+        buf.truncate(info.buffer_size());
+        (stored, buf)
+    }
+
+    /// Few colours: a palette image; many: RGB; the pixels come back unchanged either way.
+    #[test]
+    fn png_encoding_is_lossless() {
+        let (w, h) = (20u32, 20u32);
+        let few: Vec<u8> = (0..w * h)
+            .flat_map(|i| [(i % 3) as u8 * 80, 7, 200])
+            .collect();
+        let (t, back) = decode(&super::encode_png(&few, w, h).unwrap());
+        assert_eq!((t, back), (::png::ColorType::Indexed, few));
+        let many: Vec<u8> = (0..w * h)
+            .flat_map(|i| [i as u8, (i / 256) as u8, 9])
+            .collect();
+        let (t, back) = decode(&super::encode_png(&many, w, h).unwrap());
+        assert_eq!((t, back), (::png::ColorType::Rgb, many));
+    }
 }
