@@ -348,18 +348,34 @@ pub fn run(args: &RunArgs) -> anyhow::Result<ExitCode> {
         Ok(_) => 0,
         Err(r) => r.sim.steps(),
     };
+    let thermal = match &start {
+        Ok((s, _)) => s.config().run.thermal_steps,
+        Err(r) => r.sim.config().run.thermal_steps,
+    };
     let mut told: Vec<Finding> = Vec::new();
     let result = (|| -> anyhow::Result<(Summary, bool)> {
         let bar = crate::progress::bar(
             total,
-            "{elapsed_precise} [{bar:40}] {pos}/{len} steps ({eta} left)",
+            "{elapsed_precise} {msg} [{bar:40}] {pos}/{len} steps ({eta} left)",
             args.quiet,
         );
         bar.set_position(done);
+        // The phase: thermalisation up to run.thermal_steps, measurement after.
+        let phase = |at: u64| {
+            if at < thermal {
+                "thermalisation"
+            } else {
+                "measurement   "
+            }
+        };
+        bar.set_message(phase(done));
         let r = run_into(
             start,
             &partial,
-            &mut |k| bar.inc(k),
+            &mut |k| {
+                bar.inc(k);
+                bar.set_message(phase(bar.position()));
+            },
             &|| stop.requested(),
             &mut |f| {
                 bar.suspend(|| tell(std::slice::from_ref(f)));

@@ -88,10 +88,71 @@ struct Ctx<'a> {
     lines: bool,
     quiet: bool,
     finished: AtomicUsize,
-    todo: usize,
+    /// Tasks selected, and those of them done before this command: the bar counts done of
+    /// selected.
+    selected: usize,
+    done_before: usize,
+    /// Running tasks in their thermalisation and in their measurement, for the bar.
+    thermalising: AtomicUsize,
+    measuring: AtomicUsize,
 }
 
-impl Ctx<'_> {
+/// Counts a running task in its phase for the bar, from its start to its end (dropped).
+struct Phase<'a> {
+    ctx: &'a Ctx<'a>,
+    measuring: bool,
+}
+
+impl<'a> Phase<'a> {
+    fn start(ctx: &'a Ctx<'a>, measuring: bool) -> Self {
+        ctx.counter(measuring).fetch_add(1, Ordering::SeqCst);
+        ctx.show();
+        Self { ctx, measuring }
+    }
+
+    /// The task's thermalisation is over.
+    fn measure(&mut self) {
+        if !self.measuring {
+            self.ctx.counter(true).fetch_add(1, Ordering::SeqCst);
+            self.ctx.counter(false).fetch_sub(1, Ordering::SeqCst);
+            self.measuring = true;
+            self.ctx.show();
+        }
+    }
+}
+
+impl Drop for Phase<'_> {
+    fn drop(&mut self) {
+        self.ctx
+            .counter(self.measuring)
+            .fetch_sub(1, Ordering::SeqCst);
+        self.ctx.show();
+    }
+}
+
+impl<'a> Ctx<'a> {
+    fn counter(&self, measuring: bool) -> &AtomicUsize {
+        if measuring {
+            &self.measuring
+        } else {
+            &self.thermalising
+        }
+    }
+
+    /// The bar's message: tasks done of those selected, and the running ones by phase.
+    fn show(&self) {
+        let done = self.done_before + self.finished.load(Ordering::SeqCst);
+        let (t, m) = (
+            self.thermalising.load(Ordering::SeqCst),
+            self.measuring.load(Ordering::SeqCst),
+        );
+        self.bar.set_message(format!(
+            "{done}/{} tasks done, {} running ({t} thermalising, {m} measuring)",
+            self.selected,
+            t + m
+        ));
+    }
+
     fn say(&self, msg: String) {
         if self.quiet {
             return;
@@ -150,11 +211,21 @@ impl Ctx<'_> {
             }
         };
         let n = task.config.engine.system.n;
+        let thermal = task.config.engine.run.thermal_steps;
+        let mut at = match &start {
+            Ok(_) => 0,
+            Err(r) => r.sim.steps(),
+        };
+        let mut phase = Phase::start(self, at >= thermal);
         let result = crate::rundir::run_into(
             start,
             &dir,
             &mut |k| {
                 self.bar.inc(k * n);
+                at += k;
+                if at >= thermal {
+                    phase.measure();
+                }
                 claim.heartbeat();
             },
             &|| self.stop.requested(),
@@ -219,8 +290,8 @@ impl Ctx<'_> {
         match published {
             Ok(s) => {
                 self.layout.clear_failure(&task.name);
-                let k = self.finished.fetch_add(1, Ordering::SeqCst) + 1;
-                self.bar.set_message(format!("{k}/{} tasks", self.todo));
+                self.finished.fetch_add(1, Ordering::SeqCst);
+                self.show();
                 let mean = |e: &granlift_engine::Estimate| {
                     e.mean.map_or("n/a".to_string(), |m| format!("{m:.3}"))
                 };
@@ -330,10 +401,9 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
     let total: u64 = todo.iter().map(|t| particle_steps(t)).sum();
     let bar = crate::progress::bar(
         total,
-        "{elapsed_precise} [{bar:40}] {msg}, {percent}% of the particle-steps ({eta} left)",
+        "{elapsed_precise} [{bar:30}] {msg}, {eta} left",
         args.quiet,
     );
-    bar.set_message(format!("0/{} tasks", todo.len()));
     if !args.quiet {
         eprintln!(
             "granlift sweep: {} task(s) selected: {done} done already, {elsewhere} running elsewhere, {} to run, {jobs} at a time",
@@ -349,8 +419,12 @@ pub fn execute(sweep: &Sweep, args: &ExecOptions) -> anyhow::Result<ExitCode> {
         lines: !crate::progress::shown(args.quiet),
         quiet: args.quiet,
         finished: AtomicUsize::new(0),
-        todo: todo.len(),
+        selected: done + elsewhere + todo.len(),
+        done_before: done,
+        thermalising: AtomicUsize::new(0),
+        measuring: AtomicUsize::new(0),
     };
+    ctx.show();
     let next = AtomicUsize::new(0);
     let outcomes = Mutex::new(Vec::new());
     std::thread::scope(|s| {
