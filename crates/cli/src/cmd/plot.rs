@@ -764,32 +764,56 @@ pub fn table_chart(
         .iter()
         .copied()
         .max_by_key(|&i| (others[i] != "contact.gamma_n", count(i), usize::MAX - i));
-    let index_of =
-        |vals: &mut Vec<Vec<String>>, v: Vec<String>| match vals.iter().position(|x| *x == v) {
-            Some(p) => p,
-            None => {
-                vals.push(v);
-                vals.len() - 1
+    // The labelling keys, the primary first; each group's primary and secondary values, each
+    // set in ascending (numeric where they are numbers) order.
+    let keys: Vec<usize> = primary
+        .iter()
+        .copied()
+        .chain(varying.iter().copied().filter(|&i| Some(i) != primary))
+        .collect();
+    let split = |g: &Vec<String>| -> (Vec<String>, Vec<String>) {
+        let v: Vec<String> = keys.iter().map(|&i| g[i].clone()).collect();
+        let n = primary.iter().count();
+        (v[..n].to_vec(), v[n..].to_vec())
+    };
+    let order = |a: &Vec<String>, b: &Vec<String>| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(p), Ok(q)) => p.total_cmp(&q),
+                _ => x.cmp(y),
+            })
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    };
+    let distinct = |f: &dyn Fn(&Vec<String>) -> Vec<String>| {
+        let mut v: Vec<Vec<String>> = Vec::new();
+        for g in &groups {
+            let x = f(g);
+            if !v.contains(&x) {
+                v.push(x);
             }
-        };
-    let (mut firsts, mut seconds): (Vec<Vec<String>>, Vec<Vec<String>>) = (Vec::new(), Vec::new());
-    let coded: Vec<(usize, usize)> = groups
+        }
+        v.sort_by(order);
+        v
+    };
+    let firsts = distinct(&|g| split(g).0);
+    let seconds = distinct(&|g| split(g).1);
+    let mut coded: Vec<(usize, usize, &Vec<String>)> = groups
         .iter()
         .map(|g| {
-            let p: Vec<String> = primary.iter().map(|&i| g[i].clone()).collect();
-            let q: Vec<String> = varying
-                .iter()
-                .filter(|&&i| Some(i) != primary)
-                .map(|&i| g[i].clone())
-                .collect();
-            (index_of(&mut firsts, p), index_of(&mut seconds, q))
+            let (p, q) = split(g);
+            let at =
+                |set: &[Vec<String>], x: &Vec<String>| set.iter().position(|y| y == x).unwrap_or(0);
+            (at(&firsts, &p), at(&seconds, &q), g)
         })
         .collect();
+    coded.sort_by_key(|c| (c.0, c.1));
     let ns = seconds.len();
-    for (g, &(i, j)) in groups.iter().zip(&coded) {
-        let keys: Vec<String> = varying.iter().map(|&i| others[i].clone()).collect();
-        let vals: Vec<String> = varying.iter().map(|&i| g[i].clone()).collect();
-        let label = group_label(&keys, &vals);
+    for &(i, j, g) in &coded {
+        let names: Vec<String> = keys.iter().map(|&i| others[i].clone()).collect();
+        let vals: Vec<String> = keys.iter().map(|&i| g[i].clone()).collect();
+        let label = group_label(&names, &vals);
         let mine: Vec<&&Vec<String>> = rows
             .iter()
             .filter(|r| oc.iter().zip(g).all(|(&c, v)| r[c] == *v))
