@@ -66,6 +66,20 @@ pub fn escape(s: &str) -> String {
     o
 }
 
+/// Text with its `backticked` spans set as code, escaped.
+fn code_spans(s: &str) -> String {
+    s.split('`')
+        .enumerate()
+        .map(|(i, t)| {
+            if i % 2 == 1 {
+                format!("<code>{}</code>", escape(t))
+            } else {
+                escape(t)
+            }
+        })
+        .collect()
+}
+
 /// Standard base64 (RFC 4648, with padding).
 pub fn base64(bytes: &[u8]) -> String {
     const A: &[u8; 64] = b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
@@ -85,9 +99,12 @@ pub fn base64(bytes: &[u8]) -> String {
     o
 }
 
-/// The verdict's class for its colour: agrees, differs or neither.
+/// The verdict's class for its colour: agrees, agrees in part (in sign only), differs or
+/// neither.
 fn class(verdict: &str) -> &'static str {
-    if verdict.starts_with("agrees") {
+    if verdict.starts_with("agrees in sign") {
+        "partly"
+    } else if verdict.starts_with("agrees") {
         "agrees"
     } else if verdict.starts_with("differs") {
         "differs"
@@ -98,7 +115,7 @@ fn class(verdict: &str) -> &'static str {
 
 const STYLE: &str = "body{font-family:'DejaVu Sans',Verdana,sans-serif;max-width:1400px;margin:2em auto;padding:0 1em;color:#222;line-height:1.4}
 table{border-collapse:collapse;margin:1em 0}td,th{border:1px solid #bbb;padding:.3em .6em;text-align:left;vertical-align:top}
-th{background:#eee}td.agrees{background:#dff0e0}td.differs{background:#f8dcd6}td.none{background:#f2f2f2}
+th{background:#eee}td.agrees{background:#dff0e0}td.partly{background:#fbf1cc}td.differs{background:#f8dcd6}td.none{background:#f2f2f2}
 figure{margin:2em 0}figure img{max-width:100%;height:auto;border:1px solid #ddd}figcaption{font-family:monospace}
 #figures-check{color:#555;font-size:.9em}code{font-size:.95em}";
 
@@ -115,7 +132,7 @@ pub fn page(p: &Page) -> String {
         "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n<title>{}</title>\n<style>{STYLE}</style>\n<script>{CHECK}</script>\n</head>\n<body>\n<h1>{}</h1>\n<p>{}</p>\n<p id=\"figures-check\" data-loaded=\"0\" data-total=\"{}\">figures loaded: not checked (scripts off)</p>\n",
         escape(p.title),
         escape(p.title),
-        escape(p.about),
+        code_spans(p.about),
         p.figures.len()
     );
     let _ = writeln!(h, "<h2>Claims</h2>\n<p>Errors are one standard error, from the spread of the independent runs of each point; how each number is formed is in docs/reproduction.md.</p>");
