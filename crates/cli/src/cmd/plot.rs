@@ -11,6 +11,7 @@ use crate::csv::read_table;
 use crate::export::outline;
 use crate::plot::chart::{Chart, Series};
 use crate::plot::map::{Layer, Map};
+use crate::plot::style::Look;
 use crate::plot::{save, save_both};
 use anyhow::{bail, Context};
 use clap::{Args, Subcommand, ValueEnum};
@@ -749,10 +750,70 @@ pub fn table_chart(
     let what = quantity.replace('_', " ");
     let mut ch = Chart::new(title, x_label, format!("{what} [m d per time unit²]"));
     ch.zero_line = true;
-    for (k, g) in groups.iter().enumerate() {
-        let keys: Vec<String> = varying.iter().map(|&i| others[i].clone()).collect();
-        let vals: Vec<String> = varying.iter().map(|&i| g[i].clone()).collect();
-        let label = group_label(&keys, &vals);
+    // One channel per variable: the varying key with the most values (γ_n only when it is the
+    // one key) picks the colour; the values of the others, together, the marker of the
+    // measured series and the dash pattern of their theory.
+    let count = |i: usize| {
+        let mut v: Vec<&String> = groups.iter().map(|g| &g[i]).collect();
+        v.dedup();
+        v.sort();
+        v.dedup();
+        v.len()
+    };
+    let primary = varying
+        .iter()
+        .copied()
+        .max_by_key(|&i| (others[i] != "contact.gamma_n", count(i), usize::MAX - i));
+    // The labelling keys, the primary first; each group's primary and secondary values, each
+    // set in ascending (numeric where they are numbers) order.
+    let keys: Vec<usize> = primary
+        .iter()
+        .copied()
+        .chain(varying.iter().copied().filter(|&i| Some(i) != primary))
+        .collect();
+    let split = |g: &Vec<String>| -> (Vec<String>, Vec<String>) {
+        let v: Vec<String> = keys.iter().map(|&i| g[i].clone()).collect();
+        let n = primary.iter().count();
+        (v[..n].to_vec(), v[n..].to_vec())
+    };
+    let order = |a: &Vec<String>, b: &Vec<String>| {
+        a.iter()
+            .zip(b)
+            .map(|(x, y)| match (x.parse::<f64>(), y.parse::<f64>()) {
+                (Ok(p), Ok(q)) => p.total_cmp(&q),
+                _ => x.cmp(y),
+            })
+            .find(|o| o.is_ne())
+            .unwrap_or(std::cmp::Ordering::Equal)
+    };
+    let distinct = |f: &dyn Fn(&Vec<String>) -> Vec<String>| {
+        let mut v: Vec<Vec<String>> = Vec::new();
+        for g in &groups {
+            let x = f(g);
+            if !v.contains(&x) {
+                v.push(x);
+            }
+        }
+        v.sort_by(order);
+        v
+    };
+    let firsts = distinct(&|g| split(g).0);
+    let seconds = distinct(&|g| split(g).1);
+    let mut coded: Vec<(usize, usize, &Vec<String>)> = groups
+        .iter()
+        .map(|g| {
+            let (p, q) = split(g);
+            let at =
+                |set: &[Vec<String>], x: &Vec<String>| set.iter().position(|y| y == x).unwrap_or(0);
+            (at(&firsts, &p), at(&seconds, &q), g)
+        })
+        .collect();
+    coded.sort_by_key(|c| (c.0, c.1));
+    let ns = seconds.len();
+    for &(i, j, g) in &coded {
+        let names: Vec<String> = keys.iter().map(|&i| others[i].clone()).collect();
+        let vals: Vec<String> = keys.iter().map(|&i| g[i].clone()).collect();
+        let label = group_label(&names, &vals);
         let mine: Vec<&&Vec<String>> = rows
             .iter()
             .filter(|r| oc.iter().zip(g).all(|(&c, v)| r[c] == *v))
@@ -772,21 +833,24 @@ pub fn table_chart(
         }
         measured.sort_by(|a, b| a.0.total_cmp(&b.0));
         curve.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let look = Look::grouped(i, j, ns);
         ch.series.push(Series::measured(
             if label.is_empty() {
                 "simulation".to_string()
             } else {
                 label.clone()
             },
-            k,
+            look,
             measured,
         ));
         if !curve.is_empty() {
-            // One legend entry for all the theory curves (same colours as their series).
-            let first = !ch.series.iter().any(|s| s.dashed);
             ch.series.push(Series::curve(
-                if first { "dilute theory (dashed)" } else { "" },
-                k,
+                if label.is_empty() {
+                    "dilute theory".to_string()
+                } else {
+                    format!("dilute theory, {label}")
+                },
+                look,
                 curve,
             ));
         }
@@ -931,7 +995,7 @@ pub fn run(args: &PlotArgs) -> anyhow::Result<ExitCode> {
                 a.force,
             )?;
             println!(
-                "wrote {} figures, report.md and claims.json to {} ({} skipped)",
+                "wrote {} figures, report.md, report.html and claims.json to {} ({} skipped)",
                 o.figures.len(),
                 a.out.display(),
                 o.skipped.len()

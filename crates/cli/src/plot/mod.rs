@@ -2,6 +2,7 @@
 //!
 //! - [`chart`]: x–y charts of series with error bars (lift versus φ, profiles versus α, force
 //!   time series, the theory curves, log–log fits).
+//! - [`style`]: the one style of every chart: palette, markers, dash patterns, error bars.
 //! - [`map`]: spatial plots in the box's own coordinates (d), square bins kept square: a field
 //!   over its bins with a colour bar and optional velocity arrows, and the grains of a
 //!   snapshot; the obstacle outline and its points A, B, C, D on both.
@@ -12,6 +13,7 @@
 
 pub mod chart;
 pub mod map;
+pub mod style;
 
 use anyhow::{anyhow, bail, Context};
 use plotters::coord::Shift;
@@ -70,13 +72,42 @@ pub fn png(fig: &impl Figure) -> anyhow::Result<Vec<u8>> {
         fig.draw(&root)?;
         pe(root.present())?;
     }
+    encode_png(&rgb, w, h)
+}
+
+/// Encodes RGB pixels as PNG, losslessly: with a palette when the image has at most 256
+/// colours (a chart's usually has), as RGB otherwise; best compression, adaptive filters.
+fn encode_png(rgb: &[u8], w: u32, h: u32) -> anyhow::Result<Vec<u8>> {
+    let mut colours: Vec<[u8; 3]> = Vec::new();
+    let mut index = std::collections::BTreeMap::new();
+    let mut indexed = Vec::with_capacity(rgb.len() / 3);
+    for p in rgb.chunks_exact(3) {
+        let c = [p[0], p[1], p[2]];
+        let i = *index.entry(c).or_insert_with(|| {
+            colours.push(c);
+            colours.len() - 1
+        });
+        if colours.len() > 256 {
+            break;
+        }
+        indexed.push(i as u8);
+    }
     let mut out = Vec::new();
     {
         let mut enc = ::png::Encoder::new(&mut out, w, h);
-        enc.set_color(::png::ColorType::Rgb);
         enc.set_depth(::png::BitDepth::Eight);
+        enc.set_compression(::png::Compression::Best);
+        enc.set_adaptive_filter(::png::AdaptiveFilterType::Adaptive);
+        let data: &[u8] = if colours.len() <= 256 {
+            enc.set_color(::png::ColorType::Indexed);
+            enc.set_palette(colours.concat());
+            &indexed
+        } else {
+            enc.set_color(::png::ColorType::Rgb);
+            rgb
+        };
         let mut w = enc.write_header().context("encoding PNG")?;
-        w.write_image_data(&rgb).context("encoding PNG")?;
+        w.write_image_data(data).context("encoding PNG")?;
     }
     Ok(out)
 }
@@ -116,24 +147,38 @@ pub fn save_both(fig: &impl Figure, stem: &Path, force: bool) -> anyhow::Result<
     save(fig, &with(".png"), force)
 }
 
-/// The colours of successive series: Okabe–Ito's eight (colour-blind safe), then four darker
-/// ones.
-pub const PALETTE: [RGBColor; 12] = [
-    RGBColor(0, 114, 178),
-    RGBColor(213, 94, 0),
-    RGBColor(0, 158, 115),
-    RGBColor(204, 121, 167),
-    RGBColor(230, 159, 0),
-    RGBColor(86, 180, 233),
-    RGBColor(0, 0, 0),
-    RGBColor(240, 228, 66),
-    RGBColor(128, 0, 32),
-    RGBColor(90, 60, 150),
-    RGBColor(130, 90, 40),
-    RGBColor(120, 120, 120),
-];
-
 /// A caption font of `size` pixels.
 pub fn font(size: u32) -> TextStyle<'static> {
     ("sans-serif", size).into_font().color(&BLACK)
+}
+
+#[cfg(test)]
+mod tests {
+    /// Decodes a PNG to RGB.
+    fn decode(bytes: &[u8]) -> (::png::ColorType, Vec<u8>) {
+        let mut dec = ::png::Decoder::new(std::io::Cursor::new(bytes));
+        dec.set_transformations(::png::Transformations::EXPAND);
+        let mut r = dec.read_info().unwrap();
+        let stored = r.info().color_type;
+        let mut buf = vec![0; r.output_buffer_size()];
+        let info = r.next_frame(&mut buf).unwrap();
+        buf.truncate(info.buffer_size());
+        (stored, buf)
+    }
+
+    /// Few colours: a palette image; many: RGB; the pixels come back unchanged either way.
+    #[test]
+    fn png_encoding_is_lossless() {
+        let (w, h) = (20u32, 20u32);
+        let few: Vec<u8> = (0..w * h)
+            .flat_map(|i| [(i % 3) as u8 * 80, 7, 200])
+            .collect();
+        let (t, back) = decode(&super::encode_png(&few, w, h).unwrap());
+        assert_eq!((t, back), (::png::ColorType::Indexed, few));
+        let many: Vec<u8> = (0..w * h)
+            .flat_map(|i| [i as u8, (i / 256) as u8, 9])
+            .collect();
+        let (t, back) = decode(&super::encode_png(&many, w, h).unwrap());
+        assert_eq!((t, back), (::png::ColorType::Rgb, many));
+    }
 }
