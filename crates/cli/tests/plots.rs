@@ -401,6 +401,19 @@ fn every_plot_of_a_run_is_drawn_and_not_blank() {
         .output()
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
+    // A window beside the box: refused, not an empty map.
+    for (what, window) in [("field", "-50,-10,0,5"), ("snapshot", "0,5,1000,1100")] {
+        let o = bin()
+            .args(["plot", what, "--window", window, "--out"])
+            .arg(d.join("empty.png"))
+            .arg(&run)
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{what} {window}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("lies outside the box"), "{err}");
+        assert!(!d.join("empty.png").exists());
+    }
     // The theory's plot is drawn by the same code.
     let t = d.join("theory.png");
     ok(bin().args(["theory", "--plot"]).arg(&t).output().unwrap());

@@ -124,7 +124,7 @@ struct FieldArgs {
     #[arg(long)]
     arrows: bool,
     /// `box` (all), `obstacle` (a square of 3a around it) or `X0,X1,Y0,Y1` [default: box].
-    #[arg(long, value_name = "WINDOW")]
+    #[arg(long, value_name = "WINDOW", allow_hyphen_values = true)]
     window: Option<String>,
 }
 
@@ -155,7 +155,7 @@ struct SnapshotArgs {
     #[command(flatten)]
     out: OutArgs,
     /// `box` (all), `obstacle` (a square of 3a around it) or `X0,X1,Y0,Y1` [default: box].
-    #[arg(long, value_name = "WINDOW")]
+    #[arg(long, value_name = "WINDOW", allow_hyphen_values = true)]
     window: Option<String>,
 }
 
@@ -236,6 +236,12 @@ pub fn window_of(cfg: &Config, spec: Option<&str>) -> anyhow::Result<(f64, f64, 
                 })?;
             if v.len() != 4 || !v.iter().all(|x| x.is_finite()) || v[1] <= v[0] || v[3] <= v[2] {
                 bail!("--window `{s}`: expected X0,X1,Y0,Y1 with X0 < X1, Y0 < Y1");
+            }
+            // A window that misses the box would draw an empty map without a word.
+            if v[1] <= 0.0 || v[0] >= lx || v[3] <= 0.0 || v[2] >= ly {
+                bail!(
+                    "--window `{s}` lies outside the box [0, {lx}] x [0, {ly}] (system.lx, system.ly): nothing to draw; give a window that overlaps it, or `box`"
+                );
             }
             Ok((v[0], v[1], v[2], v[3]))
         }
