@@ -47,7 +47,7 @@ pub fn paper_phis() -> Vec<f64> {
 pub const MAX_PHI: f64 = 1000.0;
 
 /// `Ok` when `value` is finite and `ok`; else the typed error naming the input and its range.
-fn in_range(
+pub(crate) fn in_range(
     name: &'static str,
     value: f64,
     ok: bool,
@@ -65,7 +65,7 @@ fn in_range(
 }
 
 impl Obstacle {
-    fn validate(&self) -> Result<(), TheoryError> {
+    pub(crate) fn validate(&self) -> Result<(), TheoryError> {
         in_range("a", self.a, self.a > 0.0 && self.a <= MAX_A, "in (0, 1e6]")?;
         in_range("k", self.k, self.k > 0.0 && self.k <= 1.0, "in (0, 1]")?;
         in_range(
@@ -112,7 +112,7 @@ impl Stream {
         (1.0 + self.e) * self.density() * self.u * self.u
     }
 
-    fn validate(&self) -> Result<(), TheoryError> {
+    pub(crate) fn validate(&self) -> Result<(), TheoryError> {
         in_range(
             "nu",
             self.nu,

@@ -23,10 +23,12 @@
 
 pub mod beside;
 pub mod dilute;
+pub mod layer;
 pub mod quadrature;
 
 pub use beside::{theory_beside, Beside, RunStream, TheoryBeside};
 pub use dilute::{dilute_force, dilute_force_on, paper_phis, DiluteForce, Obstacle, Stream};
+pub use layer::{layer_force, layer_force_on, wall_friction, Layer, LayerConstants, LayerForce};
 
 /// Errors from the theory.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

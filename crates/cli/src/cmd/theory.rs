@@ -1,4 +1,5 @@
-//! `granlift theory`: the dilute-stream lift and drag (docs/theory.md).
+//! `granlift theory`: the lift and drag of the dilute-stream theory (the default) or of the
+//! layer model, `--model layer` (docs/theory.md).
 //!
 //! With no `--phi`, prints lift and drag versus φ on the paper's 11-point grid
 //! φ = −π/2, −9π/20, …, 0 for each k (default k ∈ {0.8, 0.5, 0.2}: the paper's Fig. 2 curves);
@@ -6,8 +7,9 @@
 
 use crate::plot::chart::{Chart, Series};
 use anyhow::{bail, Context};
-use clap::Args;
-use granlift_theory::{dilute_force, DiluteForce, Obstacle, Stream};
+use clap::{Args, ValueEnum};
+use granlift_geom::ExtremalPoints;
+use granlift_theory::{dilute_force, layer_force, Layer, LayerConstants, Obstacle, Stream};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::PathBuf;
@@ -17,6 +19,10 @@ use std::process::ExitCode;
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct TheoryArgs {
+    /// The model: `dilute` (every grain strikes the bare surface once) or `layer` (grains
+    /// pile up into a dense layer on the upstream face; docs/theory.md).
+    #[arg(long, value_enum, default_value_t = Model::Dilute)]
+    model: Model,
     /// Major semi-axis a of the ellipse (unit: d).
     #[arg(long, default_value_t = 10.0)]
     a: f64,
@@ -45,8 +51,17 @@ pub struct TheoryArgs {
     d: f64,
     /// Use the obstacle enlarged by d/2 (grain centres hit the curve parallel to the ellipse
     /// at distance d/2; adds the drag of a circle of radius d/2, leaves the lift unchanged).
+    /// The layer model always uses it.
     #[arg(long)]
     enlarged: bool,
+    /// Layer model: grain–grain normal restitution e_g in [0, 1].
+    #[arg(long, default_value_t = 0.952)]
+    e_grains: f64,
+    /// Layer model: Coulomb friction coefficient of the layer sliding on the obstacle (the
+    /// contact law's effective value is min(μ, γ_t √(m/κ)): 0.1 for the paper's friction
+    /// variant, ≈ 0 for its standard set; docs/theory.md).
+    #[arg(long, default_value_t = 0.0)]
+    mu: f64,
     /// Write the table (or the point) as CSV to FILE.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -61,23 +76,65 @@ pub struct TheoryArgs {
     force: bool,
 }
 
+/// The theory's model.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Model {
+    /// The dilute-stream theory (the paper's).
+    Dilute,
+    /// The layer model.
+    Layer,
+}
+
+impl Model {
+    fn name(self) -> &'static str {
+        match self {
+            Model::Dilute => "dilute",
+            Model::Layer => "layer",
+        }
+    }
+}
+
+/// Either model's force, in the fields both have.
+struct Force {
+    lift: f64,
+    drag: f64,
+    lift_ad: f64,
+    lift_ac: f64,
+    drag_ad: f64,
+    drag_ac: f64,
+    points: ExtremalPoints,
+    /// Layer model: where the layer first lifts off each arc (normal angle θ).
+    separation: Option<(Option<f64>, Option<f64>)>,
+}
+
 struct Row {
     k: f64,
     phi: f64,
-    f: DiluteForce,
+    f: Force,
 }
 
 fn point_json(args: &TheoryArgs, r: &Row) -> serde_json::Value {
     let p = &r.f.points;
-    json!({
+    let mut v = json!({
+        "model": args.model.name(),
         "a": args.a, "k": r.k, "phi": r.phi, "e": args.e, "nu": args.nu, "u": args.u,
-        "m": args.m, "d": args.d, "enlarged": args.enlarged,
+        "m": args.m, "d": args.d, "enlarged": args.enlarged || args.model == Model::Layer,
         "lift": r.f.lift, "drag": r.f.drag,
         "lift_ad": r.f.lift_ad, "lift_ac": r.f.lift_ac,
         "drag_ad": r.f.drag_ad, "drag_ac": r.f.drag_ac,
         "A": [p.a.x, p.a.y], "B": [p.b.x, p.b.y], "C": [p.c.x, p.c.y], "D": [p.d.x, p.d.y],
         "points_frame": "relative to the ellipse centre",
-    })
+    });
+    if let Some((ad, ac)) = r.f.separation {
+        let c = LayerConstants::FITTED;
+        v["e_grains"] = json!(args.e_grains);
+        v["mu"] = json!(args.mu);
+        v["centrifugal"] = json!(c.centrifugal);
+        v["escape"] = json!(c.escape);
+        v["separation_ad"] = json!(ad);
+        v["separation_ac"] = json!(ac);
+    }
+    v
 }
 
 /// A number for messages: plain, or in exponent form when very large or small.
@@ -86,6 +143,32 @@ fn num(v: f64) -> String {
         format!("{v:e}")
     } else {
         format!("{v}")
+    }
+}
+
+fn title(m: Model) -> &'static str {
+    match m {
+        Model::Dilute => "Dilute-stream",
+        Model::Layer => "Layer-model",
+    }
+}
+
+fn heading(m: Model) -> &'static str {
+    match m {
+        Model::Dilute => "dilute-stream theory",
+        Model::Layer => "layer model",
+    }
+}
+
+/// The inputs a heading adds besides the dilute theory's.
+fn extra(args: &TheoryArgs) -> String {
+    match args.model {
+        Model::Dilute if args.enlarged => ", enlarged by d/2".into(),
+        Model::Dilute => String::new(),
+        Model::Layer => format!(
+            ", e_grains = {}, mu = {}, enlarged by d/2",
+            args.e_grains, args.mu
+        ),
     }
 }
 
@@ -116,12 +199,44 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         e: args.e,
     };
     let offset = if args.enlarged { 0.5 * args.d } else { 0.0 };
+    let layer = Layer {
+        e_grains: args.e_grains,
+        mu: args.mu,
+        constants: LayerConstants::FITTED,
+    };
     let mut rows = Vec::new();
     for &k in &ks {
         for &phi in &phis {
-            let f = dilute_force(&Obstacle { a: args.a, k, phi }, &stream, offset).with_context(
-                || format!("theory at --a {} --k {k} --phi {}", num(args.a), num(phi)),
-            )?;
+            let o = Obstacle { a: args.a, k, phi };
+            let at = || format!("theory at --a {} --k {k} --phi {}", num(args.a), num(phi));
+            let f = match args.model {
+                Model::Dilute => {
+                    let f = dilute_force(&o, &stream, offset).with_context(at)?;
+                    Force {
+                        lift: f.lift,
+                        drag: f.drag,
+                        lift_ad: f.lift_ad,
+                        lift_ac: f.lift_ac,
+                        drag_ad: f.drag_ad,
+                        drag_ac: f.drag_ac,
+                        points: f.points,
+                        separation: None,
+                    }
+                }
+                Model::Layer => {
+                    let f = layer_force(&o, &stream, &layer).with_context(at)?;
+                    Force {
+                        lift: f.lift,
+                        drag: f.drag,
+                        lift_ad: f.lift_ad,
+                        lift_ac: f.lift_ac,
+                        drag_ad: f.drag_ad,
+                        drag_ac: f.drag_ac,
+                        points: f.points,
+                        separation: Some((f.separation_ad, f.separation_ac)),
+                    }
+                }
+            };
             rows.push(Row { k, phi, f });
         }
     }
@@ -155,8 +270,12 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
     if let Some(path) = &args.plot {
         let mut ch = Chart::new(
             format!(
-                "Dilute-stream lift: a = {}, ν = {}, U = {}, e = {}",
-                args.a, args.nu, args.u, args.e
+                "{} lift: a = {}, ν = {}, U = {}, e = {}",
+                title(args.model),
+                args.a,
+                args.nu,
+                args.u,
+                args.e
             ),
             "φ / π (tilt of the major axis from +x, counter-clockwise)",
             "lift [m d per time unit²]",
@@ -185,8 +304,17 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
     } else if args.phi.is_some() {
         let r = &rows[0];
         let p = &r.f.points;
-        println!("dilute-stream theory (docs/theory.md), a = {}, k = {}, phi = {} rad, e = {}, nu = {}, U = {}{}",
-            args.a, r.k, r.phi, args.e, args.nu, args.u, if args.enlarged { ", enlarged by d/2" } else { "" });
+        println!(
+            "{} (docs/theory.md), a = {}, k = {}, phi = {} rad, e = {}, nu = {}, U = {}{}",
+            heading(args.model),
+            args.a,
+            r.k,
+            r.phi,
+            args.e,
+            args.nu,
+            args.u,
+            extra(args)
+        );
         println!(
             "lift = {:.10}   (AD {:.10}, AC {:.10})",
             r.f.lift, r.f.lift_ad, r.f.lift_ac
@@ -197,9 +325,17 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         );
         println!("A = ({:.6}, {:.6})  B = ({:.6}, {:.6})  C = ({:.6}, {:.6})  D = ({:.6}, {:.6})  (relative to the centre)",
             p.a.x, p.a.y, p.b.x, p.b.y, p.c.x, p.c.y, p.d.x, p.d.y);
+        if let Some((ad, ac)) = r.f.separation {
+            let at = |s: Option<f64>| {
+                s.map_or("does not lift off".to_string(), |t| {
+                    format!("lifts off at normal angle {t:.6} rad")
+                })
+            };
+            println!("layer: on AD {}, on AC {}", at(ad), at(ac));
+        }
     } else {
-        println!("# dilute-stream lift and drag (docs/theory.md): a = {}, nu = {}, U = {}, e = {}, m = {}, d = {}{}",
-            args.a, args.nu, args.u, args.e, args.m, args.d, if args.enlarged { ", enlarged by d/2" } else { "" });
+        println!("# {} lift and drag (docs/theory.md): a = {}, nu = {}, U = {}, e = {}, m = {}, d = {}{}",
+            heading(args.model), args.a, args.nu, args.u, args.e, args.m, args.d, extra(args));
         let mut head = format!("{:>8} {:>10}", "phi/pi", "phi");
         for &k in &ks {
             head += &format!(" {:>13}", format!("lift(k={k})"));

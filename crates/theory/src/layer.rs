@@ -1,0 +1,697 @@
+//! The layer model: the force on the tilted ellipse when the grains pile up into a dense, slow
+//! layer on its upstream face (docs/theory.md, "Layer model").
+//!
+//! Grain centres move on the curve parallel to the ellipse at distance `r = d/2`. From the
+//! stagnation point A (outward normal `−x̂`) a layer flows along each arc, AD and AC. At arc
+//! length `s` from A, with outward normal `n̂`, incidence `q = −n_x > 0`, flow tangent `t̂`
+//! (pointing away from A, `t_x ≥ 0`) and curvature `κ`, a fraction `χ` of the incoming grains
+//! strikes the wall and escapes with restitution `e` (the dilute picture) and the rest joins the
+//! layer, depositing its normal momentum and keeping its tangential momentum (the Newtonian,
+//! fully inelastic limit). The layer's mass flux `ṁ` and tangential momentum flux `M` obey
+//!
+//! ```text
+//! dṁ/ds = ρ U q (1 − χ),
+//! dM/ds = ρ U² q t_x (1 − χ) − μ p,                        (Coulomb friction on the wall)
+//! p     = ρ U² q² (1 + e χ) − λ M κ,                        (Newton–Busemann, fraction λ)
+//! χ     = exp(−c (1 − e_g²) n d (1 + e) q L_rem / t_x),     (escape through the stream)
+//! ```
+//!
+//! with `n = 4ν/(πd²)` the stream's number density, `L_rem` the arc length left to the end of
+//! the front arc, `e_g` the grain–grain restitution, and `λ`, `c` the model's two constants
+//! ([`LayerConstants`]). The wall feels `−p n̂ + μ p t̂` per unit length. Where `p` would turn
+//! negative the layer separates and the wall beyond is shielded (`p = 0`). `ν → 0` (or
+//! `e_g = 1`) gives `χ = 1`, `ṁ = M = 0`: the dilute theory of [`crate::dilute`] for the
+//! enlarged obstacle; `χ = 0`, `λ = 1`, `μ = 0` is classical Newton–Busemann theory, whose
+//! closed form for the circle the tests check.
+//!
+//! Numerics: each arc is integrated from A in the eccentric anomaly `t` by the classical
+//! fourth-order Runge–Kutta method with a fixed number of steps; the separation point is found
+//! by bisection on the last step. The tests check the result against the closed forms (circle,
+//! flat plate) and against an independent march in the normal angle θ.
+
+use crate::dilute::in_range;
+use crate::quadrature::integrate;
+use crate::{Obstacle, Stream, TheoryError};
+use granlift_geom::{Ellipse, ExtremalPoints, Point};
+use serde::{Deserialize, Serialize};
+use std::f64::consts::PI;
+
+/// The two constants of the layer model (docs/theory.md says how they were fitted).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LayerConstants {
+    /// `λ ∈ [0, 1]`: the fraction of the Newton–Busemann centrifugal term kept (0: Newtonian,
+    /// 1: Newton–Busemann).
+    pub centrifugal: f64,
+    /// `c ≥ 0`: the escape coefficient of the rebounding grains; `None`: no grain escapes
+    /// (`χ = 0`, every grain joins the layer).
+    pub escape: Option<f64>,
+}
+
+impl LayerConstants {
+    /// The constants fitted to simulations (docs/theory.md, "Layer model: fit").
+    pub const FITTED: Self = Self {
+        centrifugal: 0.7,
+        escape: Some(3.0),
+    };
+    /// Classical Newton–Busemann thin-shock-layer theory: `λ = 1`, no escape.
+    pub const NEWTON_BUSEMANN: Self = Self {
+        centrifugal: 1.0,
+        escape: None,
+    };
+    /// Newtonian impact theory: `λ = 0`, no escape (pressure `ρU²q²`).
+    pub const NEWTONIAN: Self = Self {
+        centrifugal: 0.0,
+        escape: None,
+    };
+}
+
+/// What the layer model needs besides the dilute theory's [`Stream`].
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct Layer {
+    /// Grain–grain normal restitution `e_g ∈ [0, 1]`.
+    pub e_grains: f64,
+    /// Coulomb friction coefficient `μ ≥ 0` of the layer sliding on the wall (see
+    /// [`wall_friction`] for the contact law's effective value).
+    pub mu: f64,
+    /// The model's constants.
+    pub constants: LayerConstants,
+}
+
+impl Layer {
+    /// The paper's standard grains (`e_g = 0.952`, friction negligible) with the fitted constants.
+    pub const PAPER: Self = Self {
+        e_grains: 0.952,
+        mu: 0.0,
+        constants: LayerConstants::FITTED,
+    };
+
+    fn validate(&self) -> Result<(), TheoryError> {
+        in_range(
+            "e_grains",
+            self.e_grains,
+            (0.0..=1.0).contains(&self.e_grains),
+            "in [0, 1]",
+        )?;
+        in_range("mu", self.mu, self.mu >= 0.0, ">= 0")?;
+        let lam = self.constants.centrifugal;
+        in_range("centrifugal", lam, (0.0..=1.0).contains(&lam), "in [0, 1]")?;
+        if let Some(c) = self.constants.escape {
+            in_range("escape", c, c >= 0.0, ">= 0")?;
+        }
+        Ok(())
+    }
+}
+
+/// The effective Coulomb coefficient of a sliding layer under the contact law
+/// `F_t = −min(γ_t m_eff |v_t|, μ |F_n|)`: a contact's normal force is of order `√(κ m) v`, its
+/// viscous tangential force `γ_t m v`, so the Coulomb cap is reached when `γ_t √(m/κ) > μ`.
+/// Returns `min(μ, γ_t √(m/κ))` (docs/theory.md).
+///
+/// ```
+/// use granlift_theory::wall_friction;
+/// assert_eq!(wall_friction(0.1, 5000.0, 50000.0, 1.0), 0.1); // the paper's friction variant
+/// assert!(wall_friction(1.0, 0.1, 50000.0, 1.0) < 1e-3); // its standard set: negligible
+/// ```
+pub fn wall_friction(mu: f64, gamma_t: f64, kappa: f64, m: f64) -> f64 {
+    mu.min(gamma_t * (m / kappa).sqrt())
+}
+
+/// The layer model's force on the obstacle (signs of docs/conventions.md).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct LayerForce {
+    /// Lift, `F_y`.
+    pub lift: f64,
+    /// Drag, `F_x`.
+    pub drag: f64,
+    /// Contribution of arc AD to the lift.
+    pub lift_ad: f64,
+    /// Contribution of arc AC to the lift.
+    pub lift_ac: f64,
+    /// Contribution of arc AD to the drag.
+    pub drag_ad: f64,
+    /// Contribution of arc AC to the drag.
+    pub drag_ac: f64,
+    /// Normal angle θ (radians, from +x) where the layer leaves arc AD; `None`: it reaches D.
+    pub separation_ad: Option<f64>,
+    /// Normal angle θ where the layer leaves arc AC; `None`: it reaches C.
+    pub separation_ac: Option<f64>,
+    /// Extremal points A, B, C, D of the obstacle (not enlarged) centred at the origin.
+    pub points: ExtremalPoints,
+}
+
+/// Runge–Kutta steps per arc: at least 1024, and 16/k for a slender ellipse, whose ends of
+/// width ~k in `t` hold its curvature.
+fn steps(k: f64) -> usize {
+    (16.0 / k).clamp(1024.0, 1e6) as usize
+}
+
+/// The layer model's force on the obstacle, centred at the origin: grain centres on the
+/// parallel curve at `d/2` (module docs).
+///
+/// ```
+/// use granlift_theory::{dilute_force, layer_force, Layer, Obstacle, Stream};
+/// let o = Obstacle { a: 10.0, k: 0.8, phi: -0.785 };
+/// let s = Stream::PAPER_FIG2;
+/// let layer = layer_force(&o, &s, &Layer::PAPER).unwrap();
+/// let dilute = dilute_force(&o, &s, 0.5).unwrap();
+/// assert!(layer.lift > 0.0 && layer.lift < 0.6 * dilute.lift);
+/// // A vanishing stream density: every grain strikes the bare wall (the dilute theory).
+/// let thin = Stream { nu: 1e-9, ..s };
+/// let (l, d) = (layer_force(&o, &thin, &Layer::PAPER).unwrap(), dilute_force(&o, &thin, 0.5).unwrap());
+/// assert!((l.lift - d.lift).abs() < 1e-6 * d.lift);
+/// ```
+pub fn layer_force(
+    obstacle: &Obstacle,
+    stream: &Stream,
+    layer: &Layer,
+) -> Result<LayerForce, TheoryError> {
+    stream.validate()?;
+    obstacle.validate()?;
+    layer.validate()?;
+    let e = Ellipse::from_aspect(obstacle.a, obstacle.k, Point::origin(), obstacle.phi)?;
+    Ok(force_on(&e, stream, layer))
+}
+
+/// [`layer_force`] for an ellipse already built, placed anywhere (the force does not depend
+/// on where its centre is), checked against the same ranges.
+pub fn layer_force_on(
+    ellipse: &Ellipse,
+    stream: &Stream,
+    layer: &Layer,
+) -> Result<LayerForce, TheoryError> {
+    stream.validate()?;
+    Obstacle {
+        a: ellipse.a(),
+        k: ellipse.k(),
+        phi: ellipse.phi(),
+    }
+    .validate()?;
+    layer.validate()?;
+    let e = Ellipse::new(ellipse.a(), ellipse.b(), Point::origin(), ellipse.phi())?;
+    Ok(force_on(&e, stream, layer))
+}
+
+/// One arc's result: force `(F_x, F_y)` and the separation angle.
+struct Arc {
+    fx: f64,
+    fy: f64,
+    separation: Option<f64>,
+}
+
+/// The local geometry at eccentric anomaly `t` on the parallel curve at distance `r`, for the
+/// arc running in direction `sigma` (±1) of `t`.
+struct Local {
+    /// Outward unit normal.
+    n: [f64; 2],
+    /// Unit tangent in the direction of the layer's flow.
+    t: [f64; 2],
+    /// `ds'/dt` of the parallel curve.
+    g: f64,
+    /// Curvature of the parallel curve.
+    kappa: f64,
+}
+
+fn local(a: f64, b: f64, sp: f64, cp: f64, r: f64, t: f64, sigma: f64) -> Local {
+    let (st, ct) = t.sin_cos();
+    let (lx, ly) = (b * ct, a * st);
+    let s = (lx * lx + ly * ly).sqrt();
+    let n = [(cp * lx - sp * ly) / s, (sp * lx + cp * ly) / s];
+    let (tx, ty) = (-a * st, b * ct);
+    let tang = [
+        sigma * (cp * tx - sp * ty) / s,
+        sigma * (sp * tx + cp * ty) / s,
+    ];
+    let dtheta = a * b / (s * s);
+    let g = s + r * dtheta;
+    Local {
+        n,
+        t: tang,
+        g,
+        kappa: dtheta / g,
+    }
+}
+
+/// The model's constants and stream in the units the integrand uses.
+struct Params {
+    rho: f64,
+    u: f64,
+    e: f64,
+    mu: f64,
+    lambda: f64,
+    /// `c (1 − e_g²) n d (1 + e)`, the escape exponent per unit `q L_rem / t_x`; `None`: no
+    /// escape.
+    escape: Option<f64>,
+}
+
+impl Params {
+    /// The escaping fraction χ.
+    fn chi(&self, q: f64, l_rem: f64, tx: f64) -> f64 {
+        match self.escape {
+            None => 0.0,
+            Some(x) => {
+                let x = x * q * l_rem;
+                if x == 0.0 {
+                    1.0
+                } else if tx <= 0.0 {
+                    0.0
+                } else {
+                    (-x / tx).exp()
+                }
+            }
+        }
+    }
+
+    /// The pressure (before its floor at 0: negative where the layer is off the wall) and the
+    /// state's derivative `d[ṁ, M, s, F_x, F_y]/dτ` at `geo`, with the
+    /// arc length `l_tot` of the whole arc.
+    fn deriv(&self, geo: &Local, y: &[f64; 5], l_tot: f64) -> (f64, [f64; 5]) {
+        let q = (-geo.n[0]).max(0.0);
+        let tx = geo.t[0].max(0.0);
+        let chi = self.chi(q, (l_tot - y[2]).max(0.0), tx);
+        let pu = self.rho * self.u;
+        let p_raw = pu * self.u * q * q * (1.0 + self.e * chi) - self.lambda * y[1] * geo.kappa;
+        let p = p_raw.max(0.0);
+        let source = pu * self.u * q * tx * (1.0 - chi);
+        let tau = friction(self.mu * p, source, y[1]);
+        let g = geo.g;
+        (
+            p_raw,
+            [
+                pu * q * (1.0 - chi) * g,
+                (source - tau) * g,
+                g,
+                (-p * geo.n[0] + tau * geo.t[0]) * g,
+                (-p * geo.n[1] + tau * geo.t[1]) * g,
+            ],
+        )
+    }
+}
+
+/// The wall's friction on the layer: Coulomb `μp` while the layer slides (`M > 0`); while it
+/// is at rest (`M ≤ 0`, near A where the incoming tangential momentum is small) static
+/// friction holds it, as much as the incoming tangential momentum `source` needs, at most `μp`.
+pub(crate) fn friction(mu_p: f64, source: f64, m: f64) -> f64 {
+    if m > 0.0 {
+        mu_p
+    } else {
+        mu_p.min(source.max(0.0))
+    }
+}
+
+/// One classical RK4 step of size `h` in τ from `(tau, y)`; `f(τ, y)` returns `(p, dy/dτ)`.
+fn rk4(f: &impl Fn(f64, &[f64; 5]) -> (f64, [f64; 5]), tau: f64, y: &[f64; 5], h: f64) -> [f64; 5] {
+    let add = |y: &[f64; 5], k: &[f64; 5], c: f64| {
+        let mut o = *y;
+        for i in 0..5 {
+            o[i] += c * k[i];
+        }
+        o
+    };
+    let k1 = f(tau, y).1;
+    let k2 = f(tau + 0.5 * h, &add(y, &k1, 0.5 * h)).1;
+    let k3 = f(tau + 0.5 * h, &add(y, &k2, 0.5 * h)).1;
+    let k4 = f(tau + h, &add(y, &k3, h)).1;
+    let mut o = *y;
+    for i in 0..5 {
+        o[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
+    }
+    // The layer cannot flow backwards: friction stops it at M = 0.
+    o[1] = o[1].max(0.0);
+    o
+}
+
+/// The arc from `t_a` to `t_end` (either side).
+fn arc(e: &Ellipse, r: f64, prm: &Params, t_a: f64, t_end: f64) -> Arc {
+    let (a, b) = (e.a(), e.b());
+    let (sp, cp) = e.phi().sin_cos();
+    let sigma = if t_end >= t_a { 1.0 } else { -1.0 };
+    let len = (t_end - t_a).abs();
+    let geo = |tau: f64| local(a, b, sp, cp, r, t_a + sigma * tau, sigma);
+    let (l, _) = integrate(|tau| [geo(tau).g], 0.0, len, 1e-13, 1e-300, 10_000);
+    let l_tot = l[0];
+    let f = |tau: f64, y: &[f64; 5]| prm.deriv(&geo(tau), y, l_tot);
+    let n_steps = steps(b / a);
+    // The march starts a hair past A, where t_x > 0, on steps that grow geometrically to the
+    // uniform step h: at A itself χ jumps (from 0 to its value an instant later, 1 as ν → 0)
+    // across a boundary layer whose width falls with ν, and the graded steps resolve it.
+    let tau0 = 1e-12 * len;
+    let h = len / n_steps as f64;
+    let grow = (h / tau0).powf(1.0 / 48.0);
+    let nodes: Vec<f64> = (0..48)
+        .map(|i| tau0 * grow.powi(i))
+        .chain((1..=n_steps).map(|i| i as f64 * h))
+        .collect();
+    let mut y = [0.0; 5];
+    let mut separation = None;
+    for w in nodes.windows(2) {
+        let (tau, h) = (w[0], w[1] - w[0]);
+        let p0 = f(tau, &y).0;
+        let next = rk4(&f, tau, &y, h);
+        let p1 = f(tau + h, &next).0;
+        if (p0 >= 0.0) == (p1 >= 0.0) {
+            y = next;
+            continue;
+        }
+        // The layer lifts off (or lands again) within this step: find where by bisection and
+        // take the step in two, so that the kink of max(p, 0) falls on a step boundary.
+        let (mut lo, mut hi) = (0.0, h);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if (f(tau + mid, &rk4(&f, tau, &y, mid)).0 >= 0.0) == (p0 >= 0.0) {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let at = rk4(&f, tau, &y, lo);
+        if p0 >= 0.0 && separation.is_none() {
+            let n = geo(tau + lo).n;
+            separation = Some(n[1].atan2(n[0]));
+        }
+        y = rk4(&f, tau + lo, &at, h - lo);
+    }
+    Arc {
+        fx: y[3],
+        fy: y[4],
+        separation,
+    }
+}
+
+/// The force of [`layer_force`] for a validated ellipse centred at the origin.
+fn force_on(e: &Ellipse, stream: &Stream, layer: &Layer) -> LayerForce {
+    let nd = 4.0 * stream.nu / (PI * stream.d);
+    let c = &layer.constants;
+    let prm = Params {
+        rho: stream.density(),
+        u: stream.u,
+        e: stream.e,
+        mu: layer.mu,
+        lambda: c.centrifugal,
+        escape: c
+            .escape
+            .map(|c| c * (1.0 - layer.e_grains * layer.e_grains) * nd * (1.0 + stream.e)),
+    };
+    let r = 0.5 * stream.d;
+    let (t_a, _, t_c, t_d) = e.extremal_t();
+    let ad = arc(e, r, &prm, t_a, t_d);
+    let ac = arc(e, r, &prm, t_a, t_c);
+    LayerForce {
+        lift: ad.fy + ac.fy,
+        drag: ad.fx + ac.fx,
+        lift_ad: ad.fy,
+        lift_ac: ac.fy,
+        drag_ad: ad.fx,
+        drag_ac: ac.fx,
+        separation_ad: ad.separation,
+        separation_ac: ac.separation,
+        points: e.extremal_points(),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::{dilute_force, paper_phis};
+
+    const S: Stream = Stream::PAPER_FIG2;
+    const L: Layer = Layer::PAPER;
+
+    fn o(a: f64, k: f64, phi: f64) -> Obstacle {
+        Obstacle { a, k, phi }
+    }
+
+    /// Where no grain meets the layer (a vanishing stream density, or perfectly elastic grains
+    /// that never settle), the model is the dilute theory of the enlarged obstacle.
+    #[test]
+    fn no_layer_is_the_dilute_theory() {
+        for k in [0.8, 0.5, 0.2] {
+            for phi in paper_phis() {
+                let ob = o(10.0, k, phi);
+                let thin = Stream { nu: 1e-14, ..S };
+                let d = dilute_force(&ob, &thin, 0.5).unwrap();
+                let l = layer_force(&ob, &thin, &L).unwrap();
+                assert!((l.lift - d.lift).abs() < 1e-7 * d.drag, "{k} {phi}");
+                assert!((l.drag - d.drag).abs() < 1e-7 * d.drag, "{k} {phi}");
+                let elastic = Layer { e_grains: 1.0, ..L };
+                let d = dilute_force(&ob, &S, 0.5).unwrap();
+                let l = layer_force(&ob, &S, &elastic).unwrap();
+                assert!((l.lift - d.lift).abs() < 1e-10 * d.drag, "{k} {phi}");
+                assert!((l.drag - d.drag).abs() < 1e-10 * d.drag, "{k} {phi}");
+                assert_eq!((l.separation_ad, l.separation_ac), (None, None));
+            }
+        }
+    }
+
+    /// The denser the stream, the more grains meet the layer instead of the bare wall: the
+    /// ratio to the dilute force falls with ν, from 1 at ν → 0.
+    #[test]
+    fn the_ratio_to_the_dilute_theory_falls_with_density() {
+        for k in [0.8, 0.5, 0.2] {
+            let ob = o(10.0, k, -PI / 4.0);
+            let mut last = (1.0 + 1e-9, 1.0 + 1e-9);
+            for nu in [1e-14, 0.01, 0.05, 0.1, 0.2, 0.4] {
+                let s = Stream { nu, ..S };
+                let d = dilute_force(&ob, &s, 0.5).unwrap();
+                let l = layer_force(&ob, &s, &L).unwrap();
+                let r = (l.lift / d.lift, l.drag / d.drag);
+                assert!(
+                    r.0 < last.0 && r.1 < last.1,
+                    "k={k} ν={nu}: {r:?} after {last:?}"
+                );
+                if nu < 1e-10 {
+                    assert!(
+                        (r.0 - 1.0).abs() < 1e-9 && (r.1 - 1.0).abs() < 1e-9,
+                        "{r:?}"
+                    );
+                }
+                last = r;
+            }
+        }
+    }
+
+    #[test]
+    fn symmetric_orientations_have_zero_lift_and_mirror_is_odd() {
+        for k in [1.0, 0.8, 0.5, 0.2] {
+            for phi in paper_phis() {
+                let f = layer_force(&o(10.0, k, phi), &S, &L).unwrap();
+                let m = layer_force(&o(10.0, k, -phi), &S, &L).unwrap();
+                assert!((f.lift + m.lift).abs() < 1e-11 * f.drag, "{k} {phi}");
+                assert!((f.drag - m.drag).abs() < 1e-11 * f.drag, "{k} {phi}");
+                let symmetric = k == 1.0 || phi == 0.0 || phi == -PI / 2.0;
+                if symmetric {
+                    assert!(f.lift.abs() < 1e-11 * f.drag, "{k} {phi}: {}", f.lift);
+                } else {
+                    assert!(f.lift > 0.0, "{k} {phi}");
+                }
+            }
+        }
+    }
+
+    /// The circle of radius R' = R + d/2 in Newton–Busemann theory with a fraction λ of the
+    /// centrifugal term: p = ρU²(cos²ψ − (λ/2) sin²ψ) at angle ψ from A, separating at
+    /// sin²ψ_s = 2/(2 + λ), so drag = 2ρU²R'(sin ψ_s − (1/3 + λ/6) sin³ψ_s); for λ = 0 the
+    /// Newtonian (4/3)ρU²R'.
+    #[test]
+    fn circle_closed_form() {
+        for lambda in [0.0, 0.3, 0.6, 1.0] {
+            let layer = Layer {
+                constants: LayerConstants {
+                    centrifugal: lambda,
+                    escape: None,
+                },
+                ..L
+            };
+            for r in [5.0, 10.0] {
+                let f = layer_force(&o(r, 1.0, 0.3), &S, &layer).unwrap();
+                let rp = r + 0.5;
+                let p = S.density() * S.u * S.u;
+                let s2: f64 = 2.0 / (2.0 + lambda);
+                let sn = s2.sqrt();
+                let want = 2.0 * p * rp * (sn - (1.0 / 3.0 + lambda / 6.0) * sn * s2);
+                assert!(
+                    (f.drag - want).abs() < 1e-10 * want,
+                    "λ={lambda} R={r}: {} vs {want}",
+                    f.drag
+                );
+                assert!(f.lift.abs() < 1e-10 * want);
+                let psi = sn.asin();
+                if lambda > 0.0 {
+                    let (ad, ac) = (f.separation_ad.unwrap(), f.separation_ac.unwrap());
+                    assert!((ad - (PI - psi)).abs() < 1e-9, "{ad} vs {}", PI - psi);
+                    assert!((ac + (PI - psi)).abs() < 1e-9, "{ac}");
+                } else {
+                    assert_eq!((f.separation_ad, f.separation_ac), (None, None));
+                }
+            }
+        }
+    }
+
+    /// A flat plate of length 2a at tilt φ < 0: the layer slides along the straight upstream
+    /// face (no curvature, so no centrifugal term), and Newtonian and Newton–Busemann theory
+    /// both give F = 2a ρU² sin²φ (|sin φ|, cos φ), within the rounded ends and the grain
+    /// radius, O((k a + d/2) ρU²).
+    #[test]
+    fn flat_plate_limit() {
+        let (a, k) = (10.0, 1e-3);
+        let p = S.density() * S.u * S.u;
+        for constants in [LayerConstants::NEWTONIAN, LayerConstants::NEWTON_BUSEMANN] {
+            let layer = Layer { constants, ..L };
+            for phi in paper_phis() {
+                let f = layer_force(&o(a, k, phi), &S, &layer).unwrap();
+                let plate = 2.0 * a * p * phi.sin().powi(2);
+                let (lift, drag) = (plate * phi.cos(), plate * phi.sin().abs());
+                let tol = 4.0 * (k * a + 0.5) * p;
+                assert!((f.lift - lift).abs() < tol, "{phi}: {} vs {lift}", f.lift);
+                assert!((f.drag - drag).abs() < tol, "{phi}: {} vs {drag}", f.drag);
+            }
+        }
+    }
+
+    /// The same model marched independently: in the normal angle θ (radius of curvature
+    /// `a²b²/(a² cos²θ' + b² sin²θ')^{3/2} + d/2`) by the midpoint method with many small
+    /// steps, the pressure's kink where the layer lifts off left inside a step. Returns
+    /// `(lift, drag)`.
+    fn by_theta(ob: &Obstacle, s: &Stream, layer: &Layer) -> (f64, f64) {
+        let (a, b) = (ob.a, ob.k * ob.a);
+        let r = 0.5 * s.d;
+        let rc = |th: f64| {
+            let (sl, cl) = (th - ob.phi).sin_cos();
+            let den = a * a * cl * cl + b * b * sl * sl;
+            a * a * b * b / (den * den.sqrt()) + r
+        };
+        let rho = s.density();
+        let nd = 4.0 * s.nu / (PI * s.d);
+        let c = layer.constants;
+        let (mut lift, mut drag) = (0.0, 0.0);
+        let n = 200_000;
+        for sigma in [-1.0, 1.0] {
+            let h = 0.5 * PI / n as f64;
+            let th = |i: f64| PI + sigma * i * h;
+            let l_tot: f64 = (0..n).map(|i| rc(th(i as f64 + 0.5)) * h).sum();
+            // state: mdot, M, s, fx, fy
+            let rhs = |u: f64, y: &[f64; 5]| -> (f64, [f64; 5]) {
+                let t = th(u);
+                let (sn, cs) = t.sin_cos();
+                let q = (-cs).max(0.0);
+                let tang = [-sigma * sn, sigma * cs];
+                let tx = tang[0].max(0.0);
+                let g = rc(t);
+                let chi = match c.escape {
+                    None => 0.0,
+                    Some(cc) => {
+                        let x = cc * (1.0 - layer.e_grains.powi(2)) * nd * (1.0 + s.e) * q;
+                        let x = x * (l_tot - y[2]).max(0.0);
+                        if x == 0.0 {
+                            1.0
+                        } else if tx <= 0.0 {
+                            0.0
+                        } else {
+                            (-x / tx).exp()
+                        }
+                    }
+                };
+                let p = (rho * s.u * s.u * q * q * (1.0 + s.e * chi) - c.centrifugal * y[1] / g)
+                    .max(0.0);
+                let source = rho * s.u * s.u * q * tx * (1.0 - chi);
+                let tau = friction(layer.mu * p.max(0.0), source, y[1]);
+                (
+                    p,
+                    [
+                        rho * s.u * q * (1.0 - chi) * g,
+                        (source - tau) * g,
+                        g,
+                        (-p * cs + tau * tang[0]) * g,
+                        (-p * sn + tau * tang[1]) * g,
+                    ],
+                )
+            };
+            let mut y = [0.0; 5];
+            for i in 0..n {
+                // The first midpoint skips A itself (where χ jumps), as the main march does.
+                let u = i as f64;
+                let (_, k1) = rhs(u, &y);
+                let mut ym = y;
+                for j in 0..5 {
+                    ym[j] += 0.5 * h * k1[j];
+                }
+                let (_, k2) = rhs(u + 0.5, &ym);
+                let mut next = y;
+                for j in 0..5 {
+                    next[j] += h * k2[j];
+                }
+                next[1] = next[1].max(0.0);
+                y = next;
+            }
+            drag += y[3];
+            lift += y[4];
+        }
+        (lift, drag)
+    }
+
+    #[test]
+    fn an_independent_march_agrees() {
+        for (k, mu) in [(0.8, 0.0), (0.5, 0.1), (0.2, 0.0), (0.2, 0.3)] {
+            for phi in [-1.2, -PI / 4.0, -0.3] {
+                let ob = o(10.0, k, phi);
+                let layer = Layer { mu, ..L };
+                let f = layer_force(&ob, &S, &layer).unwrap();
+                let (l, d) = by_theta(&ob, &S, &layer);
+                assert!(
+                    (f.lift - l).abs() < 1e-6 * f.drag,
+                    "{k} {mu} {phi}: {} vs {l}",
+                    f.lift
+                );
+                assert!(
+                    (f.drag - d).abs() < 1e-6 * f.drag,
+                    "{k} {mu} {phi}: {} vs {d}",
+                    f.drag
+                );
+            }
+        }
+    }
+
+    /// Coulomb friction on the sliding layer lowers the lift.
+    #[test]
+    fn friction_lowers_the_lift() {
+        for phi in [-1.2, -PI / 4.0, -0.3] {
+            let ob = o(10.0, 0.8, phi);
+            let f0 = layer_force(&ob, &S, &L).unwrap();
+            let f1 = layer_force(&ob, &S, &Layer { mu: 0.1, ..L }).unwrap();
+            assert!(f1.lift < f0.lift, "{phi}");
+        }
+    }
+
+    #[test]
+    fn arcs_split_the_total() {
+        let f = layer_force(&o(10.0, 0.5, -0.6), &S, &L).unwrap();
+        assert_eq!(f.lift, f.lift_ad + f.lift_ac);
+        assert_eq!(f.drag, f.drag_ad + f.drag_ac);
+        assert!(f.lift_ad < 0.0 && f.lift_ac > 0.0);
+    }
+
+    #[test]
+    fn rejects_bad_input() {
+        let ob = o(10.0, 0.8, -0.5);
+        let bad = |layer: Layer| layer_force(&ob, &S, &layer).is_err();
+        assert!(bad(Layer { e_grains: 1.5, ..L }));
+        assert!(bad(Layer { mu: -0.1, ..L }));
+        assert!(bad(Layer { mu: f64::NAN, ..L }));
+        let c = LayerConstants::FITTED;
+        assert!(bad(Layer {
+            constants: LayerConstants {
+                centrifugal: 1.5,
+                ..c
+            },
+            ..L
+        }));
+        assert!(bad(Layer {
+            constants: LayerConstants {
+                escape: Some(-1.0),
+                ..c
+            },
+            ..L
+        }));
+        assert!(layer_force(&ob, &Stream { nu: 1.0, ..S }, &L).is_err());
+        assert!(layer_force(&o(10.0, 0.0, 0.0), &S, &L).is_err());
+    }
+}
