@@ -31,6 +31,8 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+mod layer;
+
 /// The standard contact parameters of the paper (γ_t = 0.1, μ = 1, the guard on).
 const STANDARD: [(&str, &str); 3] = [
     ("contact.gamma_t", "0.1"),
@@ -369,6 +371,39 @@ pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Re
         })(),
     )?;
 
+    // The layer model (docs/theory.md): its table, and lift versus φ beside the simulation
+    // and the dilute theory, a = 10 by k and k = 0.8 by a, each e.
+    layer::table_csv(&rows, table, out, force)?;
+    for (g, tag) in gammas.iter().zip(["", "_e0608"]) {
+        let pick = |key: &'static str, v: f64| {
+            let more = [
+                (key, v.to_string()),
+                ("contact.gamma_n", g.to_string()),
+                if key == "obstacle.k" {
+                    ("obstacle.a", "10".to_string())
+                } else {
+                    ("obstacle.k", "0.8".to_string())
+                },
+            ];
+            (
+                format!("{} = {v}", &key[9..]),
+                rows.select(&with(&STANDARD, &more)),
+            )
+        };
+        let by_k: Vec<_> = [0.8, 0.5, 0.2].map(|k| pick("obstacle.k", k)).into();
+        let by_a: Vec<_> = [5.0, 10.0, 20.0, 30.0, 40.0]
+            .map(|a| pick("obstacle.a", a))
+            .into();
+        for (name, groups, what) in [("k", by_k, "a = 10"), ("a", by_a, "k = 0.8")] {
+            let name = format!("lift_layer_{name}{tag}");
+            let title = format!("Lift versus tilt, {what}, e = {}: simulation (± one standard error), dilute theory, layer model", e_of(*g));
+            figure(
+                &name,
+                layer::figure(&rows, table, &groups, &title, &name, out, force),
+            )?;
+        }
+    }
+
     // lift_phi: k = 0.8, the five a, both e.
     figure(
         "lift_phi",
@@ -657,6 +692,15 @@ pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Re
     };
     let ratio_a10 = lift_ratio(&rows, &sel("10", "10", &STANDARD));
     let ratio_a40 = lift_ratio(&rows, &sel("40", "10", &STANDARD));
+    let layer_a10 = layer::ratio(&rows, table, &sel("10", "10", &STANDARD));
+    let layer_a40 = layer::ratio(&rows, table, &sel("40", "10", &STANDARD));
+    let layer_beta = |g: &str| {
+        let by_a: Vec<_> = [5.0, 10.0, 20.0, 30.0, 40.0]
+            .map(|a| (a, sel(&a.to_string(), g, &STANDARD)))
+            .into();
+        layer::beta(&rows, table, &by_a)
+    };
+    let (layer_beta, layer_beta_e0608) = (layer_beta("10"), layer_beta("100"));
     let (beta, beta_e0608) = (
         betas.first().copied().flatten(),
         betas.get(1).copied().flatten(),
@@ -784,6 +828,30 @@ pub fn figures(table: &Path, out: &Path, about: &str, force: bool) -> anyhow::Re
             cf_steps,
             "not a claim of the paper (it counts contacts): reported for comparison",
             "—".into(),
+        ),
+        (
+            "layer_ratio_a10",
+            layer_a10,
+            "not a claim of the paper: sim/layer model (docs/theory.md), 1 is agreement",
+            layer::verdict(layer_a10),
+        ),
+        (
+            "layer_ratio_a40",
+            layer_a40,
+            "not a claim of the paper: sim/layer model (docs/theory.md), 1 is agreement",
+            layer::verdict(layer_a40),
+        ),
+        (
+            "layer_beta",
+            layer_beta,
+            "not a claim of the paper: β of the layer model's <L> ∝ a^β (no error: the model has no noise), e = 0.952, against `beta`",
+            layer::beta_gap(beta, layer_beta),
+        ),
+        (
+            "layer_beta_e0608",
+            layer_beta_e0608,
+            "not a claim of the paper: as `layer_beta`, e = 0.608, against `beta_e0608`",
+            layer::beta_gap(beta_e0608, layer_beta_e0608),
         ),
     ];
     let mut doc = serde_json::Map::new();

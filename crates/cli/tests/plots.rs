@@ -243,6 +243,14 @@ fn reproduce_draws_what_its_points_allow_and_resumes() {
     assert!(claims["ratio_a10"]["value"].as_f64().unwrap() > 0.0);
     assert!(claims["ratio_a10"]["sem"].as_f64().is_some());
     assert!(claims["ratio_a40"]["value"].is_null());
+    // The layer model beside the dilute theory (docs/theory.md).
+    for f in ["lift_layer_k", "lift_layer_k_e0608"] {
+        check_pair(&out.join(f));
+    }
+    let layer = std::fs::read_to_string(out.join("layer.csv")).unwrap();
+    assert_eq!(layer.lines().count(), 1 + 2 * 2 * 3 + 2 * 3, "{layer}");
+    assert!(claims["layer_ratio_a10"]["value"].as_f64().unwrap() > 0.0);
+    assert!(claims["layer_ratio_a40"]["value"].is_null());
     assert!(claims["friction_coulomb_fraction_contacts_noguard"]["value"].is_null());
     let f = claims["friction_coulomb_fraction_contacts"]["value"]
         .as_f64()
