@@ -298,8 +298,15 @@ pub(crate) fn friction(mu_p: f64, source: f64, m: f64) -> f64 {
     }
 }
 
-/// One classical RK4 step of size `h` in τ from `(tau, y)`; `f(τ, y)` returns `(p, dy/dτ)`.
-fn rk4(f: &impl Fn(f64, &[f64; 5]) -> (f64, [f64; 5]), tau: f64, y: &[f64; 5], h: f64) -> [f64; 5] {
+/// One classical RK4 step of size `h` in τ from `(tau, y)`, whose derivative there is `k1`;
+/// `f(τ, y)` returns `(p, dy/dτ)`.
+fn rk4(
+    f: &impl Fn(f64, &[f64; 5]) -> (f64, [f64; 5]),
+    tau: f64,
+    y: &[f64; 5],
+    k1: &[f64; 5],
+    h: f64,
+) -> [f64; 5] {
     let add = |y: &[f64; 5], k: &[f64; 5], c: f64| {
         let mut o = *y;
         for i in 0..5 {
@@ -307,7 +314,7 @@ fn rk4(f: &impl Fn(f64, &[f64; 5]) -> (f64, [f64; 5]), tau: f64, y: &[f64; 5], h
         }
         o
     };
-    let k1 = f(tau, y).1;
+    let k1 = *k1;
     let k2 = f(tau + 0.5 * h, &add(y, &k1, 0.5 * h)).1;
     let k3 = f(tau + 0.5 * h, &add(y, &k2, 0.5 * h)).1;
     let k4 = f(tau + h, &add(y, &k3, h)).1;
@@ -343,13 +350,13 @@ fn arc(e: &Ellipse, r: f64, prm: &Params, t_a: f64, t_end: f64) -> Arc {
         .collect();
     let mut y = [0.0; 5];
     let mut separation = None;
+    let (mut p0, mut k1) = f(nodes[0], &y);
     for w in nodes.windows(2) {
         let (tau, h) = (w[0], w[1] - w[0]);
-        let p0 = f(tau, &y).0;
-        let next = rk4(&f, tau, &y, h);
-        let p1 = f(tau + h, &next).0;
+        let next = rk4(&f, tau, &y, &k1, h);
+        let (p1, k_next) = f(tau + h, &next);
         if (p0 >= 0.0) == (p1 >= 0.0) {
-            y = next;
+            (y, p0, k1) = (next, p1, k_next);
             continue;
         }
         // The layer lifts off (or lands again) within this step: find where by bisection and
@@ -357,18 +364,20 @@ fn arc(e: &Ellipse, r: f64, prm: &Params, t_a: f64, t_end: f64) -> Arc {
         let (mut lo, mut hi) = (0.0, h);
         for _ in 0..60 {
             let mid = 0.5 * (lo + hi);
-            if (f(tau + mid, &rk4(&f, tau, &y, mid)).0 >= 0.0) == (p0 >= 0.0) {
+            if (f(tau + mid, &rk4(&f, tau, &y, &k1, mid)).0 >= 0.0) == (p0 >= 0.0) {
                 lo = mid;
             } else {
                 hi = mid;
             }
         }
-        let at = rk4(&f, tau, &y, lo);
+        let at = rk4(&f, tau, &y, &k1, lo);
         if p0 >= 0.0 && separation.is_none() {
             let n = geo(tau + lo).n;
             separation = Some(n[1].atan2(n[0]));
         }
-        y = rk4(&f, tau + lo, &at, h - lo);
+        let k_at = f(tau + lo, &at).1;
+        y = rk4(&f, tau + lo, &at, &k_at, h - lo);
+        (p0, k1) = f(tau + h, &y);
     }
     Arc {
         fx: y[3],
