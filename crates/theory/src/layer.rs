@@ -50,8 +50,8 @@ pub struct LayerConstants {
 impl LayerConstants {
     /// The constants fitted to simulations (docs/theory.md, "Layer model: fit").
     pub const FITTED: Self = Self {
-        centrifugal: 0.7,
-        escape: Some(3.0),
+        centrifugal: 0.6,
+        escape: Some(4.0),
     };
     /// Classical Newton–Busemann thin-shock-layer theory: `λ = 1`, no escape.
     pub const NEWTON_BUSEMANN: Self = Self {
