@@ -335,7 +335,7 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         }
     } else {
         println!("# {} lift and drag (docs/theory.md): a = {}, nu = {}, U = {}, e = {}, m = {}, d = {}{}",
-            heading(args.model), args.a, args.nu, args.u, args.e, args.m, args.d, extra(args));
+            match args.model { Model::Dilute => "dilute-stream", Model::Layer => "layer-model" }, args.a, args.nu, args.u, args.e, args.m, args.d, extra(args));
         let mut head = format!("{:>8} {:>10}", "phi/pi", "phi");
         for &k in &ks {
             head += &format!(" {:>13}", format!("lift(k={k})"));
