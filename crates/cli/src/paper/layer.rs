@@ -283,9 +283,11 @@ pub(super) fn figure(
             c,
             dil,
         ));
-        let mut s = Series::curve(if legend { "layer model (solid)" } else { "" }, c, lay);
-        s.dashed = false;
-        ch.series.push(s);
+        ch.series.push(Series::solid_curve(
+            if legend { "layer model (solid)" } else { "" },
+            c,
+            lay,
+        ));
     }
     if ch.series.is_empty() {
         return Ok(false);
