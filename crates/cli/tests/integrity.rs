@@ -14,7 +14,9 @@
 //! write leaves a run that `--resume` finishes identically; a run stopped before its first
 //! checkpoint says it must run again; an empty mount point as `--out` of `run` or `sweep
 //! merge` is refused before any work; a sweep refuses, and keeps, a task's checkpoint of
-//! another configuration.
+//! another configuration or a damaged one; a killed run's checkpoint swapped for another
+//! run's is refused; a damaged summary.json is reported by `status`, `run` and `merge`,
+//! which go on with the rest.
 
 use std::os::unix::process::ExitStatusExt;
 use std::path::{Path, PathBuf};
@@ -986,14 +988,36 @@ fn a_sweep_refuses_and_keeps_a_checkpoint_of_another_configuration() {
             .any(|(n, _)| n.ends_with("summary.json") && !n.starts_with('.')),
         "a task ran"
     );
-    // Back to the sweep they were made for, the checkpoints finish their tasks.
+    // One checkpoint damaged (a byte flipped mid-file): back to the sweep they were made for,
+    // the three others finish their tasks; the damaged one is refused, naming it, and kept.
+    let (name, bytes) = &before[0];
+    let mut flipped = bytes.clone();
+    let mid = flipped.len() / 2;
+    flipped[mid] ^= 0x10;
+    let damaged = out.join("runs").join(name);
+    std::fs::write(&damaged, &flipped).unwrap();
     let o = bin()
-        .args(["sweep", "run", "--quiet", "--jobs", "1", "--update"])
+        .args(["sweep", "run", "--jobs", "1", "--update"])
         .arg(&file)
         .arg("--out")
         .arg(&out)
         .output()
         .unwrap();
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("is damaged") && err.contains("to run the task afresh"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(&damaged).unwrap(),
+        flipped,
+        "the damaged checkpoint changed"
+    );
+    assert_eq!(checkpoints(&out.join("runs")).len(), 1);
+    // Its partial directory removed, as the message says, the task runs afresh.
+    std::fs::remove_dir_all(damaged.parent().unwrap()).unwrap();
+    let o = sweep(&file, &out);
     assert!(o.status.success(), "{}", text(&o));
     assert!(checkpoints(&out.join("runs")).is_empty());
     let _ = std::fs::remove_dir_all(&d);
