@@ -9,6 +9,10 @@ cd "$(dirname "$0")/../.."
 bin="${GRANLIFT_BIN:-$PWD/target/release/granlift}"
 browser="$(command -v chromium || command -v chromium-browser || command -v google-chrome || true)"
 if [ -z "$browser" ]; then
+  if [ "$(id -u)" -ne 0 ]; then
+    echo "report.html check: no chromium on the PATH, and installing it needs root (apt-get install chromium)"
+    exit 1
+  fi
   echo "installing chromium (apt-get)"
   export DEBIAN_FRONTEND=noninteractive
   apt-get update -qq >/dev/null
@@ -17,7 +21,11 @@ if [ -z "$browser" ]; then
 fi
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
-"$bin" reproduce --quiet --jobs 2 --sweep tests/report/tiny.toml --out "$work/out" >"$work/reproduce.log" 2>&1
+if ! "$bin" reproduce --quiet --jobs 2 --sweep tests/report/tiny.toml --out "$work/out" >"$work/reproduce.log" 2>&1; then
+  echo "report.html check: granlift reproduce failed:"
+  cat "$work/reproduce.log"
+  exit 1
+fi
 page="$work/out/report.html"
 [ -s "$page" ] || { echo "report.html was not written"; cat "$work/reproduce.log"; exit 1; }
 # The page's script runs on load and sets data-loaded / data-total on #figures-check.

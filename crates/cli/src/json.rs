@@ -73,7 +73,12 @@ fn oversized_integer(text: &str) -> Option<(String, usize, usize)> {
                 i += 1;
             }
             let token = &text[start..i];
-            let integer = !token.contains(['.', 'e', 'E']);
+            // Only a well-formed JSON integer, `-?(0|[1-9][0-9]*)`; anything else is left to
+            // the parser's own message.
+            let digits = token.strip_prefix('-').unwrap_or(token);
+            let integer = !digits.is_empty()
+                && digits.bytes().all(|b| b.is_ascii_digit())
+                && (digits == "0" || !digits.starts_with('0'));
             if integer && token.parse::<u64>().is_err() && token.parse::<i64>().is_err() {
                 let before = &text[..start];
                 let line = before.matches('\n').count() + 1;
@@ -170,6 +175,16 @@ mod tests {
         );
         let e = object("{\"a\": -9223372036854775809}").unwrap_err();
         assert!(e.to_string().contains("-9223372036854775809"), "{e}");
+        // Malformed numbers get the parser's message, not this one.
+        for bad in [
+            "{\"a\": 1-2}",
+            "{\"a\": --3}",
+            "{\"a\": -}",
+            "{\"a\": 0123456789012345678901}",
+        ] {
+            let e = object(bad).unwrap_err().to_string();
+            assert!(!e.contains("does not fit"), "{bad}: {e}");
+        }
         // The limits themselves, floats, and digits inside strings read as before.
         for ok in [
             "{\"a\": 18446744073709551615}",

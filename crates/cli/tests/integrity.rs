@@ -982,6 +982,18 @@ fn a_sweep_refuses_and_keeps_a_checkpoint_of_another_configuration() {
         checkpoints(&out.join("runs")) == before,
         "a checkpoint changed"
     );
+    // `status` shows each such task with why its last run failed.
+    let o = bin().args(["sweep", "status"]).arg(&out).output().unwrap();
+    let status = String::from_utf8_lossy(&o.stdout);
+    assert_eq!(
+        status
+            .lines()
+            .filter(|l| l.contains("its last recorded failure: ")
+                && l.contains("checkpoint of another configuration"))
+            .count(),
+        4,
+        "{status}"
+    );
     assert!(
         !walk(&out.join("runs"))
             .iter()
@@ -1031,6 +1043,8 @@ fn a_damaged_summary_is_reported_and_the_rest_goes_on() {
     let out = d.join("sweep");
     let o = sweep(&file, &out);
     assert!(o.status.success(), "{}", text(&o));
+    let copy = d.join("copy");
+    copy_dir(&out, &copy);
     let task = out.join("runs/phi=0_member=1");
     std::fs::write(task.join("summary.json"), "{\"lift\": 1.").unwrap();
     let before = walk(&out.join("runs"));
@@ -1070,6 +1084,36 @@ fn a_damaged_summary_is_reported_and_the_rest_goes_on() {
     says(&o);
     assert!(
         String::from_utf8_lossy(&o.stderr).contains("from 3 run(s)"),
+        "{}",
+        text(&o)
+    );
+    // A good copy of the task in another directory is taken, whatever the order given.
+    for dirs in [[&out, &copy], [&copy, &out]] {
+        let t = d.join(format!(
+            "t-{}",
+            dirs[0].file_name().unwrap().to_string_lossy()
+        ));
+        let o = bin()
+            .args(["sweep", "merge"])
+            .args(dirs)
+            .arg("--out")
+            .arg(&t)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{}", text(&o));
+        assert!(
+            String::from_utf8_lossy(&o.stderr).contains("from 4 run(s)"),
+            "{}",
+            text(&o)
+        );
+    }
+    // A summary that is JSON but not a summary (no `config`) is damaged too, not a conflict
+    // that stops the sweep.
+    std::fs::write(task.join("summary.json"), "{}").unwrap();
+    let o = sweep(&file, &out);
+    assert_eq!(o.status.code(), Some(1), "{}", text(&o));
+    assert!(
+        String::from_utf8_lossy(&o.stderr).contains("has no `config`: not a granlift summary"),
         "{}",
         text(&o)
     );

@@ -402,6 +402,23 @@ fn every_plot_of_a_run_is_drawn_and_not_blank() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2));
     // A window beside the box: refused, not an empty map.
+    // A sliver of a window: refused, not an image of millions of pixels (or a panic).
+    for window in ["1,1.01,0,28", "27.9999,28.0001,0,1", "0,28,3,3.001"] {
+        let o = bin()
+            .args(["plot", "field", "--window", window, "--out"])
+            .arg(d.join("sliver.png"))
+            .arg(&run)
+            .output()
+            .unwrap();
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{window}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("closer to square"), "{err}");
+    }
     for (what, window) in [("field", "-50,-10,0,5"), ("snapshot", "0,5,1000,1100")] {
         let o = bin()
             .args(["plot", what, "--window", window, "--out"])

@@ -210,6 +210,23 @@ fn run_file_of(dir: &Path) -> anyhow::Result<granlift_runfile::RunFile> {
 /// A window of the box: `box`, `obstacle` (1.5 times the obstacle's circumscribed circle,
 /// plus d) or `X0,X1,Y0,Y1`.
 pub fn window_of(cfg: &Config, spec: Option<&str>) -> anyhow::Result<(f64, f64, f64, f64)> {
+    let w = window_spec(cfg, spec)?;
+    // The map's height follows the window's aspect: bounded, so that a sliver of a window
+    // is refused, not drawn as an image of millions of pixels.
+    let aspect = (w.3 - w.2) / (w.1 - w.0);
+    if !(1.0 / MAX_ASPECT..=MAX_ASPECT).contains(&aspect) {
+        bail!(
+            "--window {}: its height over its width is {aspect:.3e}, beyond 1/{MAX_ASPECT} … {MAX_ASPECT}: give a window closer to square (X0,X1,Y0,Y1)",
+            spec.unwrap_or("box")
+        );
+    }
+    Ok(w)
+}
+
+/// The largest height-over-width (and width-over-height) of a map's window.
+const MAX_ASPECT: f64 = 20.0;
+
+fn window_spec(cfg: &Config, spec: Option<&str>) -> anyhow::Result<(f64, f64, f64, f64)> {
     let (lx, ly) = (cfg.system.lx, cfg.system.ly);
     match spec.unwrap_or("box") {
         "box" => Ok((0.0, lx, 0.0, ly)),

@@ -8,9 +8,11 @@
 //!   its *secondary* variable (e, …) the marker shape of the measured series and the dash
 //!   pattern of its theory; measured series are solid lines with filled markers at the measured
 //!   points, theory curves are dashed (or dotted, …) lines without markers. When there are more
-//!   primary values than colours, the colours repeat with the next marker shape (and dash
-//!   pattern), never with the same one: `(colour, marker)` is unique for the first 7 × 6 = 42
-//!   measured series, `(colour, dash)` for the first 7 × 4 = 28 theory curves.
+//!   primary values than colours, the colours repeat with the next marker shapes (and dash
+//!   patterns): with `np` primary and `ns` secondary values, every series has a look of its own
+//!   (`(colour, marker)` for the measured ones, `(colour, dash)` for their theories, six of
+//!   each) as long as `ns · ⌈np / 7⌉ ≤ 6` — e.g. 7 primary values by 6 secondary, 14 by 3, 42
+//!   by 1; beyond that, looks repeat (draw small multiples instead).
 //! - Error bars (± one standard error) are 2 px wide with 10 px caps, drawn in the series'
 //!   colour under its markers, so that they stay visible at print size.
 //!
@@ -73,6 +75,10 @@ pub enum Dash {
     Long,
     /// A dash of 9 px and a dot of 2 px, gaps of 4 px.
     Dotdash,
+    /// A dash of 9 px and two dots of 2 px, gaps of 3 px.
+    Dotdotdash,
+    /// A dash of 18 px and one of 6 px, gaps of 4 px.
+    Longshort,
 }
 
 impl Dash {
@@ -84,12 +90,22 @@ impl Dash {
             Dash::Dotted => &[2.0, 4.0],
             Dash::Long => &[18.0, 5.0],
             Dash::Dotdash => &[9.0, 4.0, 2.0, 4.0],
+            Dash::Dotdotdash => &[9.0, 3.0, 2.0, 3.0, 2.0, 3.0],
+            Dash::Longshort => &[18.0, 4.0, 6.0, 4.0],
         }
     }
 }
 
-/// The theory curves' dash patterns, in the order of the measured series' markers.
-pub const THEORY_DASHES: [Dash; 4] = [Dash::Dashed, Dash::Dotted, Dash::Long, Dash::Dotdash];
+/// The theory curves' dash patterns, in the order of the measured series' markers: one per
+/// marker, so that a theory's look is unique wherever its measured series' look is.
+pub const THEORY_DASHES: [Dash; 6] = [
+    Dash::Dashed,
+    Dash::Dotted,
+    Dash::Long,
+    Dash::Dotdash,
+    Dash::Dotdotdash,
+    Dash::Longshort,
+];
 
 /// How a series looks: colour, marker (none for a curve) and dash pattern.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -302,29 +318,27 @@ pub fn sample<DB: DrawingBackend>(
 mod tests {
     use super::*;
 
-    /// The first 42 measured looks differ in (colour, marker); their theories, the first 28,
-    /// in (colour, dash); ten series as five primary by two secondary values differ.
+    /// Every series of an `np` × `ns` chart has a look of its own, measured and theory, for
+    /// every `np`, `ns` with `ns · ⌈np / 7⌉ ≤ 6` (the guarantee of the module doc); one past
+    /// it (8 × 4) a look repeats, as the doc says.
     #[test]
-    fn looks_do_not_repeat() {
-        let m: Vec<Look> = (0..42).map(Look::nth).collect();
-        for (i, a) in m.iter().enumerate() {
-            for b in &m[..i] {
-                assert_ne!(a, b);
+    fn looks_do_not_repeat_within_the_documented_capacity() {
+        let distinct = |np: usize, ns: usize| {
+            let m: Vec<Look> = (0..np * ns)
+                .map(|n| Look::grouped(n / ns, n % ns, ns))
+                .collect();
+            let t: Vec<Look> = m.iter().map(|l| l.theory()).collect();
+            let unique = |v: &[Look]| v.iter().enumerate().all(|(i, a)| !v[..i].contains(a));
+            unique(&m) && unique(&t)
+        };
+        for ns in 1..=6 {
+            for np in 1..=42usize {
+                if ns * np.div_ceil(PALETTE.len()) <= MARKERS.len() {
+                    assert!(distinct(np, ns), "{np} x {ns}");
+                }
             }
         }
-        let t: Vec<Look> = (0..28).map(|i| Look::nth(i).theory()).collect();
-        for (i, a) in t.iter().enumerate() {
-            for b in &t[..i] {
-                assert_ne!(a, b);
-            }
-        }
-        let g: Vec<Look> = (0..10).map(|n| Look::grouped(n / 2, n % 2, 2)).collect();
-        for (i, a) in g.iter().enumerate() {
-            for b in &g[..i] {
-                assert_ne!(a, b);
-                assert_ne!(a.theory(), b.theory());
-            }
-        }
+        assert!(!distinct(8, 4));
     }
 
     /// Dashes follow the pattern along the path, across its vertices.

@@ -305,6 +305,13 @@ impl Layout {
             Err(e) => return Ok(State::Damaged(format!("{e:#}"))),
         };
         if let Some(s) = summary {
+            if !s.get("config").is_some_and(|c| c.is_object()) {
+                return Ok(State::Damaged(format!(
+                    "{} has no `config`: not a granlift summary (damaged?): remove the directory {} and the next `granlift sweep run` runs the task again",
+                    self.run_dir(&task.name).join("summary.json").display(),
+                    self.run_dir(&task.name).display()
+                )));
+            }
             return Ok(match Self::config_difference(task, &s) {
                 None => State::Done,
                 Some(d) => State::Conflict(d),
@@ -432,6 +439,14 @@ impl Layout {
             return Ok(None);
         }
         Ok(Some(claim))
+    }
+
+    /// The failure recorded for task `name`, if one reads (whatever the task's state: a task
+    /// whose checkpoint was refused keeps its partial directory beside its failure).
+    pub fn failure_of(&self, name: &str) -> Option<Failure> {
+        std::fs::read_to_string(self.failure(name))
+            .ok()
+            .and_then(|t| serde_json::from_str(&t).ok())
     }
 
     /// Records that `task` failed.

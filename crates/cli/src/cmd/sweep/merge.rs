@@ -6,7 +6,7 @@
 //! Runs are reduced per grid point in member order ([`granlift_sweep::ensemble`]), so the
 //! table does not depend on how the tasks were split over machines or processes.
 
-use super::layout::{Layout, State};
+use super::layout::Layout;
 use crate::csv::{cell, read_table, text_cell, write_table};
 use anyhow::{bail, Context};
 use clap::Args;
@@ -291,13 +291,14 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
         let (mut hit, mut damaged) = (None, None);
         for l in &layouts {
             // A summary that does not read is reported with the failed tasks (what to do
-            // included), not a reason to stop the merge of the others.
+            // included), not a reason to stop the merge of the others — unless a later
+            // directory has a good copy of the task, which is then taken.
             let v = match l.summary_json(&t.name) {
                 Ok(Some(v)) => v,
                 Ok(None) => continue,
                 Err(e) => {
-                    damaged = Some(format!("{e:#}"));
-                    break;
+                    damaged.get_or_insert(format!("{e:#}"));
+                    continue;
                 }
             };
             if let Some(d) = Layout::config_difference(t, &v) {
@@ -309,24 +310,29 @@ pub fn run(args: &MergeArgs) -> anyhow::Result<ExitCode> {
                 );
             }
             match crate::rundir::summary_of(v) {
-                Ok(s) => hit = Some((l.run_dir(&t.name), s)),
+                Ok(s) => {
+                    hit = Some((l.run_dir(&t.name), s));
+                    break;
+                }
                 Err(e) => {
-                    damaged = Some(format!(
+                    damaged.get_or_insert(format!(
                         "{} is not a granlift summary ({e:#}): remove the directory {} and the next `granlift sweep run` runs the task again",
                         l.run_dir(&t.name).join("summary.json").display(),
                         l.run_dir(&t.name).display()
-                    ))
+                    ));
                 }
             }
-            break;
         }
-        if let Some(e) = damaged {
+        if hit.is_some() {
+            // Taken from a directory with a good copy.
+        } else if let Some(e) = damaged {
             failed.push(json!({"id": t.id, "name": t.name, "error": e}));
-        } else if hit.is_none() {
-            let fail = layouts.iter().find_map(|l| match l.state(t) {
-                Ok(State::Failed(f)) => Some(f.error),
-                _ => None,
-            });
+        } else {
+            // A failure on record counts, even with the task's partial directory still there
+            // (a refused checkpoint is kept in it).
+            let fail = layouts
+                .iter()
+                .find_map(|l| l.failure_of(&t.name).map(|f| f.error));
             match fail {
                 Some(e) => failed.push(json!({"id": t.id, "name": t.name, "error": e})),
                 None => missing.push(json!({"id": t.id, "name": t.name})),

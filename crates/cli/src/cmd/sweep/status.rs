@@ -108,6 +108,14 @@ pub fn run(args: &StatusArgs) -> anyhow::Result<ExitCode> {
                     v["heartbeat_age_s"] = json!(age);
                 }
                 State::Stale(None, age) => v["heartbeat_age_s"] = json!(age),
+                _ => {}
+            }
+            // A stale task may have failed last time (a refused checkpoint stays in its
+            // partial directory): say why.
+            if let (State::Stale(..), Some(f)) = (s, layout.failure_of(&t.name)) {
+                v["error"] = json!(format!("its last recorded failure: {}", f.error));
+            }
+            match s {
                 State::Failed(f) => {
                     v["error"] = json!(f.error);
                     v["host"] = json!(f.host);
