@@ -92,7 +92,8 @@ struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
-    /// Dilute-stream theory of the lift and drag (docs/theory.md; the paper's Fig. 2 by default).
+    /// Theory of the lift and drag: the dilute stream (the default: the paper's Fig. 2) or the
+    /// layer model (--model layer); docs/theory.md.
     Theory(cmd::theory::TheoryArgs),
     /// Run one simulation (the paper's default case with no config) and write its results.
     Run(cmd::run::RunArgs),
