@@ -77,7 +77,7 @@ use clap::{Parser, Subcommand};
 use std::process::ExitCode;
 
 /// Granular stream of soft frictional disks past a fixed tilted ellipse: lift and drag from
-/// discrete-element simulation and from the dilute-stream theory.
+/// discrete-element simulation and from theory (the dilute stream, and a model of the dense layer).
 ///
 /// Units (docs/conventions.md): disk diameter d = 1, disk mass m = 1, spring constant κ sets the force
 /// scale; the stream moves along +x at speed U; lift is the force on the obstacle along +y,
