@@ -24,17 +24,19 @@
 //! enlarged obstacle; `χ = 0`, `λ = 1`, `μ = 0` is classical Newton–Busemann theory, whose
 //! closed form for the circle the tests check.
 //!
-//! Numerics: each arc is integrated from A in the eccentric anomaly `t` by the classical
-//! fourth-order Runge–Kutta method with a fixed number of steps; the separation point is found
-//! by bisection on the last step. The tests check the result against the closed forms (circle,
-//! flat plate) and against an independent march in the normal angle θ.
+//! Numerics: each arc is integrated from A by the classical fourth-order Runge–Kutta method on
+//! fixed steps in `w`, `t = w − (c/2) sin 2w` with `c = 1 − k` (`t` the eccentric anomaly),
+//! which places steps at the ends of a slender ellipse; lift-off, landing and the friction
+//! law's switches are located inside their step (Illinois regula falsi) and the step split
+//! there; the arc length comes in closed form (Carlson's `R_F`, `R_D`); nothing is allocated.
+//! The tests check the result against the closed forms (circle, flat plate), against an
+//! independent march in the normal angle θ and against the march on many more steps.
 
 use crate::dilute::in_range;
-use crate::quadrature::integrate;
 use crate::{Obstacle, Stream, TheoryError};
 use granlift_geom::{Ellipse, ExtremalPoints, Point};
 use serde::{Deserialize, Serialize};
-use std::f64::consts::PI;
+use std::f64::consts::{FRAC_PI_2, PI};
 
 /// The two constants of the layer model (docs/theory.md says how they were fitted).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -139,10 +141,11 @@ pub struct LayerForce {
     pub points: ExtremalPoints,
 }
 
-/// Runge–Kutta steps per arc: at least 1024, and 16/k for a slender ellipse, whose ends of
-/// width ~k in `t` hold its curvature.
+/// Runge–Kutta steps per arc: 80/k, at least 96. The ends of a slender ellipse, of width ~k
+/// in `t`, hold its curvature, and the march's error grows there like `(h/k)⁴`; with this rule
+/// it is below 10⁻⁹ of the drag for k ≥ 0.2 (the `convergence` test measures it).
 fn steps(k: f64) -> usize {
-    (16.0 / k).clamp(1024.0, 1e6) as usize
+    (64.0 / k).clamp(160.0, 1e6) as usize
 }
 
 /// The layer model's force on the obstacle, centred at the origin: grain centres on the
@@ -231,6 +234,48 @@ fn local(a: f64, b: f64, sp: f64, cp: f64, r: f64, t: f64, sigma: f64) -> Local 
     }
 }
 
+/// [`local`] at the march variable `w`, related to the eccentric anomaly by
+/// `t = w − (c/2) sin 2w` (`c = 1 − k`): `dt/dw = 1 − c cos 2w` is `k` at the ends of the
+/// major axis, whose curvature ~1/k the uniform steps in `w` then resolve as they resolve a
+/// circle's, and `2 − k` on the flat faces. `g` becomes `ds'/dw`.
+#[allow(clippy::too_many_arguments)]
+fn local_w(a: f64, b: f64, sp: f64, cp: f64, r: f64, w: f64, sigma: f64, c: f64) -> Local {
+    let (sw, cw) = w.sin_cos();
+    let (s2, c2) = (2.0 * sw * cw, cw * cw - sw * sw);
+    let mut l = local(a, b, sp, cp, r, w - 0.5 * c * s2, sigma);
+    l.g *= 1.0 - c * c2;
+    l
+}
+
+/// The inverse of `t = w − (c/2) sin 2w` (`0 ≤ c < 1`, monotone): Newton's method kept inside
+/// the bracket `|w − t| ≤ c/2`.
+fn w_of_t(t: f64, c: f64) -> f64 {
+    let (mut lo, mut hi) = (t - 0.5 * c, t + 0.5 * c);
+    let mut w = t;
+    for _ in 0..100 {
+        let (s2, c2) = (2.0 * w).sin_cos();
+        let f = w - 0.5 * c * s2 - t;
+        if f == 0.0 {
+            break;
+        }
+        if f > 0.0 {
+            hi = w;
+        } else {
+            lo = w;
+        }
+        let mut next = w - f / (1.0 - c * c2);
+        if !(next > lo && next < hi) {
+            next = 0.5 * (lo + hi);
+        }
+        let done = (next - w).abs() <= 1e-16 * (1.0 + w.abs());
+        w = next;
+        if done {
+            break;
+        }
+    }
+    w
+}
+
 /// The model's constants and stream in the units the integrand uses.
 struct Params {
     rho: f64,
@@ -285,6 +330,17 @@ impl Params {
             ],
         )
     }
+
+    /// The tangential momentum the wall takes up beyond what Coulomb friction holds,
+    /// `source − μp`, at `geo`: a layer at rest starts sliding where it turns positive.
+    fn slip(&self, geo: &Local, y: &[f64; 5], l_tot: f64) -> f64 {
+        let q = (-geo.n[0]).max(0.0);
+        let tx = geo.t[0].max(0.0);
+        let chi = self.chi(q, (l_tot - y[2]).max(0.0), tx);
+        let pu = self.rho * self.u;
+        let p_raw = pu * self.u * q * q * (1.0 + self.e * chi) - self.lambda * y[1] * geo.kappa;
+        pu * self.u * q * tx * (1.0 - chi) - self.mu * p_raw.max(0.0)
+    }
 }
 
 /// The wall's friction on the layer: Coulomb `μp` while the layer slides (`M > 0`); while it
@@ -298,86 +354,155 @@ pub(crate) fn friction(mu_p: f64, source: f64, m: f64) -> f64 {
     }
 }
 
-/// One classical RK4 step of size `h` in τ from `(tau, y)`, whose derivative there is `k1`;
-/// `f(τ, y)` returns `(p, dy/dτ)`.
+/// One classical RK4 step (before [`stopped`]) of size `h` from `y`, whose derivative at the step's start is `k1`,
+/// with the geometry at the step's midpoint and end already evaluated (the two middle stages
+/// share the midpoint's).
 fn rk4(
-    f: &impl Fn(f64, &[f64; 5]) -> (f64, [f64; 5]),
-    tau: f64,
+    prm: &Params,
+    l_tot: f64,
     y: &[f64; 5],
     k1: &[f64; 5],
+    mid: &Local,
+    end: &Local,
     h: f64,
 ) -> [f64; 5] {
-    let add = |y: &[f64; 5], k: &[f64; 5], c: f64| {
+    let add = |k: &[f64; 5], c: f64| {
         let mut o = *y;
         for i in 0..5 {
             o[i] += c * k[i];
         }
         o
     };
-    let k1 = *k1;
-    let k2 = f(tau + 0.5 * h, &add(y, &k1, 0.5 * h)).1;
-    let k3 = f(tau + 0.5 * h, &add(y, &k2, 0.5 * h)).1;
-    let k4 = f(tau + h, &add(y, &k3, h)).1;
+    let k2 = prm.deriv(mid, &add(k1, 0.5 * h), l_tot).1;
+    let k3 = prm.deriv(mid, &add(&k2, 0.5 * h), l_tot).1;
+    let k4 = prm.deriv(end, &add(&k3, h), l_tot).1;
     let mut o = *y;
     for i in 0..5 {
         o[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
-    // The layer cannot flow backwards: friction stops it at M = 0.
-    o[1] = o[1].max(0.0);
     o
 }
 
-/// The arc from `t_a` to `t_end` (either side).
-fn arc(e: &Ellipse, r: f64, prm: &Params, t_a: f64, t_end: f64) -> Arc {
+/// The layer cannot flow backwards: friction stops it at `M = 0`.
+fn stopped(mut y: [f64; 5]) -> [f64; 5] {
+    y[1] = y[1].max(0.0);
+    y
+}
+
+/// Steps that grow geometrically from `10⁻¹²` of the arc to the uniform step, before it.
+const GRADED: usize = 32;
+
+/// The arc from `t_a` to `t_end` (either side), on `n_steps` uniform steps after the graded
+/// ones. Allocates nothing: the nodes are computed as the march reaches them.
+fn arc(
+    e: &Ellipse,
+    r: f64,
+    prm: &Params,
+    t_a: f64,
+    t_end: f64,
+    (n_steps, graded): (usize, usize),
+) -> Arc {
     let (a, b) = (e.a(), e.b());
     let (sp, cp) = e.phi().sin_cos();
     let sigma = if t_end >= t_a { 1.0 } else { -1.0 };
-    let len = (t_end - t_a).abs();
-    let geo = |tau: f64| local(a, b, sp, cp, r, t_a + sigma * tau, sigma);
-    let (l, _) = integrate(|tau| [geo(tau).g], 0.0, len, 1e-13, 1e-300, 10_000);
-    let l_tot = l[0];
-    let f = |tau: f64, y: &[f64; 5]| prm.deriv(&geo(tau), y, l_tot);
-    let n_steps = steps(b / a);
+    let c = 1.0 - b / a;
+    let (w_a, w_end) = (w_of_t(t_a, c), w_of_t(t_end, c));
+    let len = (w_end - w_a).abs();
+    let geo = |tau: f64| local_w(a, b, sp, cp, r, w_a + sigma * tau, sigma, c);
+    // The parallel curve's arc element is ds + r dθ, and the normal turns by π/2 from A to
+    // the arc's end: the ellipse's arc length in closed form plus r π/2.
+    let l_tot = ellipse_arc_length(a, b, t_a, t_end) + r * FRAC_PI_2;
     // The march starts a hair past A, where t_x > 0, on steps that grow geometrically to the
     // uniform step h: at A itself χ jumps (from 0 to its value an instant later, 1 as ν → 0)
     // across a boundary layer whose width falls with ν, and the graded steps resolve it.
     let tau0 = 1e-12 * len;
     let h = len / n_steps as f64;
-    let grow = (h / tau0).powf(1.0 / 48.0);
-    let nodes: Vec<f64> = (0..48)
-        .map(|i| tau0 * grow.powi(i))
-        .chain((1..=n_steps).map(|i| i as f64 * h))
-        .collect();
+    let grow = (h / tau0).powf(1.0 / graded as f64);
+    let node = |i: usize| {
+        if i < graded {
+            tau0 * grow.powi(i as i32)
+        } else {
+            (i + 1 - graded) as f64 * h
+        }
+    };
     let mut y = [0.0; 5];
     let mut separation = None;
-    let (mut p0, mut k1) = f(nodes[0], &y);
-    for w in nodes.windows(2) {
-        let (tau, h) = (w[0], w[1] - w[0]);
-        let next = rk4(&f, tau, &y, &k1, h);
-        let (p1, k_next) = f(tau + h, &next);
-        if (p0 >= 0.0) == (p1 >= 0.0) {
-            (y, p0, k1) = (next, p1, k_next);
+    let mut tau = node(0);
+    let (mut p0, mut k1) = prm.deriv(&geo(tau), &y, l_tot);
+    for i in 1..graded + n_steps {
+        let next_tau = node(i);
+        let h = next_tau - tau;
+        let (mid, end) = (geo(tau + 0.5 * h), geo(next_tau));
+        let raw = rk4(prm, l_tot, &y, &k1, &mid, &end, h);
+        let next = stopped(raw);
+        let (p1, k_next) = prm.deriv(&end, &next, l_tot);
+        // Three events break the integrand's smoothness inside a step: the layer lifts off (or
+        // lands again), where max(p, 0) has a kink; a sliding layer comes to rest, where the
+        // friction law switches from Coulomb to static; a layer at rest starts sliding, where
+        // static friction min(μp, source) has a kink. The first is located and the step taken
+        // in two there, so that the march sees only smooth pieces.
+        let flips = (p0 >= 0.0) != (p1 >= 0.0);
+        let stops = y[1] > 0.0 && raw[1] < 0.0;
+        let slip0 = if y[1] == 0.0 && next[1] > 0.0 {
+            prm.slip(&geo(tau), &y, l_tot)
+        } else {
+            0.0
+        };
+        let starts = slip0 < 0.0 && prm.slip(&end, &next, l_tot) > 0.0;
+        if !flips && !stops && !starts {
+            (y, p0, k1, tau) = (next, p1, k_next, next_tau);
             continue;
         }
-        // The layer lifts off (or lands again) within this step: find where by bisection and
-        // take the step in two, so that the kink of max(p, 0) falls on a step boundary.
-        let (mut lo, mut hi) = (0.0, h);
-        for _ in 0..60 {
-            let mid = 0.5 * (lo + hi);
-            if (f(tau + mid, &rk4(&f, tau, &y, &k1, mid)).0 >= 0.0) == (p0 >= 0.0) {
-                lo = mid;
-            } else {
-                hi = mid;
-            }
+        let sub = |x: f64| {
+            let at = rk4(prm, l_tot, &y, &k1, &geo(tau + 0.5 * x), &geo(tau + x), x);
+            (at, geo(tau + x))
+        };
+        let x_p = if flips {
+            crossing(
+                |x| {
+                    let (at, at_geo) = sub(x);
+                    prm.deriv(&at_geo, &stopped(at), l_tot).0
+                },
+                p0,
+                p1,
+                h,
+            )
+        } else {
+            h
+        };
+        let x_m = if stops {
+            crossing(|x| sub(x).0[1], y[1], raw[1], h)
+        } else {
+            h
+        };
+        let x_s = if starts {
+            let slip1 = prm.slip(&end, &next, l_tot);
+            crossing(
+                |x| {
+                    let (at, at_geo) = sub(x);
+                    prm.slip(&at_geo, &stopped(at), l_tot)
+                },
+                slip0,
+                slip1,
+                h,
+            )
+        } else {
+            h
+        };
+        let lo = x_p.min(x_m).min(x_s);
+        let (at, at_geo) = sub(lo);
+        let mut at = stopped(at);
+        if x_m == lo {
+            at[1] = 0.0;
+        } else if x_p == lo && p0 >= 0.0 && separation.is_none() {
+            separation = Some(at_geo.n[1].atan2(at_geo.n[0]));
         }
-        let at = rk4(&f, tau, &y, &k1, lo);
-        if p0 >= 0.0 && separation.is_none() {
-            let n = geo(tau + lo).n;
-            separation = Some(n[1].atan2(n[0]));
-        }
-        let k_at = f(tau + lo, &at).1;
-        y = rk4(&f, tau + lo, &at, &k_at, h - lo);
-        (p0, k1) = f(tau + h, &y);
+        let k_at = prm.deriv(&at_geo, &at, l_tot).1;
+        let rest = h - lo;
+        let mid_rest = geo(tau + lo + 0.5 * rest);
+        y = stopped(rk4(prm, l_tot, &at, &k_at, &mid_rest, &end, rest));
+        (p0, k1) = prm.deriv(&end, &y, l_tot);
+        tau = next_tau;
     }
     Arc {
         fx: y[3],
@@ -386,8 +511,114 @@ fn arc(e: &Ellipse, r: f64, prm: &Params, t_a: f64, t_end: f64) -> Arc {
     }
 }
 
+/// The last `x ∈ [0, h)` where `p(x)` still has the sign of `p(0) = p0`, with `p(h) = p1` of
+/// the other sign, to 10⁻¹³ of `h`: the Illinois variant of regula falsi, which keeps the
+/// bracket and converges super-linearly (a dozen evaluations where bisection takes sixty).
+fn crossing(p: impl Fn(f64) -> f64, p0: f64, p1: f64, h: f64) -> f64 {
+    let same = |v: f64| (v >= 0.0) == (p0 >= 0.0);
+    let (mut lo, mut hi, mut flo, mut fhi) = (0.0, h, p0, p1);
+    // Which end moved last: the other end's value is halved when the same end moves twice.
+    let mut side = 0i8;
+    for _ in 0..100 {
+        if hi - lo <= 1e-13 * h {
+            break;
+        }
+        let mut x = (lo * fhi - hi * flo) / (fhi - flo);
+        if !(x > lo && x < hi) {
+            x = 0.5 * (lo + hi);
+        }
+        let fx = p(x);
+        if same(fx) {
+            (lo, flo) = (x, fx);
+            if side == -1 {
+                fhi *= 0.5;
+            }
+            side = -1;
+        } else {
+            (hi, fhi) = (x, fx);
+            if side == 1 {
+                flo *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    lo
+}
+
+/// Arc length of the ellipse `(a cos t, b sin t)` between `t1` and `t2`: with `u = t − π/2`,
+/// `|dr/dt| = a √(1 − m sin²u)`, `m = 1 − b²/a²`, so it is `a |E(u₂|m) − E(u₁|m)|` with the
+/// incomplete elliptic integral of the second kind, by Carlson's symmetric forms.
+fn ellipse_arc_length(a: f64, b: f64, t1: f64, t2: f64) -> f64 {
+    let k2 = (b / a) * (b / a);
+    let m = 1.0 - k2;
+    let complete = carlson_rf(0.0, k2, 1.0) - m / 3.0 * carlson_rd(0.0, k2, 1.0);
+    // E(φ|m) for any φ: E(φ + jπ) = E(φ) + 2jE(m), and on [−π/2, π/2]
+    // E = s R_F(c², 1 − m s², 1) − (m/3) s³ R_D(c², 1 − m s², 1).
+    let e_inc = |phi: f64| {
+        let j = (phi / PI).round();
+        let (s, c) = (phi - j * PI).sin_cos();
+        let y = 1.0 - m * s * s;
+        let (cc, s3) = (c * c, s * s * s);
+        2.0 * j * complete + s * carlson_rf(cc, y, 1.0) - m / 3.0 * s3 * carlson_rd(cc, y, 1.0)
+    };
+    a * (e_inc(t2 - FRAC_PI_2) - e_inc(t1 - FRAC_PI_2)).abs()
+}
+
+/// Carlson's `R_F(x, y, z)` by the duplication theorem (Numerical Recipes' `rf`, to ~10⁻¹⁶).
+fn carlson_rf(mut x: f64, mut y: f64, mut z: f64) -> f64 {
+    loop {
+        let (sx, sy, sz) = (x.sqrt(), y.sqrt(), z.sqrt());
+        let l = sx * (sy + sz) + sy * sz;
+        (x, y, z) = (0.25 * (x + l), 0.25 * (y + l), 0.25 * (z + l));
+        let ave = (x + y + z) / 3.0;
+        let (dx, dy, dz) = ((ave - x) / ave, (ave - y) / ave, (ave - z) / ave);
+        if dx.abs().max(dy.abs()).max(dz.abs()) < 0.0025 {
+            let e2 = dx * dy - dz * dz;
+            let e3 = dx * dy * dz;
+            return (1.0 + (e2 / 24.0 - 0.1 - 3.0 / 44.0 * e3) * e2 + e3 / 14.0) / ave.sqrt();
+        }
+    }
+}
+
+/// Carlson's `R_D(x, y, z)` by the duplication theorem (Numerical Recipes' `rd`, to ~10⁻¹⁶).
+fn carlson_rd(mut x: f64, mut y: f64, mut z: f64) -> f64 {
+    let (c1, c2, c3, c4) = (3.0 / 14.0, 1.0 / 6.0, 9.0 / 22.0, 3.0 / 26.0);
+    let (c5, c6) = (0.25 * c3, 1.5 * c4);
+    let (mut sum, mut fac) = (0.0, 1.0);
+    loop {
+        let (sx, sy, sz) = (x.sqrt(), y.sqrt(), z.sqrt());
+        let l = sx * (sy + sz) + sy * sz;
+        sum += fac / (sz * (z + l));
+        fac *= 0.25;
+        (x, y, z) = (0.25 * (x + l), 0.25 * (y + l), 0.25 * (z + l));
+        let ave = 0.2 * (x + y + 3.0 * z);
+        let (dx, dy, dz) = ((ave - x) / ave, (ave - y) / ave, (ave - z) / ave);
+        if dx.abs().max(dy.abs()).max(dz.abs()) < 0.0015 {
+            let ea = dx * dy;
+            let eb = dz * dz;
+            let ec = ea - eb;
+            let ed = ea - 6.0 * eb;
+            let ee = ed + ec + ec;
+            let poly = 1.0
+                + ed * (-c1 + c5 * ed - c6 * dz * ee)
+                + dz * (c2 * ee + dz * (-c3 * ec + dz * c4 * ea));
+            return 3.0 * sum + fac * poly / (ave * ave.sqrt());
+        }
+    }
+}
+
 /// The force of [`layer_force`] for a validated ellipse centred at the origin.
 fn force_on(e: &Ellipse, stream: &Stream, layer: &Layer) -> LayerForce {
+    force_with_steps(e, stream, layer, (steps(e.b() / e.a()), GRADED))
+}
+
+/// [`force_on`] on `n_steps` uniform steps per arc.
+fn force_with_steps(
+    e: &Ellipse,
+    stream: &Stream,
+    layer: &Layer,
+    n_steps: (usize, usize),
+) -> LayerForce {
     let nd = 4.0 * stream.nu / (PI * stream.d);
     let c = &layer.constants;
     let prm = Params {
@@ -402,8 +633,8 @@ fn force_on(e: &Ellipse, stream: &Stream, layer: &Layer) -> LayerForce {
     };
     let r = 0.5 * stream.d;
     let (t_a, _, t_c, t_d) = e.extremal_t();
-    let ad = arc(e, r, &prm, t_a, t_d);
-    let ac = arc(e, r, &prm, t_a, t_c);
+    let ad = arc(e, r, &prm, t_a, t_d, n_steps);
+    let ac = arc(e, r, &prm, t_a, t_c, n_steps);
     LayerForce {
         lift: ad.fy + ac.fy,
         drag: ad.fx + ac.fx,
@@ -659,6 +890,21 @@ mod tests {
         }
     }
 
+    /// The march is fourth order also with friction: the layer's start from rest, where static
+    /// friction min(μp, source) has a kink, its coming to rest and its lift-off are split out
+    /// of the steps. Without the split the default steps are ~10⁻⁶ of the drag off.
+    #[test]
+    fn the_march_converges_with_friction() {
+        for (k, phi) in [(0.8, 0.0), (0.8, -PI / 4.0), (0.5, -0.3), (0.2, -1.1)] {
+            let e = Ellipse::from_aspect(10.0, k, Point::origin(), phi).unwrap();
+            let layer = Layer { mu: 0.1, ..L };
+            let f = force_on(&e, &S, &layer);
+            let fine = force_with_steps(&e, &S, &layer, (8192, 48));
+            assert!((f.lift - fine.lift).abs() < 1e-9 * fine.drag, "{k} {phi}");
+            assert!((f.drag - fine.drag).abs() < 1e-9 * fine.drag, "{k} {phi}");
+        }
+    }
+
     /// Coulomb friction on the sliding layer lowers the lift.
     #[test]
     fn friction_lowers_the_lift() {
@@ -702,5 +948,81 @@ mod tests {
         }));
         assert!(layer_force(&ob, &Stream { nu: 1.0, ..S }, &L).is_err());
         assert!(layer_force(&o(10.0, 0.0, 0.0), &S, &L).is_err());
+    }
+
+    /// Step count against accuracy (`cargo test -p granlift-theory --release -- --ignored
+    /// --nocapture convergence`): the largest change in lift and drag, relative to the drag,
+    /// from n steps to 16384, over a = 5 … 40, k = 0.8 … 0.2, both e, with friction.
+    #[test]
+    #[ignore]
+    fn convergence() {
+        const GRADED_TRY: usize = GRADED;
+        for n in [64, 96, 128, 384] {
+            for kk in [1.0, 0.8, 0.5, 0.2] {
+                let mut worst: f64 = 0.0;
+                for (a, k) in [
+                    (5.0, 0.8),
+                    (10.0, 0.8),
+                    (40.0, 0.8),
+                    (10.0, 0.5),
+                    (10.0, 0.2),
+                    (10.0, 1.0),
+                ] {
+                    if k != kk {
+                        continue;
+                    }
+                    for (eg, ew, mu) in [
+                        (0.952, 0.952, 0.0),
+                        (0.608, 0.608, 0.0),
+                        (0.952, 0.952, 0.1),
+                    ] {
+                        for phi in paper_phis() {
+                            let e = Ellipse::from_aspect(a, k, Point::origin(), phi).unwrap();
+                            let s = Stream { e: ew, ..S };
+                            let l = Layer {
+                                e_grains: eg,
+                                mu,
+                                ..L
+                            };
+                            let f = force_with_steps(&e, &s, &l, (n, GRADED_TRY));
+                            let g = force_with_steps(&e, &s, &l, (16384, 48));
+                            let w = ((f.lift - g.lift).abs() / g.drag)
+                                .max((f.drag - g.drag).abs() / g.drag);
+                            if std::env::var("CONV_DETAIL").is_ok() && w > 1e-7 {
+                                println!("  {n} a={a} k={k} eg={eg} mu={mu} phi={phi:.3}: {w:.2e}");
+                            }
+                            worst = worst.max(w);
+                        }
+                    }
+                }
+                println!("n = {n} k = {kk}: {worst:.3e}");
+            }
+        }
+    }
+
+    /// The closed-form arc length against the quadrature of |dr/dt|, over arcs that wrap.
+    #[test]
+    fn arc_length_closed_form() {
+        for (a, b) in [(10.0, 8.0), (10.0, 2.0), (10.0, 0.01), (3.0, 3.0)] {
+            for (t1, t2) in [(0.0, 1.0), (-2.0, 0.3), (1.0, 7.5), (5.0, -4.0), (2.0, 2.0)] {
+                let (want, _) = crate::quadrature::integrate(
+                    |t: f64| {
+                        let (s, c) = t.sin_cos();
+                        [(a * a * s * s + b * b * c * c).sqrt()]
+                    },
+                    f64::min(t1, t2),
+                    f64::max(t1, t2),
+                    1e-14,
+                    1e-300,
+                    10_000,
+                );
+                let got = ellipse_arc_length(a, b, t1, t2);
+                assert!(
+                    (got - want[0]).abs() <= 1e-13 * a * (1.0 + want[0] / a),
+                    "{a} {b} {t1} {t2}: {got} vs {}",
+                    want[0]
+                );
+            }
+        }
     }
 }
