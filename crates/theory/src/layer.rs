@@ -25,8 +25,8 @@
 //! closed form for the circle the tests check.
 //!
 //! Numerics: each arc is integrated from A by the classical fourth-order Runge–Kutta method on
-//! fixed steps in `w`, `t = w − (c/2) sin 2w` with `c = 1 − k` (`t` the eccentric anomaly),
-//! which places steps at the ends of a slender ellipse; lift-off, landing and the friction
+//! fixed steps in `w`, `tan t = √k tan w` (`t` the eccentric anomaly), which places steps at
+//! the ends of a slender ellipse; lift-off, landing and the friction
 //! law's switches are located inside their step (Illinois regula falsi) and the step split
 //! there; the arc length comes in closed form (Carlson's `R_F`, `R_D`); nothing is allocated.
 //! The tests check the result against the closed forms (circle, flat plate), against an
@@ -141,9 +141,10 @@ pub struct LayerForce {
     pub points: ExtremalPoints,
 }
 
-/// Runge–Kutta steps per arc: 80/k, at least 96. The ends of a slender ellipse, of width ~k
-/// in `t`, hold its curvature, and the march's error grows there like `(h/k)⁴`; with this rule
-/// it is below 10⁻⁹ of the drag for k ≥ 0.2 (the `convergence` test measures it).
+/// Runge–Kutta steps per arc: 64/k, at least 160. The ends of a slender ellipse hold its
+/// curvature, and the march's error, fourth order, grows there as k falls; with this rule it is
+/// below 10⁻¹⁰ of the drag for k ≥ 0.2 (the `convergence` test measures it: docs/theory.md),
+/// as the tests of the closed forms and the dilute limit need.
 fn steps(k: f64) -> usize {
     (64.0 / k).clamp(160.0, 1e6) as usize
 }
@@ -214,8 +215,9 @@ struct Local {
     kappa: f64,
 }
 
-fn local(a: f64, b: f64, sp: f64, cp: f64, r: f64, t: f64, sigma: f64) -> Local {
-    let (st, ct) = t.sin_cos();
+/// The [`Local`] geometry at the eccentric anomaly `t` given by `(sin t, cos t)` = `(st, ct)`.
+#[allow(clippy::too_many_arguments)]
+fn local_sc(a: f64, b: f64, sp: f64, cp: f64, r: f64, st: f64, ct: f64, sigma: f64) -> Local {
     let (lx, ly) = (b * ct, a * st);
     let s = (lx * lx + ly * ly).sqrt();
     let n = [(cp * lx - sp * ly) / s, (sp * lx + cp * ly) / s];
@@ -234,46 +236,35 @@ fn local(a: f64, b: f64, sp: f64, cp: f64, r: f64, t: f64, sigma: f64) -> Local 
     }
 }
 
-/// [`local`] at the march variable `w`, related to the eccentric anomaly by
-/// `t = w − (c/2) sin 2w` (`c = 1 − k`): `dt/dw = 1 − c cos 2w` is `k` at the ends of the
-/// major axis, whose curvature ~1/k the uniform steps in `w` then resolve as they resolve a
-/// circle's, and `2 − k` on the flat faces. `g` becomes `ds'/dw`.
+/// [`local_sc`] at the march variable `w`, related to the eccentric anomaly by
+/// `tan t = β tan w` (`β = √k`): `(cos t, sin t) = (cos w, β sin w)/D`, `D² = cos²w + β² sin²w`,
+/// and `dt/dw = β/D²` is `√k` at the ends of the major axis (whose curvature ~1/k the steps
+/// then resolve on `√k` of their width) and `1/√k` on the flat faces. `g` becomes `ds'/dw`.
+/// Takes `(sin w, cos w)`.
 #[allow(clippy::too_many_arguments)]
-fn local_w(a: f64, b: f64, sp: f64, cp: f64, r: f64, w: f64, sigma: f64, c: f64) -> Local {
-    let (sw, cw) = w.sin_cos();
-    let (s2, c2) = (2.0 * sw * cw, cw * cw - sw * sw);
-    let mut l = local(a, b, sp, cp, r, w - 0.5 * c * s2, sigma);
-    l.g *= 1.0 - c * c2;
+fn local_w(
+    a: f64,
+    b: f64,
+    sp: f64,
+    cp: f64,
+    r: f64,
+    sc: (f64, f64),
+    sigma: f64,
+    beta: f64,
+) -> Local {
+    let (sw, cw) = sc;
+    let d2 = cw * cw + beta * beta * sw * sw;
+    let inv = 1.0 / d2.sqrt();
+    let mut l = local_sc(a, b, sp, cp, r, beta * sw * inv, cw * inv, sigma);
+    l.g *= beta / d2;
     l
 }
 
-/// The inverse of `t = w − (c/2) sin 2w` (`0 ≤ c < 1`, monotone): Newton's method kept inside
-/// the bracket `|w − t| ≤ c/2`.
-fn w_of_t(t: f64, c: f64) -> f64 {
-    let (mut lo, mut hi) = (t - 0.5 * c, t + 0.5 * c);
-    let mut w = t;
-    for _ in 0..100 {
-        let (s2, c2) = (2.0 * w).sin_cos();
-        let f = w - 0.5 * c * s2 - t;
-        if f == 0.0 {
-            break;
-        }
-        if f > 0.0 {
-            hi = w;
-        } else {
-            lo = w;
-        }
-        let mut next = w - f / (1.0 - c * c2);
-        if !(next > lo && next < hi) {
-            next = 0.5 * (lo + hi);
-        }
-        let done = (next - w).abs() <= 1e-16 * (1.0 + w.abs());
-        w = next;
-        if done {
-            break;
-        }
-    }
-    w
+/// The inverse of `tan t = β tan w` on the branch through `w = t` at multiples of π/2:
+/// `w = t + atan2((1/β − 1) sin t cos t, cos²t + sin²t/β)`.
+fn w_of_t(t: f64, beta: f64) -> f64 {
+    let (st, ct) = t.sin_cos();
+    t + ((1.0 / beta - 1.0) * st * ct).atan2(ct * ct + st * st / beta)
 }
 
 /// The model's constants and stream in the units the integrand uses.
@@ -405,10 +396,11 @@ fn arc(
     let (a, b) = (e.a(), e.b());
     let (sp, cp) = e.phi().sin_cos();
     let sigma = if t_end >= t_a { 1.0 } else { -1.0 };
-    let c = 1.0 - b / a;
+    let c = (b / a).sqrt();
     let (w_a, w_end) = (w_of_t(t_a, c), w_of_t(t_end, c));
     let len = (w_end - w_a).abs();
-    let geo = |tau: f64| local_w(a, b, sp, cp, r, w_a + sigma * tau, sigma, c);
+    let geo_sc = |sc: (f64, f64)| local_w(a, b, sp, cp, r, sc, sigma, c);
+    let geo = |tau: f64| geo_sc((w_a + sigma * tau).sin_cos());
     // The parallel curve's arc element is ds + r dθ, and the normal turns by π/2 from A to
     // the arc's end: the ellipse's arc length in closed form plus r π/2.
     let l_tot = ellipse_arc_length(a, b, t_a, t_end) + r * FRAC_PI_2;
@@ -429,10 +421,26 @@ fn arc(
     let mut separation = None;
     let mut tau = node(0);
     let (mut p0, mut k1) = prm.deriv(&geo(tau), &y, l_tot);
+    // On the uniform steps (sin w, cos w) at the midpoints and ends come from the last end's by
+    // a rotation through h/2 (renormalised at each end), not from sin_cos.
+    let (sr, cr) = (0.5 * sigma * h).sin_cos();
+    let rotate = |(s, c): (f64, f64)| (s * cr + c * sr, c * cr - s * sr);
+    let mut at_end = (0.0, 1.0);
     for i in 1..graded + n_steps {
         let next_tau = node(i);
         let h = next_tau - tau;
-        let (mid, end) = (geo(tau + 0.5 * h), geo(next_tau));
+        let (mid, end) = if i > graded {
+            let m = rotate(at_end);
+            let (s, c) = rotate(m);
+            let fix = 1.5 - 0.5 * (s * s + c * c);
+            at_end = (s * fix, c * fix);
+            (geo_sc(m), geo_sc(at_end))
+        } else {
+            if i == graded {
+                at_end = (w_a + sigma * next_tau).sin_cos();
+            }
+            (geo(tau + 0.5 * h), geo(next_tau))
+        };
         let raw = rk4(prm, l_tot, &y, &k1, &mid, &end, h);
         let next = stopped(raw);
         let (p1, k_next) = prm.deriv(&end, &next, l_tot);
