@@ -143,8 +143,9 @@ pub struct LayerForce {
 
 /// Runge–Kutta steps per arc: 64/k, at least 160. The ends of a slender ellipse hold its
 /// curvature, and the march's error, fourth order, grows there as k falls; with this rule it is
-/// below 10⁻¹⁰ of the drag for k ≥ 0.2 (the `convergence` test measures it: docs/theory.md),
-/// as the tests of the closed forms and the dilute limit need.
+/// 3·10⁻¹¹ of the drag for the circle, 1–2·10⁻¹⁰ at k = 0.8, 0.5 and 4·10⁻¹⁰ at k = 0.2 (the
+/// `convergence` test measures it: docs/theory.md), as the tests of the closed forms and the
+/// dilute limit need.
 fn steps(k: f64) -> usize {
     (64.0 / k).clamp(160.0, 1e6) as usize
 }
@@ -965,7 +966,7 @@ mod tests {
     #[ignore]
     fn convergence() {
         const GRADED_TRY: usize = GRADED;
-        for n in [64, 96, 128, 384] {
+        for n in [64, 96, 128, 160, 320, 384] {
             for kk in [1.0, 0.8, 0.5, 0.2] {
                 let mut worst: f64 = 0.0;
                 for (a, k) in [
