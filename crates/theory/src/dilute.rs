@@ -113,11 +113,12 @@ impl Stream {
     }
 
     pub(crate) fn validate(&self) -> Result<(), TheoryError> {
+        // No stream of disks is denser than their hexagonal packing, π/(2√3) ≈ 0.9069.
         in_range(
             "nu",
             self.nu,
-            (0.0..1.0).contains(&self.nu),
-            "an area fraction in [0, 1)",
+            (0.0..PI / (2.0 * 3f64.sqrt())).contains(&self.nu),
+            "an area fraction in [0, π/(2√3) ≈ 0.9069), the densest packing of disks",
         )?;
         in_range("u", self.u, self.u > 0.0, "> 0: the stream moves along +x")?;
         in_range("m", self.m, self.m > 0.0, "> 0")?;

@@ -775,21 +775,30 @@ mod tests {
         }
     }
 
-    /// A flat plate of length 2a at tilt φ < 0: the layer slides along the straight upstream
-    /// face (no curvature, so no centrifugal term), and Newtonian and Newton–Busemann theory
-    /// both give F = 2a ρU² sin²φ (|sin φ|, cos φ), within the rounded ends and the grain
-    /// radius, O((k a + d/2) ρU²).
+    /// A flat plate of length 2a at tilt φ < 0, grains small against it: the layer slides
+    /// along the straight upstream face (no curvature, so no centrifugal term), and Newtonian
+    /// theory gives F = 2a ρU² sin²φ (|sin φ|, cos φ) within the rounded ends and the grain
+    /// radius, (k a + d/2) ρU² (measured: 13 times within that). Newton–Busemann also turns
+    /// the layer's momentum around the plate's ends, a force the plate formula has not: it is
+    /// held within 5 % of the plate's force (measured: up to 3.9 %, at the shallowest tilt).
     #[test]
     fn flat_plate_limit() {
         let (a, k) = (10.0, 1e-3);
-        let p = S.density() * S.u * S.u;
+        // Grains small against the plate, so that the rounding of its ends by d/2 is small.
+        let s = Stream { d: 1e-3, ..S };
+        let p = s.density() * s.u * s.u;
         for constants in [LayerConstants::NEWTONIAN, LayerConstants::NEWTON_BUSEMANN] {
             let layer = Layer { constants, ..L };
             for phi in paper_phis() {
-                let f = layer_force(&o(a, k, phi), &S, &layer).unwrap();
+                let f = layer_force(&o(a, k, phi), &s, &layer).unwrap();
                 let plate = 2.0 * a * p * phi.sin().powi(2);
                 let (lift, drag) = (plate * phi.cos(), plate * phi.sin().abs());
-                let tol = 4.0 * (k * a + 0.5) * p;
+                let ends = (k * a + 0.5 * s.d) * p;
+                let tol = if constants == LayerConstants::NEWTONIAN {
+                    ends
+                } else {
+                    ends + 0.05 * plate
+                };
                 assert!((f.lift - lift).abs() < tol, "{phi}: {} vs {lift}", f.lift);
                 assert!((f.drag - drag).abs() < tol, "{phi}: {} vs {drag}", f.drag);
             }

@@ -54,14 +54,14 @@ pub struct TheoryArgs {
     /// The layer model always uses it.
     #[arg(long)]
     enlarged: bool,
-    /// Layer model: grain–grain normal restitution e_g in [0, 1].
-    #[arg(long, default_value_t = 0.952)]
-    e_grains: f64,
+    /// Layer model: grain–grain normal restitution e_g in [0, 1] [default: 0.952].
+    #[arg(long)]
+    e_grains: Option<f64>,
     /// Layer model: Coulomb friction coefficient of the layer sliding on the obstacle (the
     /// contact law's effective value is min(μ, γ_t √(m/κ)): 0.1 for the paper's friction
-    /// variant, ≈ 0 for its standard set; docs/theory.md).
-    #[arg(long, default_value_t = 0.0)]
-    mu: f64,
+    /// variant, ≈ 0 for its standard set; docs/theory.md) [default: 0].
+    #[arg(long)]
+    mu: Option<f64>,
     /// Write the table (or the point) as CSV to FILE.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
@@ -77,6 +77,17 @@ pub struct TheoryArgs {
 }
 
 /// The theory's model.
+impl TheoryArgs {
+    /// `--e-grains`, or its default.
+    fn e_grains(&self) -> f64 {
+        self.e_grains.unwrap_or(0.952)
+    }
+    /// `--mu`, or its default.
+    fn mu(&self) -> f64 {
+        self.mu.unwrap_or(0.0)
+    }
+}
+
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum Model {
     /// The dilute-stream theory (the paper's).
@@ -127,8 +138,8 @@ fn point_json(args: &TheoryArgs, r: &Row) -> serde_json::Value {
     });
     if let Some((ad, ac)) = r.f.separation {
         let c = LayerConstants::FITTED;
-        v["e_grains"] = json!(args.e_grains);
-        v["mu"] = json!(args.mu);
+        v["e_grains"] = json!(args.e_grains());
+        v["mu"] = json!(args.mu());
         v["centrifugal"] = json!(c.centrifugal);
         v["escape"] = json!(c.escape);
         v["separation_ad"] = json!(ad);
@@ -167,13 +178,17 @@ fn extra(args: &TheoryArgs) -> String {
         Model::Dilute => String::new(),
         Model::Layer => format!(
             ", e_grains = {}, mu = {}, enlarged by d/2",
-            args.e_grains, args.mu
+            args.e_grains(),
+            args.mu()
         ),
     }
 }
 
 /// Runs the subcommand.
 pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
+    if args.model == Model::Dilute && (args.e_grains.is_some() || args.mu.is_some()) {
+        bail!("--e-grains and --mu are inputs of the layer model only (the dilute stream has no grain–grain collisions and no wall friction): add --model layer, or leave them out");
+    }
     // One point (--phi) is at k = 0.8 unless --k says otherwise; the table has the paper's
     // three k.
     let ks = match (args.k.is_empty(), args.phi.is_some()) {
@@ -200,8 +215,8 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
     };
     let offset = if args.enlarged { 0.5 * args.d } else { 0.0 };
     let layer = Layer {
-        e_grains: args.e_grains,
-        mu: args.mu,
+        e_grains: args.e_grains(),
+        mu: args.mu(),
         constants: LayerConstants::FITTED,
     };
     let mut rows = Vec::new();
