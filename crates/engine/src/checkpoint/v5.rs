@@ -637,16 +637,29 @@ mod tests {
     /// The neighbour list and the ballistic bookkeeping rebuilt on restore are the saved
     /// ones, pair for pair and band for band, in the stepped, ballistic and slab layouts, at a
     /// step off any rebuild with grains reinserted since: so the restored run evaluates the
-    /// same pairs in the same order and rebuilds at the same step. (Rebuilding them from the
-    /// current positions, or forgetting the displacement bound, fails here.)
+    /// same pairs in the same order and rebuilds at the same step; under the ballistic scheme
+    /// with grains woken since, so that the pair index for waking holds only the pairs of two
+    /// grains ballistic at the classification. (Rebuilding them from the current positions,
+    /// forgetting the displacement bound, or indexing by the active set after the wakes fails
+    /// here.)
     #[test]
     fn the_restored_lists_are_the_saved_ones() {
         for (ballistic, reorder) in [(false, false), (true, false), (false, true)] {
             let mut s = sim(ballistic, reorder);
-            // On to a step with grains reinserted since the last rebuild.
+            // On to a step with grains reinserted (and, ballistic, a grain woken since with a
+            // listed partner still ballistic) since the last rebuild.
+            let woken = |s: &Simulation| {
+                s.ballistic.saved().map_or(!ballistic, |b| {
+                    let tail = &b.active_list[b.active_list.len() - b.watch_woken..];
+                    s.nlist.pairs.iter().any(|&(i, j)| {
+                        let free = |g: u32| !b.active_list.contains(&g);
+                        (tail.contains(&i) && free(j)) || (tail.contains(&j) && free(i))
+                    })
+                })
+            };
             for _ in 0..3000 {
                 match s.nlist.reference() {
-                    Some(l) if l.moved > 0.0 && !l.fresh.is_empty() => break,
+                    Some(l) if l.moved > 0.0 && !l.fresh.is_empty() && woken(&s) => break,
                     _ => s.step().unwrap(),
                 }
             }
@@ -656,7 +669,7 @@ mod tests {
             let sa = a.reference().unwrap();
             let sb = b.reference().unwrap();
             assert!(
-                sa.moved > 0.0 && !sa.fresh.is_empty(),
+                sa.moved > 0.0 && !sa.fresh.is_empty() && woken(&s),
                 "{what}: off a rebuild"
             );
             assert_eq!(a.pairs, b.pairs, "{what}");

@@ -101,7 +101,10 @@ pub(crate) struct Ballistic {
     /// The listed pairs with an active grain: the pairs the force loop evaluates (list order,
     /// then those added by wakes).
     pub(crate) checked: Vec<(u32, u32)>,
-    /// The listed pairs of each grain: `pairs_of[start[i]..start[i + 1]]` indexes the list.
+    /// The listed pairs of two grains ballistic at the classification, by grain:
+    /// `pairs_of[start[i]..start[i + 1]]` indexes the list (in list order). Only these can
+    /// become checked when a grain wakes: a pair with an active grain is checked from the
+    /// classification on, and active grains stay active.
     start: Vec<u32>,
     pairs_of: Vec<u32>,
     /// The value of `since` at which every grain was last materialised (a cache flag: the
@@ -336,7 +339,7 @@ impl Ballistic {
         self.watch_woken = 0;
         self.checked.clear();
         // The checked pairs and watched grains, and in the same pass the number of listed
-        // pairs of each grain (the counting sort of `fill_index`).
+        // pairs of two ballistic grains of each grain (the counting sort of `fill_index`).
         self.start.clear();
         self.start.resize(n + 1, 0);
         {
@@ -347,10 +350,11 @@ impl Ballistic {
                 if iu >= n || ju >= n {
                     continue;
                 }
-                start[iu + 1] += 1;
-                start[ju + 1] += 1;
                 let (a, b) = (active[iu], active[ju]);
-                if a || b {
+                if !(a || b) {
+                    start[iu + 1] += 1;
+                    start[ju + 1] += 1;
+                } else {
                     checked.push((i, j));
                     if !a && !watched[iu] {
                         watched[iu] = true;
@@ -363,7 +367,13 @@ impl Ballistic {
                 }
             }
         }
-        self.fill_index(c.pairs, n);
+        Self::fill_index(
+            &mut self.start,
+            &mut self.pairs_of,
+            &self.active,
+            c.pairs,
+            n,
+        );
         crate::neighbors::copy_positions(&mut self.x0, x);
         crate::neighbors::copy_positions(&mut self.y0, y);
         self.since = 0;
@@ -372,35 +382,43 @@ impl Ballistic {
         missed
     }
 
-    /// The pairs of each grain, for waking: a counting sort of the listed `pairs` by grain.
-    fn index_pairs(&mut self, pairs: &[(u32, u32)], n: usize) {
+    /// The pairs of two grains ballistic at the classification (`active` its flags), by
+    /// grain, for waking: a counting sort of those of the listed `pairs`.
+    fn index_pairs(&mut self, active: &[bool], pairs: &[(u32, u32)], n: usize) {
         self.start.clear();
         self.start.resize(n + 1, 0);
-        let start = &mut self.start[..n + 1];
+        let (start, active) = (&mut self.start[..n + 1], &active[..n]);
         for &(i, j) in pairs {
             let (i, j) = (i as usize, j as usize);
-            if i < n && j < n {
+            if i < n && j < n && !(active[i] || active[j]) {
                 start[i + 1] += 1;
                 start[j + 1] += 1;
             }
         }
-        self.fill_index(pairs, n);
+        Self::fill_index(&mut self.start, &mut self.pairs_of, active, pairs, n);
     }
 
     /// The counting sort of [`Ballistic::index_pairs`] once `start[g + 1]` holds the number of
-    /// listed `pairs` of grain `g`: the running sums, then each pair's index under both its
-    /// grains, in list order (`start[g]` serves as grain `g`'s cursor and is restored after).
-    fn fill_index(&mut self, pairs: &[(u32, u32)], n: usize) {
-        let start = &mut self.start[..n + 1];
+    /// listed `pairs` of two ballistic grains (not `active`) of grain `g`: the running sums,
+    /// then each such pair's index under both its grains, in list order (`start[g]` serves as
+    /// grain `g`'s cursor and is restored after).
+    fn fill_index(
+        start: &mut [u32],
+        pairs_of: &mut Vec<u32>,
+        active: &[bool],
+        pairs: &[(u32, u32)],
+        n: usize,
+    ) {
+        let (start, active) = (&mut start[..n + 1], &active[..n]);
         for k in 0..n {
             start[k + 1] += start[k];
         }
         // Every slot is written below: no need to clear the old contents.
-        self.pairs_of.resize(start[n] as usize, 0);
-        let pairs_of = &mut self.pairs_of[..];
+        pairs_of.resize(start[n] as usize, 0);
+        let pairs_of = &mut pairs_of[..];
         for (k, &(i, j)) in pairs.iter().enumerate() {
             let (i, j) = (i as usize, j as usize);
-            if i >= n || j >= n {
+            if i >= n || j >= n || active[i] || active[j] {
                 continue;
             }
             for g in [i, j] {
@@ -579,7 +597,21 @@ impl Ballistic {
         self.watch_woken = saved.watch_woken;
         self.checked = saved.checked.to_vec();
         (self.x0, self.y0) = (x0.to_vec(), y0.to_vec());
-        self.index_pairs(pairs, n);
+        // The classification's active grains: the list less the grains woken since (each
+        // woken grain was watched, and is counted in `watch_woken`).
+        let classified = saved
+            .active_list
+            .len()
+            .checked_sub(saved.watch_woken)
+            .ok_or_else(|| {
+                format!(
+                    "{} watched grains woken, more than the {} active",
+                    saved.watch_woken,
+                    saved.active_list.len()
+                )
+            })?;
+        let was = flags(&saved.active_list[..classified], "active")?;
+        self.index_pairs(&was, pairs, n);
         self.engaged = true;
         self.all_at = None;
         self.check(n, pairs.len())
@@ -599,8 +631,8 @@ impl Ballistic {
         ];
         if lens.iter().any(|&l| l != n)
             || self.start.len() != n + 1
-            || self.pairs_of.len() != 2 * pairs
-            || self.start.last().map(|&s| s as usize) != Some(2 * pairs)
+            || self.pairs_of.len() > 2 * pairs
+            || self.start.last().map(|&s| s as usize) != Some(self.pairs_of.len())
             || self.start.windows(2).any(|w| w[0] > w[1])
         {
             return Err("its ballistic bookkeeping does not fit its grains".into());
