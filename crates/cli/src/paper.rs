@@ -189,21 +189,35 @@ fn val_json(v: Option<Val>) -> Value {
 const THEORIES: [(&str, &str); 1] = [("theory_lift", "dilute theory")];
 
 /// `Σ lift / Σ theory` over the interior φ of the selected rows, the theory's lift from the
-/// column `theory`.
+/// column `theory`, its relative error that of the point's ν.
 fn lift_ratio(rows: &Rows, sel: &[&Vec<String>], theory: &str) -> Option<Val> {
-    let (mut l, mut sl2, mut t, mut st2, mut n) = (0.0, 0.0, 0.0, 0.0, 0);
-    for p in interior(rows, sel) {
-        let r = at_phi(rows, sel, p)?;
-        let (lm, ls) = (rows.num(r, "lift_mean")?, rows.num(r, "lift_sem"));
-        let tl = rows.num(r, theory)?;
+    sum_ratio(rows, sel, |r| {
         let rel_nu = rows
             .num(r, "nu_sem")
             .zip(rows.num(r, "nu"))
             .map(|(s, m)| s / m);
+        Some((rows.num(r, theory)?, rel_nu))
+    })
+}
+
+/// `Σ lift / Σ theory` over the interior φ of the selected rows, `theory(row)` giving a
+/// point's theory lift and its relative error; the error of the ratio combines those of the
+/// lifts (`lift_sem`) and of the theories as independent. `None` where a point lacks a
+/// number, or the theories sum to zero.
+fn sum_ratio(
+    rows: &Rows,
+    sel: &[&Vec<String>],
+    theory: impl Fn(&Vec<String>) -> Option<(f64, Option<f64>)>,
+) -> Option<Val> {
+    let (mut l, mut sl2, mut t, mut st2, mut n) = (0.0, 0.0, 0.0, 0.0, 0);
+    for p in interior(rows, sel) {
+        let r = at_phi(rows, sel, p)?;
+        let (lm, ls) = (rows.num(r, "lift_mean")?, rows.num(r, "lift_sem"));
+        let (tl, rel) = theory(r)?;
         l += lm;
         sl2 += ls.unwrap_or(f64::NAN).powi(2);
         t += tl;
-        st2 += (tl * rel_nu.unwrap_or(f64::NAN)).powi(2);
+        st2 += (tl * rel.unwrap_or(f64::NAN)).powi(2);
         n += 1;
     }
     if n == 0 || t == 0.0 {

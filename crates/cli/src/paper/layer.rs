@@ -11,7 +11,7 @@
 //! (0.1 L_X ≤ x ≤ 0.3 L_X) reaches into the dense region in front of the largest obstacles
 //! (16–23 % high at a = 40 in the quick preset); where `fields.csv` is missing it is used.
 
-use super::{at_phi, chart_files, interior, mean_lift, write_new, Rows, Val};
+use super::{at_phi, chart_files, interior, mean_lift, sum_ratio, write_new, Rows, Val};
 use crate::plot::chart::weighted_line_fit;
 use crate::plot::chart::{Chart, Series};
 use granlift_contact::restitution::{restitution, RestitutionFormula};
@@ -153,24 +153,8 @@ pub(super) fn at(rows: &Rows, table: &Path, r: &[String]) -> Option<LayerAt> {
 
 /// `Σ lift / Σ layer lift` over the interior φ of the selected rows (the form of `ratio_a10`).
 pub(super) fn ratio(rows: &Rows, table: &Path, sel: &[&Vec<String>]) -> Option<Val> {
-    let (mut l, mut sl2, mut t, mut st2, mut n) = (0.0, 0.0, 0.0, 0.0, 0);
-    for p in interior(rows, sel) {
-        let r = at_phi(rows, sel, p)?;
-        let lay = at(rows, table, r)?;
-        l += rows.num(r, "lift_mean")?;
-        sl2 += rows.num(r, "lift_sem").unwrap_or(f64::NAN).powi(2);
-        t += lay.lift;
-        st2 += (lay.lift * lay.lift_rel.unwrap_or(f64::NAN)).powi(2);
-        n += 1;
-    }
-    if n == 0 || t == 0.0 {
-        return None;
-    }
-    let value = l / t;
-    let sem = ((sl2.sqrt() / t).powi(2) + (value * st2.sqrt() / t).powi(2)).sqrt();
-    Some(Val {
-        value,
-        sem: sem.is_finite().then_some(sem),
+    sum_ratio(rows, sel, |r| {
+        at(rows, table, r).map(|lay| (lay.lift, lay.lift_rel))
     })
 }
 
