@@ -47,6 +47,7 @@ pub fn theory(
     })?;
     let p = &f.points;
     Ok(json!({
+        "model": "dilute",
         "a": a, "k": k, "phi": phi, "e": e, "nu": nu, "u": u,
         "m": m, "d": d, "enlarged": enlarged,
         "lift": f.lift, "drag": f.drag,
