@@ -13,9 +13,12 @@ import numpy as np
 import granlift
 from conftest import small
 
+# The child restores Python's own SIGINT handler: a test runner started in the background by
+# a shell without job control inherits SIGINT ignored, and Python then installs no handler.
 CHILD = textwrap.dedent(
     """
-    import sys, granlift
+    import signal, sys, granlift
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     cfg = granlift.Config.small(**{"run.measure_steps": 100_000_000})
     sim = granlift.Simulation(cfg)
     sim.step(1)
