@@ -633,20 +633,38 @@ class View:
 
 
 def theory(*, a: float = 10.0, k: float = 0.8, phi: Any, nu: float = 0.196, e: float = 0.952,
-           u: float = 10.0, m: float = 1.0, d: float = 1.0, enlarged: bool = False) -> Dict[str, Any]:
-    """The dilute-stream lift and drag (docs/theory.md): the document of ``granlift theory
-    --phi PHI --json`` (``lift``, ``drag``, ``lift_ad``, ``lift_ac``, ``drag_ad``,
-    ``drag_ac``, the points ``A``–``D``, and the inputs). An array ``phi`` gives arrays."""
+           u: float = 10.0, m: float = 1.0, d: float = 1.0, enlarged: bool = False,
+           model: str = "dilute", e_grains: Optional[float] = None,
+           mu: Optional[float] = None) -> Dict[str, Any]:
+    """The lift and drag of a theory at one tilt (docs/theory.md): the document of
+    ``granlift theory --model MODEL --phi PHI --json`` (``model``, ``lift``, ``drag``,
+    ``lift_ad``, ``lift_ac``, ``drag_ad``, ``drag_ac``, the points ``A``–``D``, and the
+    inputs), the same keys and bits. ``model="dilute"`` (the default) is the dilute-stream
+    theory; ``model="layer"`` the layer model, with the grains' restitution ``e_grains``
+    (default 0.952) and the wall friction ``mu`` (default 0), which the dilute model refuses;
+    its document adds ``e_grains``, ``mu``, the constants ``centrifugal`` and ``escape``, and
+    ``separation_ad``/``separation_ac`` (``None`` where the layer stays attached). An array
+    ``phi`` gives arrays."""
     if np.ndim(phi) == 0:
-        return json.loads(_granlift.theory(a=float(a), k=float(k), phi=float(phi), nu=float(nu),
-                                           e=float(e), u=float(u), m=float(m), d=float(d),
-                                           enlarged=bool(enlarged)))
+        return json.loads(_granlift.theory(
+            a=float(a), k=float(k), phi=float(phi), nu=float(nu), e=float(e), u=float(u),
+            m=float(m), d=float(d), enlarged=bool(enlarged), model=str(model),
+            e_grains=None if e_grains is None else float(e_grains),
+            mu=None if mu is None else float(mu)))
     phis = np.asarray(phi, dtype=float).ravel()
-    rows = [theory(a=a, k=k, phi=p, nu=nu, e=e, u=u, m=m, d=d, enlarged=enlarged) for p in phis]
+    rows = [theory(a=a, k=k, phi=p, nu=nu, e=e, u=u, m=m, d=d, enlarged=enlarged, model=model,
+                   e_grains=e_grains, mu=mu) for p in phis]
     out: Dict[str, Any] = {}
     for key in rows[0] if rows else ():
         vals = [r[key] for r in rows]
-        out[key] = np.asarray(vals) if isinstance(vals[0], (int, float, list)) and not isinstance(vals[0], bool) else vals[0]
+        if key.startswith("separation_"):
+            # Attached everywhere (None) or lifting off at an angle: a float array, NaN where
+            # the layer stays attached.
+            out[key] = np.asarray([np.nan if v is None else v for v in vals], dtype=float)
+        elif isinstance(vals[0], (int, float, list)) and not isinstance(vals[0], bool):
+            out[key] = np.asarray(vals)
+        else:
+            out[key] = vals[0]
     return out
 
 

@@ -74,6 +74,9 @@ def theory(
     m: float = 1.0,
     d: float = 1.0,
     enlarged: bool = False,
+    model: str = "dilute",
+    e_grains: Optional[float] = None,
+    mu: Optional[float] = None,
 ) -> str: ...
 def collide(
     *,

@@ -1,11 +1,12 @@
-//! The dilute-stream theory (`granlift theory`, docs/theory.md) and the head-on collision
+//! The dilute-stream theory and the layer model (`granlift theory`, docs/theory.md) and the head-on collision
 //! (`granlift collide`) as functions returning the documents of their `--json` output, with
 //! the same keys and defaults.
 
 use crate::{chain, engine_error, ConfigError};
 use granlift_engine::collide::{head_on, Collision, Target};
 use granlift_engine::ContactLawKind;
-use granlift_theory::{dilute_force, Obstacle, Stream};
+use granlift_geom::ExtremalPoints;
+use granlift_theory::{dilute_force, layer_force, Layer, Obstacle, Stream};
 use pyo3::prelude::*;
 use serde_json::json;
 
@@ -19,10 +20,13 @@ fn num(v: f64) -> String {
     }
 }
 
-/// The lift and drag of the dilute-stream theory at one point: the document of
-/// `granlift theory --phi PHI --json` (JSON text).
+/// The lift and drag at one point, of the dilute-stream theory (`model = "dilute"`) or the
+/// layer model (`model = "layer"`, with `e_grains` and `mu`): the document of
+/// `granlift theory --model MODEL --phi PHI --json` (JSON text), the same keys and bits. As
+/// the binary does, `e_grains` and `mu` are refused with the dilute model, and the layer
+/// model always uses the obstacle enlarged by d/2.
 #[pyfunction]
-#[pyo3(signature = (*, a = 10.0, k = 0.8, phi, nu = 0.196, e = 0.952, u = 10.0, m = 1.0, d = 1.0, enlarged = false))]
+#[pyo3(signature = (*, a = 10.0, k = 0.8, phi, nu = 0.196, e = 0.952, u = 10.0, m = 1.0, d = 1.0, enlarged = false, model = "dilute", e_grains = None, mu = None))]
 #[allow(clippy::too_many_arguments)]
 pub fn theory(
     a: f64,
@@ -34,29 +38,108 @@ pub fn theory(
     m: f64,
     d: f64,
     enlarged: bool,
+    model: &str,
+    e_grains: Option<f64>,
+    mu: Option<f64>,
 ) -> PyResult<String> {
+    let layer = match model {
+        "dilute" => {
+            if e_grains.is_some() || mu.is_some() {
+                return Err(ConfigError::new_err(
+                    "e_grains and mu are inputs of the layer model only (the dilute stream has no grain–grain collisions and no wall friction): pass model=\"layer\", or leave them out",
+                ));
+            }
+            None
+        }
+        "layer" => Some(Layer {
+            e_grains: e_grains.unwrap_or(Layer::PAPER.e_grains),
+            mu: mu.unwrap_or(0.0),
+            ..Layer::PAPER
+        }),
+        other => {
+            return Err(ConfigError::new_err(format!(
+                "unknown theory model {other:?}: expected \"dilute\" or \"layer\" (docs/theory.md)"
+            )))
+        }
+    };
     let stream = Stream { nu, u, m, d, e };
-    let offset = if enlarged { 0.5 * d } else { 0.0 };
-    let f = dilute_force(&Obstacle { a, k, phi }, &stream, offset).map_err(|err| {
+    let obstacle = Obstacle { a, k, phi };
+    let at = |err: &(dyn std::error::Error + 'static)| {
         ConfigError::new_err(format!(
             "theory at --a {} --k {k} --phi {}: {}",
             num(a),
             num(phi),
-            chain(&err)
+            chain(err)
         ))
-    })?;
-    let p = &f.points;
-    Ok(json!({
-        "model": "dilute",
-        "a": a, "k": k, "phi": phi, "e": e, "nu": nu, "u": u,
-        "m": m, "d": d, "enlarged": enlarged,
-        "lift": f.lift, "drag": f.drag,
-        "lift_ad": f.lift_ad, "lift_ac": f.lift_ac,
-        "drag_ad": f.drag_ad, "drag_ac": f.drag_ac,
+    };
+    let mut v = match &layer {
+        None => {
+            let offset = if enlarged { 0.5 * d } else { 0.0 };
+            let f = dilute_force(&obstacle, &stream, offset).map_err(|err| at(&err))?;
+            force_json(
+                "dilute",
+                enlarged,
+                f.lift,
+                f.drag,
+                [f.lift_ad, f.lift_ac, f.drag_ad, f.drag_ac],
+                &f.points,
+            )
+        }
+        Some(layer) => {
+            let f = layer_force(&obstacle, &stream, layer).map_err(|err| at(&err))?;
+            let mut v = force_json(
+                "layer",
+                true,
+                f.lift,
+                f.drag,
+                [f.lift_ad, f.lift_ac, f.drag_ad, f.drag_ac],
+                &f.points,
+            );
+            let c = layer.constants;
+            v["e_grains"] = json!(layer.e_grains);
+            v["mu"] = json!(layer.mu);
+            v["centrifugal"] = json!(c.centrifugal);
+            v["escape"] = json!(c.escape);
+            v["separation_ad"] = json!(f.separation_ad);
+            v["separation_ac"] = json!(f.separation_ac);
+            v
+        }
+    };
+    for (key, val) in [
+        ("a", a),
+        ("k", k),
+        ("phi", phi),
+        ("e", e),
+        ("nu", nu),
+        ("u", u),
+        ("m", m),
+        ("d", d),
+    ] {
+        v[key] = json!(val);
+    }
+    Ok(v.to_string())
+}
+
+/// The keys both models' documents have, in the binary's order (the inputs are filled in by
+/// the caller, at the places this leaves for them).
+fn force_json(
+    model: &str,
+    enlarged: bool,
+    lift: f64,
+    drag: f64,
+    [lift_ad, lift_ac, drag_ad, drag_ac]: [f64; 4],
+    p: &ExtremalPoints,
+) -> serde_json::Value {
+    json!({
+        "model": model,
+        "a": null, "k": null, "phi": null, "e": null, "nu": null, "u": null,
+        "m": null, "d": null, "enlarged": enlarged,
+        "lift": lift, "drag": drag,
+        "lift_ad": lift_ad, "lift_ac": lift_ac,
+        "drag_ad": drag_ad, "drag_ac": drag_ac,
         "A": [p.a.x, p.a.y], "B": [p.b.x, p.b.y], "C": [p.c.x, p.c.y], "D": [p.d.x, p.d.y],
         "points_frame": "relative to the ellipse centre",
     })
-    .to_string())
 }
 
 /// The restitution the engine's integrator delivers in a head-on collision: the document of

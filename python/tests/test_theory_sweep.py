@@ -23,6 +23,38 @@ def test_theory_is_the_binarys_json(granlift_bin):
         granlift.theory(k=2.0, phi=0.1)
 
 
+def test_layer_theory_is_the_binarys_json(granlift_bin):
+    for kw, flags in [
+        (dict(a=10, k=0.2, phi=-0.6, nu=0.2, e=0.9, u=10, model="layer"), []),
+        (dict(a=40, k=0.8, phi=-0.3, nu=0.15, e=0.608, u=10, model="layer", e_grains=0.608,
+              mu=0.1), ["--e-grains", 0.608, "--mu", 0.1]),
+    ]:
+        got = granlift.theory(**kw)
+        args = ["theory", "--model", "layer"]
+        for key in ("a", "k", "phi", "nu", "e", "u"):
+            args += [f"--{key}", kw[key]]
+        want = json.loads(run_cli(granlift_bin, *args, *flags, "--json").stdout)
+        same_bits(got, want)
+        assert got["model"] == "layer" and list(got) == list(want)
+    # The layer model predicts less lift than the dilute theory (grains deposited in the layer
+    # do not rebound).
+    dilute = granlift.theory(a=10, k=0.8, phi=-0.785, enlarged=True)
+    layer = granlift.theory(a=10, k=0.8, phi=-0.785, model="layer")
+    assert 0 < layer["lift"] < dilute["lift"]
+    arr = granlift.theory(phi=np.linspace(-1.5, 0, 4), model="layer", e_grains=0.7)
+    assert arr["lift"].shape == (4,) and arr["separation_ad"].dtype == float
+    assert arr["lift"][2] == granlift.theory(phi=float(np.linspace(-1.5, 0, 4)[2]),
+                                             model="layer", e_grains=0.7)["lift"]
+    with pytest.raises(ValueError, match="layer model only"):
+        granlift.theory(phi=-0.5, mu=0.1)
+    with pytest.raises(ValueError, match="unknown theory model"):
+        granlift.theory(phi=-0.5, model="shock")
+    with pytest.raises(ValueError, match="e_grains"):
+        granlift.theory(phi=-0.5, model="layer", e_grains=1.5)
+    with pytest.raises(ValueError, match="densest packing"):
+        granlift.theory(phi=-0.5, model="layer", nu=0.95)
+
+
 def test_collide_is_the_binarys_json(granlift_bin):
     got = granlift.collide(e=0.9, against="obstacle", law="hooke")
     want = json.loads(run_cli(granlift_bin, "collide", "--e", 0.9, "--against", "obstacle",
