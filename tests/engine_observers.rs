@@ -161,3 +161,43 @@ fn a_users_contact_events_equal_the_engines() {
         );
     }
 }
+
+/// An observer that panics at the first contact it is told of.
+struct Panics;
+impl Observer for Panics {
+    fn on_obstacle_contact(&mut self, _: &ObstacleContact) {
+        panic!("the observer's own panic");
+    }
+}
+
+/// A panic in an observer reaches the caller of the run, on one thread and on two with slabs
+/// (where the step's phases run on a rayon pool whose workers poll between phases), with
+/// either scheme. Each run is on a thread of its own, waited for with a generous limit, so a
+/// run that hangs instead fails the test rather than the suite.
+#[test]
+fn an_observers_panic_reaches_the_caller() {
+    for (threads, reorder, ballistic) in [(1, false, true), (2, true, false), (2, false, true)] {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let mut cfg = config(threads, reorder);
+            cfg.run.ballistic = ballistic;
+            let r = std::panic::catch_unwind(move || {
+                let mut sim = Simulation::new(cfg).unwrap();
+                let _ = sim.run_observed(&mut |_| {}, &|| false, &mut [], &mut [&mut Panics]);
+            });
+            let message = r.err().map(|p| match p.downcast::<&str>() {
+                Ok(s) => s.to_string(),
+                Err(p) => p.downcast::<String>().map(|s| *s).unwrap_or_default(),
+            });
+            let _ = tx.send(message);
+        });
+        let got = rx
+            .recv_timeout(std::time::Duration::from_secs(120))
+            .unwrap_or_else(|_| panic!("threads = {threads}, reorder = {reorder}: the run hung"));
+        assert_eq!(
+            got.as_deref(),
+            Some("the observer's own panic"),
+            "threads = {threads}, reorder = {reorder}"
+        );
+    }
+}

@@ -39,7 +39,7 @@ use crate::state::State;
 /// case: the caller would then run the other slab too, and the slab would change cores. Polling
 /// keeps each slab's job on its own worker.
 pub(crate) fn keeping_workers_awake<R: Send>(work: impl FnOnce() -> R + Send) -> R {
-    use std::sync::atomic::{AtomicBool, Ordering};
+    use std::sync::atomic::AtomicBool;
     let done = AtomicBool::new(false);
     // No more pollers than there are other cores: with more threads than cores they would
     // take turns with the working threads.
@@ -51,10 +51,22 @@ pub(crate) fn keeping_workers_awake<R: Send>(work: impl FnOnce() -> R + Send) ->
         for _ in 0..others {
             s.spawn(|_| poll());
         }
+        // Set when `work` returns or unwinds: a panic in it (an observer's, say) must stop
+        // the pollers, or the scope would wait for them for ever instead of passing the panic on.
+        let _stop = SetOnDrop(&done);
         out = Some(work());
-        done.store(true, Ordering::Release);
     });
     out.expect("the scope ran `work`")
+}
+
+/// Sets its flag when dropped, on return or while unwinding from a panic, so that whoever
+/// polls the flag ([`poll_until`]) stops either way.
+struct SetOnDrop<'a>(&'a std::sync::atomic::AtomicBool);
+
+impl Drop for SetOnDrop<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, std::sync::atomic::Ordering::Release);
+    }
 }
 
 /// Spins until `done` is set, running any pending rayon job meanwhile (the job that will set
@@ -140,9 +152,10 @@ pub(crate) fn over_slabs<P: Piece, R: Send>(
                 r
             },
             || {
-                let r = over_slabs(b, hi, first + m, parallel, f, combine);
-                done.store(true, std::sync::atomic::Ordering::Release);
-                r
+                // Set on return and on a panic, which `join` then passes to the caller
+                // once the first half has stopped polling.
+                let _done = SetOnDrop(&done);
+                over_slabs(b, hi, first + m, parallel, f, combine)
             },
         )
     } else {
