@@ -3,11 +3,9 @@
 //! `collide --json` carry their contract fields. (Signals and resuming: tests/resume.rs.)
 
 use std::path::PathBuf;
-use std::process::Command;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granlift"))
-}
+mod common;
+use common::bin;
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("granlift-cli-test-{}-{name}", std::process::id()));

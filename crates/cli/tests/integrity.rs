@@ -23,24 +23,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granlift"))
-}
+mod common;
+use common::{bin, checkpoint_step, text};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granlift-integrity-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn text(o: &Output) -> String {
-    format!(
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    )
+    common::scratch("integrity", name)
 }
 
 /// A small, short run (150 grains), with frames and a checkpoint every 200 steps.
@@ -73,26 +60,14 @@ fn small(measure: u64) -> Vec<String> {
 
 /// Every result file of a run directory (frames included), summary.json without its timings.
 fn results(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-                continue;
-            }
-            let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
-            let mut bytes = std::fs::read(&p).unwrap();
-            if rel == "summary.json" {
-                let mut s: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
-                s.as_object_mut().unwrap().remove("perf");
-                bytes = serde_json::to_vec_pretty(&s).unwrap();
-            }
-            out.push((rel, bytes));
+    let mut out = common::tree(dir, false);
+    for (rel, bytes) in &mut out {
+        if rel == "summary.json" {
+            let mut s: serde_json::Value = serde_json::from_slice(bytes).unwrap();
+            s.as_object_mut().unwrap().remove("perf");
+            *bytes = serde_json::to_vec_pretty(&s).unwrap();
         }
     }
-    out.sort();
     out
 }
 
@@ -106,16 +81,6 @@ fn copy_dir(from: &Path, to: &Path) {
             std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
         }
     }
-}
-
-/// The step of the checkpoint in `dir`, if it has one that reads (the engine's part, after
-/// the 24-byte envelope header).
-fn checkpoint_step(dir: &Path) -> Option<u64> {
-    let bytes = std::fs::read(dir.join("checkpoint.bin")).ok()?;
-    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(bytes.get(24..)?).ok()?;
-    granlift_engine::Simulation::from_checkpoint(&engine)
-        .ok()
-        .map(|s| s.steps())
 }
 
 /// A small xorshift generator: the offsets and flips are the same on every run of the test.
@@ -450,22 +415,7 @@ fn listing(dir: &Path) -> Vec<String> {
 }
 
 fn walk(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
-            if p.is_dir() {
-                stack.push(p);
-                out.push((rel + "/", Vec::new()));
-            } else {
-                out.push((rel, std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
+    common::tree(dir, true)
 }
 
 #[test]

@@ -11,15 +11,11 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granlift"))
-}
+mod common;
+use common::{bin, checkpoint_step};
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granlift-resume-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("resume", name)
 }
 
 /// A run of about half a second: thermalisation to step 3000, measurement to 12000,
@@ -119,17 +115,6 @@ fn assert_same(want: &[(String, Vec<u8>)], got: &[(String, Vec<u8>)], what: &str
 
 fn wait(mut c: Child) -> Option<i32> {
     c.wait().unwrap().code()
-}
-
-/// The step of the checkpoint in `dir`, if it has one that reads: the engine's part of
-/// `checkpoint.bin` (the first field of the payload after the 24-byte envelope header),
-/// restored.
-fn checkpoint_step(dir: &Path) -> Option<u64> {
-    let bytes = std::fs::read(dir.join("checkpoint.bin")).ok()?;
-    let (engine, _) = postcard::take_from_bytes::<Vec<u8>>(bytes.get(24..)?).ok()?;
-    granlift_engine::Simulation::from_checkpoint(&engine)
-        .ok()
-        .map(|s| s.steps())
 }
 
 /// Waits until the run of `child` has checkpointed at step `target` or later in its partial

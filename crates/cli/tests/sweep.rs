@@ -5,18 +5,13 @@
 //! sweep file are errors; `plan`, `tasks` and `slurm` write what they promise.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
-fn bin() -> Command {
-    Command::new(env!("CARGO_BIN_EXE_granlift"))
-}
+mod common;
+use common::{bin, ok};
 
-/// A fresh scratch directory for one test.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("granlift-sweep-test-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("sweep-test", name)
 }
 
 /// 2 φ × 2 γ_n × 3 members of a small, short system.
@@ -35,17 +30,6 @@ fn sweep_file(dir: &Path, text: &str) -> PathBuf {
     let f = dir.join("sweep.toml");
     std::fs::write(&f, text).unwrap();
     f
-}
-
-fn ok(o: Output) -> Output {
-    assert!(
-        o.status.success(),
-        "exit {:?}\nstdout: {}\nstderr: {}",
-        o.status.code(),
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
 }
 
 fn sweep_run(file: &Path, out: &Path, extra: &[&str]) -> Output {
@@ -81,21 +65,7 @@ fn finished_runs(dir: &Path) -> usize {
 
 /// Every file of a merged table, as (relative name, bytes), sorted.
 fn table_files(dir: &Path) -> Vec<(String, Vec<u8>)> {
-    let mut out = Vec::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().to_string_lossy().into_owned();
-                out.push((rel, std::fs::read(&p).unwrap()));
-            }
-        }
-    }
-    out.sort();
-    out
+    common::tree(dir, false)
 }
 
 #[test]
