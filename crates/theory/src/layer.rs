@@ -4,25 +4,29 @@
 //! Grain centres move on the curve parallel to the ellipse at distance `r = d/2`. From the
 //! stagnation point A (outward normal `−x̂`) a layer flows along each arc, AD and AC. At arc
 //! length `s` from A, with outward normal `n̂`, incidence `q = −n_x > 0`, flow tangent `t̂`
-//! (pointing away from A, `t_x ≥ 0`) and curvature `κ`, a fraction `χ` of the incoming grains
-//! strikes the wall and escapes with restitution `e` (the dilute picture) and the rest joins the
-//! layer, depositing its normal momentum and keeping its tangential momentum (the Newtonian,
-//! fully inelastic limit). The layer's mass flux `ṁ` and tangential momentum flux `M` obey
+//! (pointing away from A, `t_x ≥ 0`) and curvature `κ`, the stream first crosses the compressed
+//! region in front of the body (area fraction `ν_l`, density ratio `ε = ν/ν_l`), which lowers
+//! its normal momentum flux to `ρU²q²(1 − ε/2)` (modified Newtonian theory behind a strong
+//! shock); then a fraction `χ` of the grains strikes the wall and escapes with restitution `e`
+//! (the dilute picture) and the rest joins the layer, depositing its normal momentum and
+//! keeping its tangential momentum (the Newtonian, fully inelastic limit). The layer's mass
+//! flux `ṁ` and tangential momentum flux `M` obey
 //!
 //! ```text
 //! dṁ/ds = ρ U q (1 − χ),
 //! dM/ds = ρ U² q t_x (1 − χ) − μ p,                        (Coulomb friction on the wall)
-//! p     = ρ U² q² (1 + e χ) − λ M κ,                        (Newton–Busemann, fraction λ)
+//! p     = ρ U² q² (1 − ε/2 + e χ) − λ M κ,                 (Newton–Busemann, fraction λ)
 //! χ     = exp(−c (1 − e_g²) n d (1 + e) q L_rem / t_x),     (escape through the stream)
 //! ```
 //!
 //! with `n = 4ν/(πd²)` the stream's number density, `L_rem` the arc length left to the end of
-//! the front arc, `e_g` the grain–grain restitution, and `λ`, `c` the model's two constants
-//! ([`LayerConstants`]). The wall feels `−p n̂ + μ p t̂` per unit length. Where `p` would turn
-//! negative the layer separates and the wall beyond is shielded (`p = 0`). `ν → 0` (or
-//! `e_g = 1`) gives `χ = 1`, `ṁ = M = 0`: the dilute theory of [`crate::dilute`] for the
-//! enlarged obstacle; `χ = 0`, `λ = 1`, `μ = 0` is classical Newton–Busemann theory, whose
-//! closed form for the circle the tests check.
+//! the front arc, `e_g` the grain–grain restitution, and `λ`, `c`, `ν_l` the model's
+//! constants ([`LayerConstants`]). The wall feels `−p n̂ + μ p t̂` per unit length. Where `p` would turn
+//! negative the layer separates and the wall beyond is shielded (`p = 0`). `ν → 0` gives
+//! `χ = 1`, `ε = 0`, `ṁ = M = 0`: the dilute theory of [`crate::dilute`] for the enlarged
+//! obstacle (so does `e_g = 1` without the compression, `ν_l` infinite); `χ = 0`, `ε = 0`,
+//! `λ = 1`, `μ = 0` is classical Newton–Busemann theory, whose closed form for the circle the
+//! tests check (with `ε` too).
 //!
 //! Numerics: each arc is integrated from A by the classical fourth-order Runge–Kutta method on
 //! fixed steps in `w`, `tan t = √k tan w` (`t` the eccentric anomaly), which places steps at
@@ -38,7 +42,7 @@ use granlift_geom::{Ellipse, ExtremalPoints, Point};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{FRAC_PI_2, PI};
 
-/// The two constants of the layer model (docs/theory.md says how they were fitted).
+/// The constants of the layer model (docs/theory.md says how they were chosen and fitted).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct LayerConstants {
     /// `λ ∈ [0, 1]`: the fraction of the Newton–Busemann centrifugal term kept (0: Newtonian,
@@ -47,25 +51,46 @@ pub struct LayerConstants {
     /// `c ≥ 0`: the escape coefficient of the rebounding grains; `None`: no grain escapes
     /// (`χ = 0`, every grain joins the layer).
     pub escape: Option<f64>,
+    /// `ν_l ∈ (0, 1]`: the area fraction of the compressed region the stream crosses before
+    /// it reaches the wall or the layer. Its density ratio `ε = ν/ν_l` lowers the incoming
+    /// normal momentum flux to `ρU²q²(1 − ε/2)` (modified Newtonian theory behind a strong
+    /// shock); `None`: infinite compression (`ε = 0`, the flux `ρU²q²`).
+    #[serde(default)]
+    pub packing: Option<f64>,
 }
 
 impl LayerConstants {
-    /// The constants fitted to simulations (docs/theory.md, "Layer model: fit").
+    /// The constants of the model (docs/theory.md, "Layer model: fit"): `λ = 0.3` and
+    /// `c = 3.5` fitted on the a = 10 series of the quick preset, `ν_l = 0.82` the random
+    /// close packing of disks (not fitted).
     pub const FITTED: Self = Self {
+        centrifugal: 0.3,
+        escape: Some(3.5),
+        packing: Some(RANDOM_CLOSE_PACKING),
+    };
+    /// The first fit, without the shock's compression (`λ = 0.6`, `c = 4`, `ν_l` infinite):
+    /// docs/theory.md compares both.
+    pub const THIN_LAYER: Self = Self {
         centrifugal: 0.6,
         escape: Some(4.0),
+        packing: None,
     };
     /// Classical Newton–Busemann thin-shock-layer theory: `λ = 1`, no escape.
     pub const NEWTON_BUSEMANN: Self = Self {
         centrifugal: 1.0,
         escape: None,
+        packing: None,
     };
     /// Newtonian impact theory: `λ = 0`, no escape (pressure `ρU²q²`).
     pub const NEWTONIAN: Self = Self {
         centrifugal: 0.0,
         escape: None,
+        packing: None,
     };
 }
+
+/// The area fraction of randomly close-packed equal disks, `ν_l` of [`LayerConstants::FITTED`].
+pub const RANDOM_CLOSE_PACKING: f64 = 0.82;
 
 /// What the layer model needs besides the dilute theory's [`Stream`].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -87,7 +112,15 @@ impl Layer {
         constants: LayerConstants::FITTED,
     };
 
-    fn validate(&self) -> Result<(), TheoryError> {
+    fn validate(&self, stream: &Stream) -> Result<(), TheoryError> {
+        if let Some(nl) = self.constants.packing {
+            in_range(
+                "packing",
+                nl,
+                nl <= 1.0 && nl > stream.nu,
+                "in (nu, 1]: denser than the stream",
+            )?;
+        }
         in_range(
             "e_grains",
             self.e_grains,
@@ -141,13 +174,14 @@ pub struct LayerForce {
     pub points: ExtremalPoints,
 }
 
-/// Runge–Kutta steps per arc: 64/k, at least 160. The ends of a slender ellipse hold its
+/// Runge–Kutta steps per arc: 8/k, at least 24. The ends of a slender ellipse hold its
 /// curvature, and the march's error, fourth order, grows there as k falls; with this rule it is
-/// 3·10⁻¹¹ of the drag for the circle, 1–2·10⁻¹⁰ at k = 0.8, 0.5 and 4·10⁻¹⁰ at k = 0.2 (the
-/// `convergence` test measures it: docs/theory.md), as the tests of the closed forms and the
-/// dilute limit need.
+/// at most 3.4·10⁻⁷ of the drag at k = 0.8, 0.5 and 4.2·10⁻⁷ at k = 0.2 over the paper's
+/// streams (the `convergence` test measures it: docs/theory.md), below the 10⁻⁶ the physics
+/// needs (the model's own error is percents). The tests of the closed forms march on
+/// far more steps.
 fn steps(k: f64) -> usize {
-    (64.0 / k).clamp(160.0, 1e6) as usize
+    (8.0 / k).clamp(24.0, 1e6) as usize
 }
 
 /// The layer model's force on the obstacle, centred at the origin: grain centres on the
@@ -172,7 +206,7 @@ pub fn layer_force(
 ) -> Result<LayerForce, TheoryError> {
     stream.validate()?;
     obstacle.validate()?;
-    layer.validate()?;
+    layer.validate(stream)?;
     let e = Ellipse::from_aspect(obstacle.a, obstacle.k, Point::origin(), obstacle.phi)?;
     Ok(force_on(&e, stream, layer))
 }
@@ -191,7 +225,7 @@ pub fn layer_force_on(
         phi: ellipse.phi(),
     }
     .validate()?;
-    layer.validate()?;
+    layer.validate(stream)?;
     let e = Ellipse::new(ellipse.a(), ellipse.b(), Point::origin(), ellipse.phi())?;
     Ok(force_on(&e, stream, layer))
 }
@@ -275,6 +309,8 @@ struct Params {
     e: f64,
     mu: f64,
     lambda: f64,
+    /// `1 − ε/2`, the fraction of the incoming normal momentum flux that reaches the wall.
+    flux: f64,
     /// `c (1 − e_g²) n d (1 + e)`, the escape exponent per unit `q L_rem / t_x`; `None`: no
     /// escape.
     escape: Option<f64>,
@@ -306,7 +342,8 @@ impl Params {
         let tx = geo.t[0].max(0.0);
         let chi = self.chi(q, (l_tot - y[2]).max(0.0), tx);
         let pu = self.rho * self.u;
-        let p_raw = pu * self.u * q * q * (1.0 + self.e * chi) - self.lambda * y[1] * geo.kappa;
+        let p_raw =
+            pu * self.u * q * q * (self.flux + self.e * chi) - self.lambda * y[1] * geo.kappa;
         let p = p_raw.max(0.0);
         let source = pu * self.u * q * tx * (1.0 - chi);
         let tau = friction(self.mu * p, source, y[1]);
@@ -330,7 +367,8 @@ impl Params {
         let tx = geo.t[0].max(0.0);
         let chi = self.chi(q, (l_tot - y[2]).max(0.0), tx);
         let pu = self.rho * self.u;
-        let p_raw = pu * self.u * q * q * (1.0 + self.e * chi) - self.lambda * y[1] * geo.kappa;
+        let p_raw =
+            pu * self.u * q * q * (self.flux + self.e * chi) - self.lambda * y[1] * geo.kappa;
         pu * self.u * q * tx * (1.0 - chi) - self.mu * p_raw.max(0.0)
     }
 }
@@ -382,7 +420,7 @@ fn stopped(mut y: [f64; 5]) -> [f64; 5] {
 }
 
 /// Steps that grow geometrically from `10⁻¹²` of the arc to the uniform step, before it.
-const GRADED: usize = 32;
+const GRADED: usize = 8;
 
 /// The arc from `t_a` to `t_end` (either side), on `n_steps` uniform steps after the graded
 /// ones. Allocates nothing: the nodes are computed as the march reaches them.
@@ -636,6 +674,7 @@ fn force_with_steps(
         e: stream.e,
         mu: layer.mu,
         lambda: c.centrifugal,
+        flux: c.packing.map_or(1.0, |nl| 1.0 - 0.5 * stream.nu / nl),
         escape: c
             .escape
             .map(|c| c * (1.0 - layer.e_grains * layer.e_grains) * nd * (1.0 + stream.e)),
@@ -664,6 +703,8 @@ mod tests {
 
     const S: Stream = Stream::PAPER_FIG2;
     const L: Layer = Layer::PAPER;
+    /// Steps far finer than the default: the march's own error below 10⁻¹¹ of the drag.
+    const FINE: (usize, usize) = (2048, 48);
 
     fn o(a: f64, k: f64, phi: f64) -> Obstacle {
         Obstacle { a, k, phi }
@@ -678,12 +719,19 @@ mod tests {
                 let ob = o(10.0, k, phi);
                 let thin = Stream { nu: 1e-14, ..S };
                 let d = dilute_force(&ob, &thin, 0.5).unwrap();
-                let l = layer_force(&ob, &thin, &L).unwrap();
+                let e = Ellipse::from_aspect(10.0, k, Point::origin(), phi).unwrap();
+                let l = force_with_steps(&e, &thin, &L, FINE);
                 assert!((l.lift - d.lift).abs() < 1e-7 * d.drag, "{k} {phi}");
                 assert!((l.drag - d.drag).abs() < 1e-7 * d.drag, "{k} {phi}");
-                let elastic = Layer { e_grains: 1.0, ..L };
+                // Without the shock's compression (ν_l infinite): with it the stream still
+                // loses a fraction ε/2 of its normal momentum flux, layer or not.
+                let elastic = Layer {
+                    e_grains: 1.0,
+                    constants: LayerConstants::THIN_LAYER,
+                    ..L
+                };
                 let d = dilute_force(&ob, &S, 0.5).unwrap();
-                let l = layer_force(&ob, &S, &elastic).unwrap();
+                let l = force_with_steps(&e, &S, &elastic, FINE);
                 assert!((l.lift - d.lift).abs() < 1e-10 * d.drag, "{k} {phi}");
                 assert!((l.drag - d.drag).abs() < 1e-10 * d.drag, "{k} {phi}");
                 assert_eq!((l.separation_ad, l.separation_ac), (None, None));
@@ -701,7 +749,8 @@ mod tests {
             for nu in [1e-14, 0.01, 0.05, 0.1, 0.2, 0.4] {
                 let s = Stream { nu, ..S };
                 let d = dilute_force(&ob, &s, 0.5).unwrap();
-                let l = layer_force(&ob, &s, &L).unwrap();
+                let e = Ellipse::from_aspect(10.0, k, Point::origin(), -PI / 4.0).unwrap();
+                let l = force_with_steps(&e, &s, &L, FINE);
                 let r = (l.lift / d.lift, l.drag / d.drag);
                 assert!(
                     r.0 < last.0 && r.1 < last.1,
@@ -737,26 +786,38 @@ mod tests {
     }
 
     /// The circle of radius R' = R + d/2 in Newton–Busemann theory with a fraction λ of the
-    /// centrifugal term: p = ρU²(cos²ψ − (λ/2) sin²ψ) at angle ψ from A, separating at
-    /// sin²ψ_s = 2/(2 + λ), so drag = 2ρU²R'(sin ψ_s − (1/3 + λ/6) sin³ψ_s); for λ = 0 the
-    /// Newtonian (4/3)ρU²R'.
+    /// centrifugal term and the incoming flux lowered to a fraction f = 1 − ε/2:
+    /// p = ρU²(f cos²ψ − (λ/2) sin²ψ) at angle ψ from A (the layer's momentum
+    /// M = ρU²R' sin²ψ/2 is not lowered), separating at sin²ψ_s = 2f/(2f + λ), so
+    /// drag = 2ρU²R'(f sin ψ_s − (f/3 + λ/6) sin³ψ_s); for λ = 0 the Newtonian (4/3)fρU²R'.
     #[test]
     fn circle_closed_form() {
-        for lambda in [0.0, 0.3, 0.6, 1.0] {
+        for (lambda, packing) in [
+            (0.0, None),
+            (0.3, None),
+            (0.6, None),
+            (1.0, None),
+            (0.0, Some(0.5)),
+            (0.3, Some(RANDOM_CLOSE_PACKING)),
+            (1.0, Some(0.3)),
+        ] {
             let layer = Layer {
                 constants: LayerConstants {
                     centrifugal: lambda,
                     escape: None,
+                    packing,
                 },
                 ..L
             };
+            let f_in = packing.map_or(1.0, |nl| 1.0 - 0.5 * S.nu / nl);
             for r in [5.0, 10.0] {
-                let f = layer_force(&o(r, 1.0, 0.3), &S, &layer).unwrap();
+                let e = Ellipse::from_aspect(r, 1.0, Point::origin(), 0.3).unwrap();
+                let f = force_with_steps(&e, &S, &layer, FINE);
                 let rp = r + 0.5;
                 let p = S.density() * S.u * S.u;
-                let s2: f64 = 2.0 / (2.0 + lambda);
+                let s2: f64 = 2.0 * f_in / (2.0 * f_in + lambda);
                 let sn = s2.sqrt();
-                let want = 2.0 * p * rp * (sn - (1.0 / 3.0 + lambda / 6.0) * sn * s2);
+                let want = 2.0 * p * rp * (f_in * sn - (f_in / 3.0 + lambda / 6.0) * sn * s2);
                 assert!(
                     (f.drag - want).abs() < 1e-10 * want,
                     "λ={lambda} R={r}: {} vs {want}",
@@ -848,7 +909,8 @@ mod tests {
                         }
                     }
                 };
-                let p = (rho * s.u * s.u * q * q * (1.0 + s.e * chi) - c.centrifugal * y[1] / g)
+                let f_in = c.packing.map_or(1.0, |nl| 1.0 - 0.5 * s.nu / nl);
+                let p = (rho * s.u * s.u * q * q * (f_in + s.e * chi) - c.centrifugal * y[1] / g)
                     .max(0.0);
                 let source = rho * s.u * s.u * q * tx * (1.0 - chi);
                 let tau = friction(layer.mu * p.max(0.0), source, y[1]);
@@ -910,16 +972,56 @@ mod tests {
 
     /// The march is fourth order also with friction: the layer's start from rest, where static
     /// friction min(μp, source) has a kink, its coming to rest and its lift-off are split out
-    /// of the steps. Without the split the default steps are ~10⁻⁶ of the drag off.
+    /// of the steps. Without the split 160 steps are ~10⁻⁶ of the drag off.
     #[test]
     fn the_march_converges_with_friction() {
         for (k, phi) in [(0.8, 0.0), (0.8, -PI / 4.0), (0.5, -0.3), (0.2, -1.1)] {
             let e = Ellipse::from_aspect(10.0, k, Point::origin(), phi).unwrap();
             let layer = Layer { mu: 0.1, ..L };
-            let f = force_on(&e, &S, &layer);
+            let f = force_with_steps(&e, &S, &layer, (320, 32));
             let fine = force_with_steps(&e, &S, &layer, (8192, 48));
             assert!((f.lift - fine.lift).abs() < 1e-9 * fine.drag, "{k} {phi}");
             assert!((f.drag - fine.drag).abs() < 1e-9 * fine.drag, "{k} {phi}");
+        }
+    }
+
+    /// The default march (`steps`, [`GRADED`]) against far finer steps over the paper's
+    /// obstacles, grains and streams: within 10⁻⁶ of the drag, the accuracy the physics needs.
+    #[test]
+    fn the_default_march_is_within_1e_6() {
+        for (a, k) in [
+            (5.0, 0.8),
+            (10.0, 1.0),
+            (10.0, 0.8),
+            (40.0, 0.8),
+            (10.0, 0.5),
+            (10.0, 0.2),
+        ] {
+            for (eg, mu) in [(0.952, 0.0), (0.605, 0.0), (0.952, 0.1)] {
+                for phi in paper_phis() {
+                    let e = Ellipse::from_aspect(a, k, Point::origin(), phi).unwrap();
+                    let layer = Layer {
+                        e_grains: eg,
+                        mu,
+                        ..L
+                    };
+                    let s = Stream {
+                        e: eg,
+                        nu: 0.17,
+                        ..S
+                    };
+                    let f = force_on(&e, &s, &layer);
+                    let fine = force_with_steps(&e, &s, &layer, FINE);
+                    assert!(
+                        (f.lift - fine.lift).abs() < 1e-6 * fine.drag,
+                        "{a} {k} {eg} {mu} {phi}"
+                    );
+                    assert!(
+                        (f.drag - fine.drag).abs() < 1e-6 * fine.drag,
+                        "{a} {k} {eg} {mu} {phi}"
+                    );
+                }
+            }
         }
     }
 
@@ -964,6 +1066,15 @@ mod tests {
             },
             ..L
         }));
+        for packing in [0.0, 0.1, 1.5, f64::NAN] {
+            assert!(bad(Layer {
+                constants: LayerConstants {
+                    packing: Some(packing),
+                    ..c
+                },
+                ..L
+            }));
+        }
         assert!(layer_force(&ob, &Stream { nu: 1.0, ..S }, &L).is_err());
         assert!(layer_force(&o(10.0, 0.0, 0.0), &S, &L).is_err());
     }
@@ -974,8 +1085,13 @@ mod tests {
     #[test]
     #[ignore]
     fn convergence() {
-        const GRADED_TRY: usize = GRADED;
-        for n in [64, 96, 128, 160, 320, 384] {
+        // CONV_N (uniform step counts, comma-separated) and CONV_GRADED override the defaults.
+        let env = |k: &str| std::env::var(k).ok();
+        let graded_try: usize = env("CONV_GRADED").map_or(GRADED, |v| v.parse().unwrap());
+        let ns: Vec<usize> = env("CONV_N").map_or(vec![16, 24, 32, 48, 64], |v| {
+            v.split(',').map(|x| x.parse().unwrap()).collect()
+        });
+        for n in ns {
             for kk in [1.0, 0.8, 0.5, 0.2] {
                 let mut worst: f64 = 0.0;
                 for (a, k) in [
@@ -989,25 +1105,27 @@ mod tests {
                     if k != kk {
                         continue;
                     }
-                    for (eg, ew, mu) in [
-                        (0.952, 0.952, 0.0),
-                        (0.608, 0.608, 0.0),
-                        (0.952, 0.952, 0.1),
+                    for (eg, ew, mu, nu) in [
+                        (0.952, 0.952, 0.0, S.nu),
+                        (0.608, 0.608, 0.0, S.nu),
+                        (0.952, 0.952, 0.1, S.nu),
+                        (0.952, 0.952, 0.0, 0.01),
+                        (0.952, 0.952, 0.0, 1e-4),
                     ] {
                         for phi in paper_phis() {
                             let e = Ellipse::from_aspect(a, k, Point::origin(), phi).unwrap();
-                            let s = Stream { e: ew, ..S };
+                            let s = Stream { e: ew, nu, ..S };
                             let l = Layer {
                                 e_grains: eg,
                                 mu,
                                 ..L
                             };
-                            let f = force_with_steps(&e, &s, &l, (n, GRADED_TRY));
+                            let f = force_with_steps(&e, &s, &l, (n, graded_try));
                             let g = force_with_steps(&e, &s, &l, (16384, 48));
                             let w = ((f.lift - g.lift).abs() / g.drag)
                                 .max((f.drag - g.drag).abs() / g.drag);
                             if std::env::var("CONV_DETAIL").is_ok() && w > 1e-7 {
-                                println!("  {n} a={a} k={k} eg={eg} mu={mu} phi={phi:.3}: {w:.2e}");
+                                println!("  {n} a={a} k={k} eg={eg} mu={mu} nu={nu} phi={phi:.3}: {w:.2e}");
                             }
                             worst = worst.max(w);
                         }

@@ -142,6 +142,7 @@ fn point_json(args: &TheoryArgs, r: &Row) -> serde_json::Value {
         v["mu"] = json!(args.mu());
         v["centrifugal"] = json!(c.centrifugal);
         v["escape"] = json!(c.escape);
+        v["packing"] = json!(c.packing);
         v["separation_ad"] = json!(ad);
         v["separation_ac"] = json!(ac);
     }
