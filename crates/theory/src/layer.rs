@@ -8,22 +8,28 @@
 //! region in front of the body (area fraction `ν_l`, density ratio `ε = ν/ν_l`), which lowers
 //! its normal momentum flux to `ρU²q²(1 − ε/2)` (modified Newtonian theory behind a strong
 //! shock); then a fraction `χ` of the grains strikes the wall and escapes with restitution `e`
-//! (the dilute picture) and the rest joins the layer, depositing its normal momentum and
+//! (the dilute picture: through the incoming stream, or through a layer too thin to hold
+//! them) and the rest joins the layer, depositing its normal momentum and
 //! keeping its tangential momentum (the Newtonian, fully inelastic limit). The layer's mass
-//! flux `ṁ` and tangential momentum flux `M` obey
+//! flux `ṁ` (which the force does not need) and tangential momentum flux `M` obey
 //!
 //! ```text
 //! dṁ/ds = ρ U q (1 − χ),
 //! dM/ds = ρ U² q t_x (1 − χ) − μ p,                        (Coulomb friction on the wall)
 //! p     = ρ U² q² (1 − ε/2 + e χ) − λ M κ,                 (Newton–Busemann, fraction λ)
-//! χ     = exp(−c (1 − e_g²) n d (1 + e) q L_rem / t_x),     (escape through the stream)
+//! χ     = 1 − (1 − χ_s)(1 − χ_h),
+//! χ_s   = exp(−c (1 − e_g²) n d (1 + e) q L_rem / t_x),   (escape through the stream)
+//! χ_h   = exp(−c_h ṁ*² / (ρ_d M* d)),                      (escape through a thin layer)
 //! ```
 //!
 //! with `n = 4ν/(πd²)` the stream's number density, `L_rem` the arc length left to the end of
-//! the front arc, `e_g` the grain–grain restitution, and `λ`, `c`, `ν_l` the model's
+//! the front arc, `e_g` the grain–grain restitution, `ṁ* = ∫ρUq ds` and
+//! `M* = ∫ρU²q t_x ds` the mass and tangential momentum fluxes the layer would carry if every
+//! grain joined it (`ṁ*²/(ρ_d M*)`, `ρ_d = 4m/(πd²)`, its thickness packed solid; `2νR` at a
+//! stagnation point of radius of curvature `R`), and `λ`, `c`, `ν_l`, `c_h` the model's
 //! constants ([`LayerConstants`]). The wall feels `−p n̂ + μ p t̂` per unit length. Where `p` would turn
 //! negative the layer separates and the wall beyond is shielded (`p = 0`). `ν → 0` gives
-//! `χ = 1`, `ε = 0`, `ṁ = M = 0`: the dilute theory of [`crate::dilute`] for the enlarged
+//! `χ = 1`, `ε = 0`, `M = 0`: the dilute theory of [`crate::dilute`] for the enlarged
 //! obstacle (so does `e_g = 1` without the compression, `ν_l` infinite); `χ = 0`, `ε = 0`,
 //! `λ = 1`, `μ = 0` is classical Newton–Busemann theory, whose closed form for the circle the
 //! tests check (with `ε` too).
@@ -32,7 +38,8 @@
 //! fixed steps in `w`, `tan t = √k tan w` (`t` the eccentric anomaly), which places steps at
 //! the ends of a slender ellipse; lift-off, landing and the friction
 //! law's switches are located inside their step (Illinois regula falsi) and the step split
-//! there; the arc length comes in closed form (Carlson's `R_F`, `R_D`); nothing is allocated.
+//! there; the arc length comes in closed form (Carlson's `R_F`, `R_D`), `s`, `ṁ*`, `M*` (functions
+//! of the geometry alone) by quadrature at the nodes; nothing is allocated.
 //! The tests check the result against the closed forms (circle, flat plate), against an
 //! independent march in the normal angle θ and against the march on many more steps.
 
@@ -57,16 +64,24 @@ pub struct LayerConstants {
     /// shock); `None`: infinite compression (`ε = 0`, the flux `ρU²q²`).
     #[serde(default)]
     pub packing: Option<f64>,
+    /// `c_h ≥ 0`: the thin-layer escape coefficient. Where the layer the incoming grains would
+    /// form is thin, `h₁ = ṁ*²/(ρ_d M*)` (the thickness at solid packing of the incoming mass
+    /// flux `ṁ*` moving at `M*/ṁ*`, `ρ_d = 4m/(πd²)`), a grain rebounds as from the bare wall:
+    /// a fraction `exp(−c_h h₁/d)` escapes, besides those the stream lets through; `None`: no
+    /// such escape.
+    #[serde(default)]
+    pub thin: Option<f64>,
 }
 
 impl LayerConstants {
-    /// The constants of the model (docs/theory.md, "Layer model: fit"): `λ = 0.3` and
-    /// `c = 3.5` fitted on the a = 10 series of the quick preset, `ν_l = 0.82` the random
+    /// The constants of the model (docs/theory.md, "Layer model: fit"): `λ = 0.35`, `c = 4`
+    /// and `c_h = 1.5` fitted on the a = 10 series of the quick preset, `ν_l = 0.82` the random
     /// close packing of disks (not fitted).
     pub const FITTED: Self = Self {
-        centrifugal: 0.3,
-        escape: Some(3.5),
+        centrifugal: 0.35,
+        escape: Some(4.0),
         packing: Some(RANDOM_CLOSE_PACKING),
+        thin: Some(1.5),
     };
     /// The first fit, without the shock's compression (`λ = 0.6`, `c = 4`, `ν_l` infinite):
     /// docs/theory.md compares both.
@@ -74,18 +89,21 @@ impl LayerConstants {
         centrifugal: 0.6,
         escape: Some(4.0),
         packing: None,
+        thin: None,
     };
     /// Classical Newton–Busemann thin-shock-layer theory: `λ = 1`, no escape.
     pub const NEWTON_BUSEMANN: Self = Self {
         centrifugal: 1.0,
         escape: None,
         packing: None,
+        thin: None,
     };
     /// Newtonian impact theory: `λ = 0`, no escape (pressure `ρU²q²`).
     pub const NEWTONIAN: Self = Self {
         centrifugal: 0.0,
         escape: None,
         packing: None,
+        thin: None,
     };
 }
 
@@ -132,6 +150,9 @@ impl Layer {
         in_range("centrifugal", lam, (0.0..=1.0).contains(&lam), "in [0, 1]")?;
         if let Some(c) = self.constants.escape {
             in_range("escape", c, c >= 0.0, ">= 0")?;
+        }
+        if let Some(c) = self.constants.thin {
+            in_range("thin", c, c >= 0.0, ">= 0")?;
         }
         Ok(())
     }
@@ -239,6 +260,7 @@ struct Arc {
 
 /// The local geometry at eccentric anomaly `t` on the parallel curve at distance `r`, for the
 /// arc running in direction `sigma` (±1) of `t`.
+#[derive(Clone, Copy)]
 struct Local {
     /// Outward unit normal.
     n: [f64; 2],
@@ -314,18 +336,84 @@ struct Params {
     /// `c (1 − e_g²) n d (1 + e)`, the escape exponent per unit `q L_rem / t_x`; `None`: no
     /// escape.
     escape: Option<f64>,
+    /// `(c_h/(ρ_d d), 2 c_h ν/d)`: the thin-layer escape exponent per unit `ṁ*²/M*`, and
+    /// its limit at A times the curvature there (`ṁ*²/M* → 2ρ/κ`); `None`: no such escape.
+    thin: Option<(f64, f64)>,
+}
+
+/// The escape exponent beyond which `χ = exp(−x)` is taken as 0 (`e^{−40} ≈ 4·10⁻¹⁸`).
+const NO_ESCAPE: f64 = 40.0;
+
+/// How a step reaches `[s, ṁ*, M*]` at its midpoint. Near A, `M* ∝ τ²`, and the thin-layer
+/// escape's `ṁ*²/M*` magnifies an error of `O(h⁴)` there to one of `O(h²)`, which would make
+/// the march third order; a formula one order higher keeps it fourth.
+#[derive(Clone, Copy)]
+enum ToMid {
+    /// The integral of the quadratic through the start, midpoint and end,
+    /// `h(5r₀ + 8r_mid − r₁)/24` (error `O(h⁴)`): inside the search for an event.
+    Quadratic,
+    /// The integral of the cubic through the previous node (`τ − h`, its rates given) and
+    /// the three, `h(−r₋₁ + 46r₀ + 56r_mid − 5r₁)/192` (error `O(h⁵)`): the uniform steps.
+    Cubic([f64; 3]),
+    /// Simpson's rule on the first half with the geometry at its middle (`τ + h/4`),
+    /// `h(r₀ + 4r_q + r_mid)/12` (error `O(h⁵)`): the first step, the graded ones and the
+    /// pieces of a split step.
+    Quarter(Local),
+}
+
+/// Everything the integrand needs at one point of the arc that does not depend on the
+/// layer's momentum: the geometry and, from the arc length there, the escaping fraction.
+struct Node {
+    /// The geometry.
+    geo: Local,
+    /// `ρU²q²(1 − ε/2 + eχ)`, the pressure before the centrifugal term.
+    incoming: f64,
+    /// `ρU²q t_x(1 − χ)`, the tangential momentum deposited per unit length.
+    source: f64,
+    /// `d[s, ṁ*, M*]/dτ` here: the arc length and the incoming mass and tangential momentum
+    /// fluxes, all deposited (functions of the geometry alone).
+    rates: [f64; 3],
+    /// `[s, ṁ*, M*]` here, from A.
+    acc: [f64; 3],
 }
 
 impl Params {
-    /// The escaping fraction χ.
-    fn chi(&self, q: f64, l_rem: f64, tx: f64) -> f64 {
+    /// The escaping fraction `χ = 1 − (1 − χ_s)(1 − χ_h)`: through the stream (`χ_s`,
+    /// [`Params::chi_stream`]) or through a thin layer (`χ_h`, [`Params::chi_thin`]).
+    fn chi(&self, q: f64, tx: f64, kappa: f64, acc: &[f64; 3], l_tot: f64) -> f64 {
+        let s = self.chi_stream(q, (l_tot - acc[0]).max(0.0), tx);
+        let h = self.chi_thin(kappa, acc);
+        1.0 - (1.0 - s) * (1.0 - h)
+    }
+
+    /// `χ_h = exp(−c_h ṁ*²/(ρ_d M* d))`, at A its limit `exp(−2c_h ν/(κ d))`.
+    fn chi_thin(&self, kappa: f64, acc: &[f64; 3]) -> f64 {
+        match self.thin {
+            None => 0.0,
+            Some((per, at_a)) => {
+                let x = if acc[2] > 0.0 {
+                    per * acc[1] * acc[1] / acc[2]
+                } else {
+                    at_a / kappa
+                };
+                if x > NO_ESCAPE {
+                    0.0
+                } else {
+                    (-x).exp()
+                }
+            }
+        }
+    }
+
+    /// The fraction `χ_s` of the rebounds that escape through the stream.
+    fn chi_stream(&self, q: f64, l_rem: f64, tx: f64) -> f64 {
         match self.escape {
             None => 0.0,
             Some(x) => {
                 let x = x * q * l_rem;
                 if x == 0.0 {
                     1.0
-                } else if tx <= 0.0 {
+                } else if tx <= 0.0 || x > NO_ESCAPE * tx {
                     0.0
                 } else {
                     (-x / tx).exp()
@@ -334,26 +422,74 @@ impl Params {
         }
     }
 
-    /// The pressure (before its floor at 0: negative where the layer is off the wall) and the
-    /// state's derivative `d[ṁ, M, s, F_x, F_y]/dτ` at `geo`, with the
-    /// arc length `l_tot` of the whole arc.
-    fn deriv(&self, geo: &Local, y: &[f64; 5], l_tot: f64) -> (f64, [f64; 5]) {
+    /// `d[s, ṁ*, M*]/dτ` at `geo`.
+    fn rates(&self, geo: &Local) -> [f64; 3] {
         let q = (-geo.n[0]).max(0.0);
         let tx = geo.t[0].max(0.0);
-        let chi = self.chi(q, (l_tot - y[2]).max(0.0), tx);
         let pu = self.rho * self.u;
-        let p_raw =
-            pu * self.u * q * q * (self.flux + self.e * chi) - self.lambda * y[1] * geo.kappa;
+        [geo.g, pu * q * geo.g, pu * self.u * q * tx * geo.g]
+    }
+
+    /// The [`Node`] at `geo`, where `[s, ṁ*, M*]` is `acc`, with `rates` those of `geo`,
+    /// on an arc of length `l_tot`.
+    fn node(&self, geo: Local, rates: [f64; 3], acc: [f64; 3], l_tot: f64) -> Node {
+        let q = (-geo.n[0]).max(0.0);
+        let tx = geo.t[0].max(0.0);
+        let chi = self.chi(q, tx, geo.kappa, &acc, l_tot);
+        let pu2 = self.rho * self.u * self.u;
+        Node {
+            incoming: pu2 * q * q * (self.flux + self.e * chi),
+            source: pu2 * q * tx * (1.0 - chi),
+            geo,
+            rates,
+            acc,
+        }
+    }
+
+    /// The nodes at the midpoint and the end of a step of size `h` from `from`, with the
+    /// geometry there: `[s, ṁ*, M*]` by Simpson's `h(r₀ + 4r_mid + r₁)/6` to the end (what
+    /// RK4 gives for a derivative of τ alone) and, to the midpoint, as `to_mid` says.
+    fn step_nodes(
+        &self,
+        from: &Node,
+        mid: Local,
+        end: Local,
+        h: f64,
+        l_tot: f64,
+        to_mid: ToMid,
+    ) -> (Node, Node) {
+        let (r0, rm, r1) = (from.rates, self.rates(&mid), self.rates(&end));
+        let mut am = from.acc;
+        let mut ae = from.acc;
+        let rq = match to_mid {
+            ToMid::Quarter(q) => Some(self.rates(&q)),
+            _ => None,
+        };
+        for i in 0..3 {
+            am[i] += match (to_mid, rq) {
+                (ToMid::Cubic(rp), _) => {
+                    h / 192.0 * (-rp[i] + 46.0 * r0[i] + 56.0 * rm[i] - 5.0 * r1[i])
+                }
+                (_, Some(rq)) => h / 12.0 * (r0[i] + 4.0 * rq[i] + rm[i]),
+                _ => h / 24.0 * (5.0 * r0[i] + 8.0 * rm[i] - r1[i]),
+            };
+            ae[i] += h / 6.0 * (r0[i] + 4.0 * rm[i] + r1[i]);
+        }
+        (self.node(mid, rm, am, l_tot), self.node(end, r1, ae, l_tot))
+    }
+
+    /// The pressure (before its floor at 0: negative where the layer is off the wall) and the
+    /// derivative `d[M, F_x, F_y]/dτ` of the state at `node` with the layer's momentum `m`.
+    fn deriv(&self, node: &Node, m: f64) -> (f64, [f64; 3]) {
+        let geo = &node.geo;
+        let p_raw = node.incoming - self.lambda * m * geo.kappa;
         let p = p_raw.max(0.0);
-        let source = pu * self.u * q * tx * (1.0 - chi);
-        let tau = friction(self.mu * p, source, y[1]);
+        let tau = friction(self.mu * p, node.source, m);
         let g = geo.g;
         (
             p_raw,
             [
-                pu * q * (1.0 - chi) * g,
-                (source - tau) * g,
-                g,
+                (node.source - tau) * g,
                 (-p * geo.n[0] + tau * geo.t[0]) * g,
                 (-p * geo.n[1] + tau * geo.t[1]) * g,
             ],
@@ -361,15 +497,10 @@ impl Params {
     }
 
     /// The tangential momentum the wall takes up beyond what Coulomb friction holds,
-    /// `source − μp`, at `geo`: a layer at rest starts sliding where it turns positive.
-    fn slip(&self, geo: &Local, y: &[f64; 5], l_tot: f64) -> f64 {
-        let q = (-geo.n[0]).max(0.0);
-        let tx = geo.t[0].max(0.0);
-        let chi = self.chi(q, (l_tot - y[2]).max(0.0), tx);
-        let pu = self.rho * self.u;
-        let p_raw =
-            pu * self.u * q * q * (self.flux + self.e * chi) - self.lambda * y[1] * geo.kappa;
-        pu * self.u * q * tx * (1.0 - chi) - self.mu * p_raw.max(0.0)
+    /// `source − μp`, at `node`: a layer at rest starts sliding where it turns positive.
+    fn slip(&self, node: &Node, m: f64) -> f64 {
+        let p_raw = node.incoming - self.lambda * m * node.geo.kappa;
+        node.source - self.mu * p_raw.max(0.0)
     }
 }
 
@@ -384,43 +515,33 @@ pub(crate) fn friction(mu_p: f64, source: f64, m: f64) -> f64 {
     }
 }
 
-/// One classical RK4 step (before [`stopped`]) of size `h` from `y`, whose derivative at the step's start is `k1`,
-/// with the geometry at the step's midpoint and end already evaluated (the two middle stages
-/// share the midpoint's).
-fn rk4(
-    prm: &Params,
-    l_tot: f64,
-    y: &[f64; 5],
-    k1: &[f64; 5],
-    mid: &Local,
-    end: &Local,
-    h: f64,
-) -> [f64; 5] {
-    let add = |k: &[f64; 5], c: f64| {
-        let mut o = *y;
-        for i in 0..5 {
-            o[i] += c * k[i];
-        }
-        o
-    };
-    let k2 = prm.deriv(mid, &add(k1, 0.5 * h), l_tot).1;
-    let k3 = prm.deriv(mid, &add(&k2, 0.5 * h), l_tot).1;
-    let k4 = prm.deriv(end, &add(&k3, h), l_tot).1;
+/// One classical RK4 step (before [`stopped`]) of size `h` of the state `y = [M, F_x, F_y]`,
+/// whose derivative at the step's start is `k1`, with the step's midpoint and end already
+/// evaluated (the two middle stages share the midpoint's).
+fn rk4(prm: &Params, y: &[f64; 3], k1: &[f64; 3], mid: &Node, end: &Node, h: f64) -> [f64; 3] {
+    let k2 = prm.deriv(mid, y[0] + 0.5 * h * k1[0]).1;
+    let k3 = prm.deriv(mid, y[0] + 0.5 * h * k2[0]).1;
+    let k4 = prm.deriv(end, y[0] + h * k3[0]).1;
     let mut o = *y;
-    for i in 0..5 {
+    for i in 0..3 {
         o[i] += h / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
     }
     o
 }
 
 /// The layer cannot flow backwards: friction stops it at `M = 0`.
-fn stopped(mut y: [f64; 5]) -> [f64; 5] {
-    y[1] = y[1].max(0.0);
+fn stopped(mut y: [f64; 3]) -> [f64; 3] {
+    y[0] = y[0].max(0.0);
     y
 }
 
-/// Steps that grow geometrically from `10⁻¹²` of the arc to the uniform step, before it.
-const GRADED: usize = 8;
+/// Steps that grow geometrically from `10⁻¹²` of the arc to the uniform step, before it,
+/// where the escape's boundary layer at A is narrower than [`RESOLVED`] uniform steps.
+const GRADED: usize = 32;
+
+/// The width of the escape's boundary layer at A, in uniform steps, above which the march
+/// takes no graded steps.
+const RESOLVED: f64 = 16.0;
 
 /// The arc from `t_a` to `t_end` (either side), on `n_steps` uniform steps after the graded
 /// ones. Allocates nothing: the nodes are computed as the march reaches them.
@@ -446,27 +567,39 @@ fn arc(
     // The march starts a hair past A, where t_x > 0, on steps that grow geometrically to the
     // uniform step h: at A itself χ jumps (from 0 to its value an instant later, 1 as ν → 0)
     // across a boundary layer whose width falls with ν, and the graded steps resolve it.
+    // Near A, t_x ≈ κ_A g_A τ, so χ ≈ exp(−τ*/τ) with τ* = x L/(κ_A g_A) (x the escape
+    // exponent per unit q L/t_x): where τ* spans many uniform steps (the paper's streams) χ
+    // is flat on the first ones and a single step from the start replaces the graded ones.
     let tau0 = 1e-12 * len;
     let h = len / n_steps as f64;
+    let start = geo(tau0);
+    let graded = match prm.escape {
+        Some(x) if x > 0.0 && x * l_tot < RESOLVED * h * start.kappa * start.g => graded.max(1),
+        _ => 1,
+    };
     let grow = (h / tau0).powf(1.0 / graded as f64);
-    let node = |i: usize| {
+    let node_tau = |i: usize| {
         if i < graded {
             tau0 * grow.powi(i as i32)
         } else {
             (i + 1 - graded) as f64 * h
         }
     };
-    let mut y = [0.0; 5];
+    // The state [M, F_x, F_y] and the arc length s (a quadrature of the geometry alone).
+    let mut y = [0.0; 3];
     let mut separation = None;
-    let mut tau = node(0);
-    let (mut p0, mut k1) = prm.deriv(&geo(tau), &y, l_tot);
+    let mut tau = node_tau(0);
+    let mut here = prm.node(start, prm.rates(&start), [0.0; 3], l_tot);
+    let (mut p0, mut k1) = prm.deriv(&here, y[0]);
+    // The rates at the node a whole uniform step back, for the midpoint's cubic.
+    let mut prev: Option<[f64; 3]> = None;
     // On the uniform steps (sin w, cos w) at the midpoints and ends come from the last end's by
     // a rotation through h/2 (renormalised at each end), not from sin_cos.
     let (sr, cr) = (0.5 * sigma * h).sin_cos();
     let rotate = |(s, c): (f64, f64)| (s * cr + c * sr, c * cr - s * sr);
     let mut at_end = (0.0, 1.0);
     for i in 1..graded + n_steps {
-        let next_tau = node(i);
+        let next_tau = node_tau(i);
         let h = next_tau - tau;
         let (mid, end) = if i > graded {
             let m = rotate(at_end);
@@ -480,35 +613,51 @@ fn arc(
             }
             (geo(tau + 0.5 * h), geo(next_tau))
         };
-        let raw = rk4(prm, l_tot, &y, &k1, &mid, &end, h);
+        let to_mid = match prev {
+            Some(rp) if i > graded => ToMid::Cubic(rp),
+            _ => ToMid::Quarter(geo(tau + 0.25 * h)),
+        };
+        let (mid, end) = prm.step_nodes(&here, mid, end, h, l_tot, to_mid);
+        let raw = rk4(prm, &y, &k1, &mid, &end, h);
         let next = stopped(raw);
-        let (p1, k_next) = prm.deriv(&end, &next, l_tot);
+        let (p1, k_next) = prm.deriv(&end, next[0]);
         // Three events break the integrand's smoothness inside a step: the layer lifts off (or
         // lands again), where max(p, 0) has a kink; a sliding layer comes to rest, where the
         // friction law switches from Coulomb to static; a layer at rest starts sliding, where
         // static friction min(μp, source) has a kink. The first is located and the step taken
         // in two there, so that the march sees only smooth pieces.
         let flips = (p0 >= 0.0) != (p1 >= 0.0);
-        let stops = y[1] > 0.0 && raw[1] < 0.0;
-        let slip0 = if y[1] == 0.0 && next[1] > 0.0 {
-            prm.slip(&geo(tau), &y, l_tot)
+        let stops = y[0] > 0.0 && raw[0] < 0.0;
+        let slip0 = if y[0] == 0.0 && next[0] > 0.0 {
+            prm.slip(&here, y[0])
         } else {
             0.0
         };
-        let starts = slip0 < 0.0 && prm.slip(&end, &next, l_tot) > 0.0;
+        let starts = slip0 < 0.0 && prm.slip(&end, next[0]) > 0.0;
         if !flips && !stops && !starts {
-            (y, p0, k1, tau) = (next, p1, k_next, next_tau);
+            // A whole uniform step back from the next node: this step was uniform (the last
+            // graded one ends at h, a uniform step only if it is the first from ~0).
+            prev = (i > graded || graded == 1).then_some(here.rates);
+            (y, p0, k1, tau, here) = (next, p1, k_next, next_tau, end);
             continue;
         }
+        // The step of size x from the step's start: the state and the node there.
         let sub = |x: f64| {
-            let at = rk4(prm, l_tot, &y, &k1, &geo(tau + 0.5 * x), &geo(tau + x), x);
-            (at, geo(tau + x))
+            let (m, at) = prm.step_nodes(
+                &here,
+                geo(tau + 0.5 * x),
+                geo(tau + x),
+                x,
+                l_tot,
+                ToMid::Quadratic,
+            );
+            (rk4(prm, &y, &k1, &m, &at, x), at)
         };
         let x_p = if flips {
             crossing(
                 |x| {
-                    let (at, at_geo) = sub(x);
-                    prm.deriv(&at_geo, &stopped(at), l_tot).0
+                    let (at, node) = sub(x);
+                    prm.deriv(&node, stopped(at)[0]).0
                 },
                 p0,
                 p1,
@@ -518,16 +667,16 @@ fn arc(
             h
         };
         let x_m = if stops {
-            crossing(|x| sub(x).0[1], y[1], raw[1], h)
+            crossing(|x| sub(x).0[0], y[0], raw[0], h)
         } else {
             h
         };
         let x_s = if starts {
-            let slip1 = prm.slip(&end, &next, l_tot);
+            let slip1 = prm.slip(&end, next[0]);
             crossing(
                 |x| {
-                    let (at, at_geo) = sub(x);
-                    prm.slip(&at_geo, &stopped(at), l_tot)
+                    let (at, node) = sub(x);
+                    prm.slip(&node, stopped(at)[0])
                 },
                 slip0,
                 slip1,
@@ -537,29 +686,45 @@ fn arc(
             h
         };
         let lo = x_p.min(x_m).min(x_s);
-        let (at, at_geo) = sub(lo);
-        let mut at = stopped(at);
+        let (m_lo, at_node) = prm.step_nodes(
+            &here,
+            geo(tau + 0.5 * lo),
+            geo(tau + lo),
+            lo,
+            l_tot,
+            ToMid::Quarter(geo(tau + 0.25 * lo)),
+        );
+        let mut at = stopped(rk4(prm, &y, &k1, &m_lo, &at_node, lo));
         if x_m == lo {
-            at[1] = 0.0;
+            at[0] = 0.0;
         } else if x_p == lo && p0 >= 0.0 && separation.is_none() {
-            separation = Some(at_geo.n[1].atan2(at_geo.n[0]));
+            separation = Some(at_node.geo.n[1].atan2(at_node.geo.n[0]));
         }
-        let k_at = prm.deriv(&at_geo, &at, l_tot).1;
+        let k_at = prm.deriv(&at_node, at[0]).1;
         let rest = h - lo;
-        let mid_rest = geo(tau + lo + 0.5 * rest);
-        y = stopped(rk4(prm, l_tot, &at, &k_at, &mid_rest, &end, rest));
-        (p0, k1) = prm.deriv(&end, &y, l_tot);
-        tau = next_tau;
+        let (mid_rest, end_rest) = prm.step_nodes(
+            &at_node,
+            geo(tau + lo + 0.5 * rest),
+            end.geo,
+            rest,
+            l_tot,
+            ToMid::Quarter(geo(tau + lo + 0.25 * rest)),
+        );
+        y = stopped(rk4(prm, &at, &k_at, &mid_rest, &end_rest, rest));
+        (p0, k1) = prm.deriv(&end_rest, y[0]);
+        // The next step's cubic needs the rates a whole step back: not a node of a split step.
+        prev = None;
+        (tau, here) = (next_tau, end_rest);
     }
     Arc {
-        fx: y[3],
-        fy: y[4],
+        fx: y[1],
+        fy: y[2],
         separation,
     }
 }
 
 /// The last `x ∈ [0, h)` where `p(x)` still has the sign of `p(0) = p0`, with `p(h) = p1` of
-/// the other sign, to 10⁻¹³ of `h`: the Illinois variant of regula falsi, which keeps the
+/// the other sign, to 10⁻¹⁰ of `h`: the Illinois variant of regula falsi, which keeps the
 /// bracket and converges super-linearly (a dozen evaluations where bisection takes sixty).
 fn crossing(p: impl Fn(f64) -> f64, p0: f64, p1: f64, h: f64) -> f64 {
     let same = |v: f64| (v >= 0.0) == (p0 >= 0.0);
@@ -567,7 +732,7 @@ fn crossing(p: impl Fn(f64) -> f64, p0: f64, p1: f64, h: f64) -> f64 {
     // Which end moved last: the other end's value is halved when the same end moves twice.
     let mut side = 0i8;
     for _ in 0..100 {
-        if hi - lo <= 1e-13 * h {
+        if hi - lo <= 1e-10 * h {
             break;
         }
         let mut x = (lo * fhi - hi * flo) / (fhi - flo);
@@ -678,6 +843,10 @@ fn force_with_steps(
         escape: c
             .escape
             .map(|c| c * (1.0 - layer.e_grains * layer.e_grains) * nd * (1.0 + stream.e)),
+        thin: c.thin.map(|ch| {
+            let rho_d = stream.m * 4.0 / (PI * stream.d * stream.d);
+            (ch / (rho_d * stream.d), 2.0 * ch * stream.nu / stream.d)
+        }),
     };
     let r = 0.5 * stream.d;
     let (t_a, _, t_c, t_d) = e.extremal_t();
@@ -806,6 +975,7 @@ mod tests {
                     centrifugal: lambda,
                     escape: None,
                     packing,
+                    thin: None,
                 },
                 ..L
             };
@@ -831,6 +1001,43 @@ mod tests {
                     assert!((ac + (PI - psi)).abs() < 1e-9, "{ac}");
                 } else {
                     assert_eq!((f.separation_ad, f.separation_ac), (None, None));
+                }
+            }
+        }
+    }
+
+    /// The thin-layer escape on the circle of radius R' = R + d/2 (no stream escape, no
+    /// compression, λ = 0): the incoming fluxes are ṁ* = ρU R' sin ψ and
+    /// M* = ρU² R' sin²ψ / 2, so ṁ*²/(ρ_d M*) = 2νR' all along the front: χ = exp(−2c_h νR'/d)
+    /// everywhere, p = ρU²q²(1 + eχ), drag = (4/3)(1 + eχ)ρU²R'. A blunter circle rebounds
+    /// less.
+    #[test]
+    fn thin_layer_escape_on_the_circle() {
+        let mut last = f64::INFINITY;
+        for r in [0.5, 2.0, 10.0] {
+            for ch in [0.5, 2.0] {
+                let layer = Layer {
+                    constants: LayerConstants {
+                        centrifugal: 0.0,
+                        escape: None,
+                        packing: None,
+                        thin: Some(ch),
+                    },
+                    ..L
+                };
+                let e = Ellipse::from_aspect(r, 1.0, Point::origin(), 0.3).unwrap();
+                let f = force_with_steps(&e, &S, &layer, FINE);
+                let rp = r + 0.5;
+                let chi = (-2.0 * ch * S.nu * rp / S.d).exp();
+                let want = 4.0 / 3.0 * (1.0 + S.e * chi) * S.density() * S.u * S.u * rp;
+                assert!(
+                    (f.drag - want).abs() < 1e-10 * want,
+                    "R={r} c_h={ch}: {} vs {want}",
+                    f.drag
+                );
+                if ch == 2.0 {
+                    assert!(f.drag / rp < last, "R={r}");
+                    last = f.drag / rp;
                 }
             }
         }
@@ -887,15 +1094,22 @@ mod tests {
             let h = 0.5 * PI / n as f64;
             let th = |i: f64| PI + sigma * i * h;
             let l_tot: f64 = (0..n).map(|i| rc(th(i as f64 + 0.5)) * h).sum();
-            // state: mdot, M, s, fx, fy
-            let rhs = |u: f64, y: &[f64; 5]| -> (f64, [f64; 5]) {
+            // state: mdot, M, s, fx, fy, and the incoming mass and momentum fluxes mdot*, M*
+            let rho_d = 4.0 * s.m / (PI * s.d * s.d);
+            let rhs = |u: f64, y: &[f64; 7]| -> (f64, [f64; 7]) {
                 let t = th(u);
                 let (sn, cs) = t.sin_cos();
                 let q = (-cs).max(0.0);
                 let tang = [-sigma * sn, sigma * cs];
                 let tx = tang[0].max(0.0);
                 let g = rc(t);
-                let chi = match c.escape {
+                let chi_h = match c.thin {
+                    None => 0.0,
+                    // At A (no flux yet) mdot*²/M* → 2ρ/κ, the radius of curvature g here.
+                    Some(ch) if y[6] <= 0.0 => (-2.0 * ch * s.nu * g / s.d).exp(),
+                    Some(ch) => (-ch * y[5] * y[5] / (rho_d * y[6] * s.d)).exp(),
+                };
+                let chi_s = match c.escape {
                     None => 0.0,
                     Some(cc) => {
                         let x = cc * (1.0 - layer.e_grains.powi(2)) * nd * (1.0 + s.e) * q;
@@ -909,6 +1123,7 @@ mod tests {
                         }
                     }
                 };
+                let chi = 1.0 - (1.0 - chi_s) * (1.0 - chi_h);
                 let f_in = c.packing.map_or(1.0, |nl| 1.0 - 0.5 * s.nu / nl);
                 let p = (rho * s.u * s.u * q * q * (f_in + s.e * chi) - c.centrifugal * y[1] / g)
                     .max(0.0);
@@ -922,22 +1137,38 @@ mod tests {
                         g,
                         (-p * cs + tau * tang[0]) * g,
                         (-p * sn + tau * tang[1]) * g,
+                        rho * s.u * q * g,
+                        rho * s.u * s.u * q * tx * g,
                     ],
                 )
             };
-            let mut y = [0.0; 5];
+            // The incoming fluxes mdot*, M* depend on θ alone: Simpson's rule to the midpoint
+            // and the end of each step (near A M* ∝ (θ − π)², and the midpoint method's
+            // O(h²) there would be an O(1) error of mdot*²/M*).
+            let rates = |u: f64| {
+                let r = rhs(u, &[0.0; 7]).1;
+                [r[5], r[6]]
+            };
+            let mut y = [0.0; 7];
             for i in 0..n {
                 // The first midpoint skips A itself (where χ jumps), as the main march does.
                 let u = i as f64;
                 let (_, k1) = rhs(u, &y);
+                let (r0, rq, rm, r1) = (rates(u), rates(u + 0.25), rates(u + 0.5), rates(u + 1.0));
                 let mut ym = y;
                 for j in 0..5 {
                     ym[j] += 0.5 * h * k1[j];
+                }
+                for j in 0..2 {
+                    ym[5 + j] += h / 12.0 * (r0[j] + 4.0 * rq[j] + rm[j]);
                 }
                 let (_, k2) = rhs(u + 0.5, &ym);
                 let mut next = y;
                 for j in 0..5 {
                     next[j] += h * k2[j];
+                }
+                for j in 0..2 {
+                    next[5 + j] += h / 6.0 * (r0[j] + 4.0 * rm[j] + r1[j]);
                 }
                 next[1] = next[1].max(0.0);
                 y = next;
@@ -1062,6 +1293,13 @@ mod tests {
         assert!(bad(Layer {
             constants: LayerConstants {
                 escape: Some(-1.0),
+                ..c
+            },
+            ..L
+        }));
+        assert!(bad(Layer {
+            constants: LayerConstants {
+                thin: Some(-1.0),
                 ..c
             },
             ..L

@@ -143,6 +143,7 @@ fn point_json(args: &TheoryArgs, r: &Row) -> serde_json::Value {
         v["centrifugal"] = json!(c.centrifugal);
         v["escape"] = json!(c.escape);
         v["packing"] = json!(c.packing);
+        v["thin"] = json!(c.thin);
         v["separation_ad"] = json!(ad);
         v["separation_ac"] = json!(ac);
     }
