@@ -132,11 +132,12 @@ impl Layer {
 
     fn validate(&self, stream: &Stream) -> Result<(), TheoryError> {
         if let Some(nl) = self.constants.packing {
+            in_range("packing", nl, nl > 0.0 && nl <= 1.0, "in (0, 1]")?;
             in_range(
-                "packing",
-                nl,
-                nl <= 1.0 && nl > stream.nu,
-                "in (nu, 1]: denser than the stream",
+                "nu",
+                stream.nu,
+                stream.nu < nl,
+                "below the layer model's packing fraction (the compressed region's, 0.82 in the fitted model)",
             )?;
         }
         in_range(
@@ -195,14 +196,14 @@ pub struct LayerForce {
     pub points: ExtremalPoints,
 }
 
-/// Runge–Kutta steps per arc: 8/k, at least 24. The ends of a slender ellipse hold its
+/// Runge–Kutta steps per arc: 8/k, at least 20. The ends of a slender ellipse hold its
 /// curvature, and the march's error, fourth order, grows there as k falls; with this rule it is
-/// at most 3.4·10⁻⁷ of the drag at k = 0.8, 0.5 and 4.2·10⁻⁷ at k = 0.2 over the paper's
-/// streams (the `convergence` test measures it: docs/theory.md), below the 10⁻⁶ the physics
-/// needs (the model's own error is percents). The tests of the closed forms march on
+/// at most 5.1·10⁻⁷ of the drag at k = 0.8, 6.4·10⁻⁷ at k = 0.5 and 3.4·10⁻⁷ at k = 0.2 at the
+/// paper's stream (the `convergence` test measures it: docs/theory.md), below the 10⁻⁶ the
+/// physics needs (the model's own error is percents). The tests of the closed forms march on
 /// far more steps.
 fn steps(k: f64) -> usize {
-    (8.0 / k).clamp(24.0, 1e6) as usize
+    (8.0 / k).clamp(20.0, 1e6) as usize
 }
 
 /// The layer model's force on the obstacle, centred at the origin: grain centres on the
@@ -537,11 +538,11 @@ fn stopped(mut y: [f64; 3]) -> [f64; 3] {
 
 /// Steps that grow geometrically from `10⁻¹²` of the arc to the uniform step, before it,
 /// where the escape's boundary layer at A is narrower than [`RESOLVED`] uniform steps.
-const GRADED: usize = 32;
+const GRADED: usize = 24;
 
 /// The width of the escape's boundary layer at A, in uniform steps, above which the march
 /// takes no graded steps.
-const RESOLVED: f64 = 16.0;
+const RESOLVED: f64 = 8.0;
 
 /// The arc from `t_a` to `t_end` (either side), on `n_steps` uniform steps after the graded
 /// ones. Allocates nothing: the nodes are computed as the march reaches them.
@@ -724,7 +725,7 @@ fn arc(
 }
 
 /// The last `x ∈ [0, h)` where `p(x)` still has the sign of `p(0) = p0`, with `p(h) = p1` of
-/// the other sign, to 10⁻¹⁰ of `h`: the Illinois variant of regula falsi, which keeps the
+/// the other sign, to 10⁻⁷ of `h` (the kink of the pressure that far off moves the force by ~10⁻¹⁴ of it): the Illinois variant of regula falsi, which keeps the
 /// bracket and converges super-linearly (a dozen evaluations where bisection takes sixty).
 fn crossing(p: impl Fn(f64) -> f64, p0: f64, p1: f64, h: f64) -> f64 {
     let same = |v: f64| (v >= 0.0) == (p0 >= 0.0);
@@ -732,7 +733,7 @@ fn crossing(p: impl Fn(f64) -> f64, p0: f64, p1: f64, h: f64) -> f64 {
     // Which end moved last: the other end's value is halved when the same end moves twice.
     let mut side = 0i8;
     for _ in 0..100 {
-        if hi - lo <= 1e-10 * h {
+        if hi - lo <= 1e-7 * h {
             break;
         }
         let mut x = (lo * fhi - hi * flo) / (fhi - flo);
