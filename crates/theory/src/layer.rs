@@ -30,7 +30,8 @@
 //! constants ([`LayerConstants`]). The wall feels `−p n̂ + μ p t̂` per unit length. Where `p` would turn
 //! negative the layer separates and the wall beyond is shielded (`p = 0`). `ν → 0` gives
 //! `χ = 1`, `ε = 0`, `M = 0`: the dilute theory of [`crate::dilute`] for the enlarged
-//! obstacle (so does `e_g = 1` without the compression, `ν_l` infinite); `χ = 0`, `ε = 0`,
+//! obstacle (so does `e_g = 1` without the compression and the thin-layer escape,
+//! [`LayerConstants::THIN_LAYER`]); `χ = 0`, `ε = 0`,
 //! `λ = 1`, `μ = 0` is classical Newton–Busemann theory, whose closed form for the circle the
 //! tests check (with `ε` too).
 //!
@@ -55,8 +56,8 @@ pub struct LayerConstants {
     /// `λ ∈ [0, 1]`: the fraction of the Newton–Busemann centrifugal term kept (0: Newtonian,
     /// 1: Newton–Busemann).
     pub centrifugal: f64,
-    /// `c ≥ 0`: the escape coefficient of the rebounding grains; `None`: no grain escapes
-    /// (`χ = 0`, every grain joins the layer).
+    /// `c ≥ 0`: the coefficient of the rebounding grains' escape through the stream; `None`:
+    /// none escapes that way (`χ_s = 0`).
     pub escape: Option<f64>,
     /// `ν_l ∈ (0, 1]`: the area fraction of the compressed region the stream crosses before
     /// it reaches the wall or the layer. Its density ratio `ε = ν/ν_l` lowers the incoming
@@ -83,8 +84,8 @@ impl LayerConstants {
         packing: Some(RANDOM_CLOSE_PACKING),
         thin: Some(1.5),
     };
-    /// The first fit, without the shock's compression (`λ = 0.6`, `c = 4`, `ν_l` infinite):
-    /// docs/theory.md compares both.
+    /// The first fit, without the shock's compression and the thin-layer escape (`λ = 0.6`,
+    /// `c = 4`, `ν_l` infinite, no `c_h`): docs/theory.md compares both.
     pub const THIN_LAYER: Self = Self {
         centrifugal: 0.6,
         escape: Some(4.0),

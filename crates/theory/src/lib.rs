@@ -28,7 +28,10 @@ pub mod quadrature;
 
 pub use beside::{theory_beside, Beside, RunStream, TheoryBeside};
 pub use dilute::{dilute_force, dilute_force_on, paper_phis, DiluteForce, Obstacle, Stream};
-pub use layer::{layer_force, layer_force_on, wall_friction, Layer, LayerConstants, LayerForce};
+pub use layer::{
+    layer_force, layer_force_on, wall_friction, Layer, LayerConstants, LayerForce,
+    RANDOM_CLOSE_PACKING,
+};
 
 /// Errors from the theory.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
