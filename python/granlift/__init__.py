@@ -642,7 +642,8 @@ def theory(*, a: float = 10.0, k: float = 0.8, phi: Any, nu: float = 0.196, e: f
     inputs), the same keys and bits. ``model="dilute"`` (the default) is the dilute-stream
     theory; ``model="layer"`` the layer model, with the grains' restitution ``e_grains``
     (default 0.952) and the wall friction ``mu`` (default 0), which the dilute model refuses;
-    its document adds ``e_grains``, ``mu``, the constants ``centrifugal`` and ``escape``, and
+    its document adds ``e_grains``, ``mu``, the constants ``centrifugal``, ``escape``,
+    ``packing`` and ``thin``, and
     ``separation_ad``/``separation_ac`` (``None`` where the layer stays attached). An array
     ``phi`` gives arrays."""
     if np.ndim(phi) == 0:

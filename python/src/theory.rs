@@ -100,6 +100,8 @@ pub fn theory(
             v["mu"] = json!(layer.mu);
             v["centrifugal"] = json!(c.centrifugal);
             v["escape"] = json!(c.escape);
+            v["packing"] = json!(c.packing);
+            v["thin"] = json!(c.thin);
             v["separation_ad"] = json!(f.separation_ad);
             v["separation_ac"] = json!(f.separation_ac);
             v

@@ -53,6 +53,8 @@ def test_layer_theory_is_the_binarys_json(granlift_bin):
         granlift.theory(phi=-0.5, model="layer", e_grains=1.5)
     with pytest.raises(ValueError, match="densest packing"):
         granlift.theory(phi=-0.5, model="layer", nu=0.95)
+    with pytest.raises(ValueError, match="packing fraction"):
+        granlift.theory(phi=-0.5, model="layer", nu=0.85)
 
 
 def test_collide_is_the_binarys_json(granlift_bin):
