@@ -302,6 +302,94 @@ fn theory_and_collide_json_contracts() {
     assert!((v["exact"].as_f64().unwrap() - 0.4864).abs() < 1e-3);
 }
 
+/// `theory --model layer --json`: the documented keys in order, the library's force bit for
+/// bit, the inputs and constants in use.
+#[test]
+fn theory_layer_json_contract() {
+    let phi = -0.7853981633974483;
+    let o = bin()
+        .args([
+            "theory",
+            "--model",
+            "layer",
+            "--k",
+            "0.5",
+            "--e-grains",
+            "0.7",
+            "--mu",
+            "0.1",
+            "--json",
+        ])
+        .arg(format!("--phi={phi}"))
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let keys: Vec<&str> = v.as_object().unwrap().keys().map(|k| k.as_str()).collect();
+    assert_eq!(
+        keys,
+        [
+            "model",
+            "a",
+            "k",
+            "phi",
+            "e",
+            "nu",
+            "u",
+            "m",
+            "d",
+            "enlarged",
+            "lift",
+            "drag",
+            "lift_ad",
+            "lift_ac",
+            "drag_ad",
+            "drag_ac",
+            "A",
+            "B",
+            "C",
+            "D",
+            "points_frame",
+            "e_grains",
+            "mu",
+            "centrifugal",
+            "escape",
+            "packing",
+            "thin",
+            "separation_ad",
+            "separation_ac"
+        ]
+    );
+    use granlift_theory::{layer_force, Layer, LayerConstants, Obstacle, Stream};
+    let layer = Layer {
+        e_grains: 0.7,
+        mu: 0.1,
+        ..Layer::PAPER
+    };
+    let f = layer_force(
+        &Obstacle {
+            a: 10.0,
+            k: 0.5,
+            phi,
+        },
+        &Stream::PAPER_FIG2,
+        &layer,
+    )
+    .unwrap();
+    assert_eq!(v["model"], "layer");
+    assert_eq!(v["enlarged"], true);
+    assert_eq!(v["lift"].as_f64(), Some(f.lift));
+    assert_eq!(v["drag"].as_f64(), Some(f.drag));
+    assert_eq!(v["e_grains"].as_f64(), Some(0.7));
+    assert_eq!(v["mu"].as_f64(), Some(0.1));
+    let c = LayerConstants::FITTED;
+    assert_eq!(v["centrifugal"].as_f64(), Some(c.centrifugal));
+    assert_eq!(v["escape"].as_f64(), c.escape);
+    assert_eq!(v["packing"].as_f64(), c.packing);
+    assert_eq!(v["thin"].as_f64(), c.thin);
+    assert_eq!(v["separation_ad"].as_f64(), f.separation_ad);
+}
+
 /// `contact.law = "hertz_history"` runs through the CLI: a short stream writes its summary
 /// with the law named, no closed-form restitution (`null`, not NaN) and hence no theory, and
 /// `collide --law hertz_history` measures a restitution between 0 and 1 with no closed form.

@@ -123,7 +123,20 @@ impl Stream {
         in_range("u", self.u, self.u > 0.0, "> 0: the stream moves along +x")?;
         in_range("m", self.m, self.m > 0.0, "> 0")?;
         in_range("d", self.d, self.d > 0.0, "> 0")?;
-        in_range("e", self.e, (0.0..=1.0).contains(&self.e), "in [0, 1]")
+        in_range("e", self.e, (0.0..=1.0).contains(&self.e), "in [0, 1]")?;
+        // The forces are of order ρU² a with a ≤ 1e6, and their quadratures multiply that by
+        // factors of order one: a flux beyond 1e290 would overflow them (to an infinite or
+        // NaN force) rather than give a number.
+        const MAX_FLUX: f64 = 1e290;
+        let flux = 4.0 * self.nu * self.m * self.u * self.u / (PI * self.d * self.d);
+        if flux.is_finite() && flux <= MAX_FLUX {
+            Ok(())
+        } else {
+            Err(TheoryError::Flux {
+                flux,
+                max: MAX_FLUX,
+            })
+        }
     }
 }
 
@@ -406,5 +419,21 @@ mod tests {
         assert!(dilute_force(&Obstacle { k: 1.5, ..o }, &S, 0.0).is_err());
         assert!(dilute_force(&o, &S, -1.0).is_err());
         assert!(dilute_force(&o, &Stream { nu: f64::NAN, ..S }, 0.0).is_err());
+        // A momentum flux that would overflow the forces is refused; the largest accepted
+        // gives finite ones.
+        for s in [
+            Stream { u: 1e160, ..S },
+            Stream { d: 1e-160, ..S },
+            Stream { m: f64::MAX, ..S },
+        ] {
+            let err = dilute_force(&o, &s, 0.5).unwrap_err();
+            assert!(matches!(err, crate::TheoryError::Flux { .. }), "{err}");
+        }
+        let edge = Stream {
+            u: (1e290 * PI / (4.0 * S.nu)).sqrt() * 0.999,
+            ..S
+        };
+        let f = dilute_force(&Obstacle { a: 1e6, ..o }, &edge, 0.5).unwrap();
+        assert!(f.lift.is_finite() && f.drag.is_finite());
     }
 }

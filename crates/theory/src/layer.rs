@@ -134,12 +134,12 @@ impl Layer {
     fn validate(&self, stream: &Stream) -> Result<(), TheoryError> {
         if let Some(nl) = self.constants.packing {
             in_range("packing", nl, nl > 0.0 && nl <= 1.0, "in (0, 1]")?;
-            in_range(
-                "nu",
-                stream.nu,
-                stream.nu < nl,
-                "below the layer model's packing fraction (the compressed region's, 0.82 in the fitted model)",
-            )?;
+            if stream.nu >= nl {
+                return Err(TheoryError::AbovePacking {
+                    nu: stream.nu,
+                    packing: nl,
+                });
+            }
         }
         in_range(
             "e_grains",
@@ -1317,6 +1317,29 @@ mod tests {
         }
         assert!(layer_force(&ob, &Stream { nu: 1.0, ..S }, &L).is_err());
         assert!(layer_force(&o(10.0, 0.0, 0.0), &S, &L).is_err());
+        // At or above the packing fraction in use, named in the message.
+        let dense = Layer {
+            constants: LayerConstants {
+                packing: Some(0.5),
+                ..c
+            },
+            ..L
+        };
+        let err = layer_force(&ob, &Stream { nu: 0.6, ..S }, &dense).unwrap_err();
+        assert_eq!(
+            err,
+            TheoryError::AbovePacking {
+                nu: 0.6,
+                packing: 0.5
+            }
+        );
+        assert!(err.to_string().contains("packing fraction 0.5"), "{err}");
+        assert!(layer_force(&ob, &Stream { nu: 0.49, ..S }, &dense).is_ok());
+        // A stream whose momentum flux would overflow the forces.
+        for s in [Stream { u: 1e160, ..S }, Stream { d: 1e-160, ..S }] {
+            let err = layer_force(&ob, &s, &L).unwrap_err();
+            assert!(matches!(err, TheoryError::Flux { .. }), "{err}");
+        }
     }
 
     /// Step count against accuracy (`cargo test -p granlift-theory --release -- --ignored

@@ -49,6 +49,24 @@ pub enum TheoryError {
         /// What was expected.
         expected: &'static str,
     },
+    /// The stream's area fraction is at or above the packing fraction of the layer model's
+    /// compressed region ([`LayerConstants::packing`]).
+    #[error("parameter `nu` = {} is out of range (below the layer model's packing fraction {}, that of the compressed region in front of the body)", number(*nu), number(*packing))]
+    AbovePacking {
+        /// The stream's area fraction.
+        nu: f64,
+        /// The packing fraction of the model's constants.
+        packing: f64,
+    },
+    /// The stream's momentum flux `ρU² = 4 ν m U² / (π d²)` is too large for the forces,
+    /// which are of order `ρU² a`, to be finite numbers.
+    #[error("the stream's momentum flux 4 ν m U² / (π d²) = {} (from `nu`, `m`, `u`, `d`) is too large for the forces to be finite numbers (at most {})", number(*flux), number(*max))]
+    Flux {
+        /// The flux.
+        flux: f64,
+        /// The largest flux accepted.
+        max: f64,
+    },
 }
 
 /// A number for messages: plain, or in exponent form when very large or small.

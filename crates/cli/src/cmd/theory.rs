@@ -37,7 +37,8 @@ pub struct TheoryArgs {
     /// Grain–obstacle normal restitution e in [0, 1].
     #[arg(long, default_value_t = 0.952)]
     e: f64,
-    /// Area fraction ν of the incoming stream.
+    /// Area fraction ν of the incoming stream, below the densest packing of disks π/(2√3) ≈
+    /// 0.9069 (the layer model: below its packing fraction 0.82).
     #[arg(long, default_value_t = 0.196)]
     nu: f64,
     /// Stream speed U along +x (unit: d per time unit).
