@@ -8,6 +8,11 @@
 //! neighbour's image is shifted by ±L, so the displacement is exact without a minimum-image
 //! rounding. The visiting order depends only on positions, which keeps the force sums
 //! deterministic. `brute_force_pairs` (tests only) is the O(N²) reference its tests compare against.
+//!
+//! The neighbour list's search ([`CellList::pairs_within`]) walks the same traversal over the
+//! positions copied into cell order during the sort ([`CellList::build_gathered`]), four
+//! candidates at a time with the cutoff test as a lane mask: the same pairs in the same order,
+//! with no branch per candidate.
 
 /// A cell list over the simulation box.
 #[derive(Debug, Clone)]
@@ -22,10 +27,22 @@ pub struct CellList {
     periodic_y: bool,
     cell_of: Vec<u32>,
     start: Vec<u32>,
+    /// The grains in cell order, then [`PAD`] entries (grain 0) that the chunked pair search
+    /// ([`CellList::pairs_within`]) reads past the end of a run and masks out.
     sorted: Vec<u32>,
     /// Whether `sorted` is the identity ([`CellList::renumber_in_order`]).
     in_order: bool,
+    /// The positions in cell order (`xs[k]` is the x of grain `sorted[k]`), then [`PAD`]
+    /// zeros: filled by [`CellList::build_gathered`], read by [`CellList::pairs_within`].
+    xs: Vec<f64>,
+    ys: Vec<f64>,
+    /// Whether `xs`, `ys` hold the positions of the last build.
+    gathered: bool,
 }
+
+/// Entries past the last grain of the cell-ordered arrays: the chunked pair search reads up to
+/// `PAD − 1` slots past the end of a run.
+const PAD: usize = 4;
 
 /// The map from positions to cells of a [`CellList`].
 #[derive(Debug, Clone, Copy)]
@@ -66,9 +83,17 @@ impl CellList {
             periodic_y,
             cell_of: vec![0; n],
             start: vec![0; nx * ny + 1],
-            sorted: vec![0; n],
+            sorted: vec![0; n + PAD],
             in_order: false,
+            xs: Vec::new(),
+            ys: Vec::new(),
+            gathered: false,
         }
+    }
+
+    /// The number of grains.
+    fn n(&self) -> usize {
+        self.cell_of.len()
     }
 
     /// Rebuilds the list for the current positions (no allocation).
@@ -100,8 +125,29 @@ impl CellList {
     /// [`CellList::build`] for `n` grains whose cells are already in [`CellList::cells_mut`]:
     /// the counting sort.
     pub(crate) fn build_from_cells(&mut self, n: usize) {
+        self.sort_cells::<false>(n, &[], &[]);
+    }
+
+    /// [`CellList::build`], and the positions copied into cell order in the same pass (for
+    /// [`CellList::pairs_within`]).
+    pub(crate) fn build_gathered(&mut self, x: &[f64], y: &[f64]) {
+        let g = self.geometry();
+        for (c, (&xi, &yi)) in self.cell_of.iter_mut().zip(x.iter().zip(y)) {
+            *c = g.cell(xi, yi);
+        }
+        self.sort_cells::<true>(x.len(), x, y);
+    }
+
+    /// The counting sort of the `n` grains' cells; `GATHER`: `x`, `y` (`n` long) are copied
+    /// into cell order as each grain is placed.
+    fn sort_cells<const GATHER: bool>(&mut self, n: usize, x: &[f64], y: &[f64]) {
         let m = self.nx * self.ny;
         self.in_order = false;
+        self.gathered = GATHER;
+        if GATHER {
+            self.xs.resize(n + PAD, 0.0);
+            self.ys.resize(n + PAD, 0.0);
+        }
         // Every array sliced to its length once and each cell clamped to the last (which
         // `CellGeometry::cell` already does), so that the loops carry no bounds checks.
         let start = &mut self.start[..m + 1];
@@ -116,12 +162,29 @@ impl CellList {
             *s = sum;
         }
         // Fill by a moving cursor per cell; reuses `start` shifted by one as the cursor.
-        for (i, &c) in cells.iter().enumerate() {
-            let c = (c as usize).min(m - 1);
-            if let Some(s) = sorted.get_mut(start[c] as usize) {
-                *s = i as u32;
+        if GATHER {
+            let (x, y) = (&x[..n], &y[..n]);
+            let (xs, ys) = (&mut self.xs[..n], &mut self.ys[..n]);
+            for (i, &c) in cells.iter().enumerate() {
+                let c = (c as usize).min(m - 1);
+                let k = start[c] as usize;
+                if let (Some(s), Some(sx), Some(sy)) =
+                    (sorted.get_mut(k), xs.get_mut(k), ys.get_mut(k))
+                {
+                    *s = i as u32;
+                    *sx = x[i];
+                    *sy = y[i];
+                }
+                start[c] += 1;
             }
-            start[c] += 1;
+        } else {
+            for (i, &c) in cells.iter().enumerate() {
+                let c = (c as usize).min(m - 1);
+                if let Some(s) = sorted.get_mut(start[c] as usize) {
+                    *s = i as u32;
+                }
+                start[c] += 1;
+            }
         }
         for c in (1..=m).rev() {
             start[c] = start[c - 1];
@@ -204,7 +267,7 @@ impl CellList {
         y: &[f64],
         f: impl FnMut(usize, usize, f64, f64),
     ) {
-        self.for_each_candidate_of_slots(x, y, 0..x.len().min(self.sorted.len()), f);
+        self.for_each_candidate_of_slots(x, y, 0..x.len().min(self.n()), f);
     }
 
     /// [`CellList::for_each_candidate_by_grain`] for the grains at positions `slots` of the
@@ -243,7 +306,7 @@ impl CellList {
         let n = x.len();
         let (x, y) = (&x[..n], &y[..n]);
         let start = &self.start[..nx * ny + 1];
-        let sorted = &self.sorted[..];
+        let sorted = &self.sorted[..self.n()];
         let slots = slots.start..slots.end.min(sorted.len());
         if slots.is_empty() {
             return;
@@ -318,21 +381,171 @@ impl CellList {
         }
     }
 
+    /// Appends to `out` every candidate pair of [`CellList::for_each_candidate_by_grain`]
+    /// closer than `sqrt(cut2)` (`dx² + dy² < cut2`), in the same order, as `(i, j)`: the pairs
+    /// that `for_each_candidate_by_grain` with that test and a push would list, bit for bit.
+    /// Needs the last build to be [`CellList::build_gathered`] of the same `x`, `y` (else it
+    /// falls back to that traversal).
+    ///
+    /// Each run of candidate slots is read from the gathered positions in order (no gather
+    /// through `sorted` per candidate) four slots at a time, at least once per run: the slots
+    /// past the run's end (at most [`PAD`] − 1, inside the padding) are computed and masked
+    /// out. Each accepted candidate is written at a cursor that advances by the test's
+    /// outcome, so neither the cutoff test nor the end of a run of one to four candidates is
+    /// a branch (most runs are that short: cells of side `d + skin` hold about one grain in
+    /// the free stream).
+    pub(crate) fn pairs_within(&self, x: &[f64], y: &[f64], cut2: f64, out: &mut Vec<(u32, u32)>) {
+        let n = self.n();
+        if !self.gathered || self.in_order || x.len() != n || y.len() != n {
+            self.for_each_candidate_by_grain(x, y, |i, j, dx, dy| {
+                if dx * dx + dy * dy < cut2 {
+                    out.push((i as u32, j as u32));
+                }
+            });
+            return;
+        }
+        if n == 0 {
+            return;
+        }
+        let (nx, ny) = (self.nx, self.ny);
+        let start = &self.start[..nx * ny + 1];
+        let (sorted, xs, ys) = (
+            &self.sorted[..n + PAD],
+            &self.xs[..n + PAD],
+            &self.ys[..n + PAD],
+        );
+        let run = |out: &mut Vec<(u32, u32)>, si: usize, r: std::ops::Range<usize>, sx, sy| {
+            push_within(sorted, (xs, ys), si, r, (sx, sy), cut2, out)
+        };
+        for cy in 0..ny {
+            // The row above, and its image shift across a periodic top edge.
+            let up = if cy + 1 < ny {
+                Some(((cy + 1) * nx, 0.0))
+            } else if self.periodic_y {
+                Some((0, self.ly))
+            } else {
+                None
+            };
+            for cx in 0..nx {
+                let c = cy * nx + cx;
+                for slot in start[c] as usize..start[c + 1] as usize {
+                    let own_end = start[c + 1] as usize;
+                    if cx + 1 < nx {
+                        run(out, slot, slot + 1..start[c + 2] as usize, 0.0, 0.0);
+                    } else {
+                        run(out, slot, slot + 1..own_end, 0.0, 0.0);
+                        if self.periodic_x {
+                            let e = cy * nx;
+                            run(
+                                out,
+                                slot,
+                                start[e] as usize..start[e + 1] as usize,
+                                self.lx,
+                                0.0,
+                            );
+                        }
+                    }
+                    let Some((r0, sy)) = up else { continue };
+                    if cx >= 1 && cx + 1 < nx {
+                        let range = start[r0 + cx - 1] as usize..start[r0 + cx + 2] as usize;
+                        run(out, slot, range, 0.0, sy);
+                        continue;
+                    }
+                    for ox in [-1isize, 0, 1] {
+                        let mut ncx = cx as isize + ox;
+                        let mut sx = 0.0;
+                        if ncx < 0 || ncx >= nx as isize {
+                            if !self.periodic_x {
+                                continue;
+                            }
+                            sx = if ncx < 0 { -self.lx } else { self.lx };
+                            ncx = ncx.rem_euclid(nx as isize);
+                        }
+                        let nc = r0 + ncx as usize;
+                        run(
+                            out,
+                            slot,
+                            start[nc] as usize..start[nc + 1] as usize,
+                            sx,
+                            sy,
+                        );
+                    }
+                }
+            }
+        }
+    }
+
     /// The grains in cell order after [`CellList::build`]: position `k` of the order holds
     /// grain `order()[k]`.
     pub fn order(&self) -> &[u32] {
-        &self.sorted
+        &self.sorted[..self.n()]
     }
 
     /// Declares that the grains have just been permuted into the order of the last
     /// [`CellList::build`] (grain `k` is now the one that was `order()[k]`), so the list stays
     /// valid for the new indices without a second build.
     pub fn renumber_in_order(&mut self) {
-        for (k, s) in self.sorted.iter_mut().enumerate() {
+        let n = self.n();
+        for (k, s) in self.sorted[..n].iter_mut().enumerate() {
             *s = k as u32;
         }
         self.in_order = true;
+        // The gathered positions stay those of the slots, but the caller rebuilds from the
+        // permuted arrays: they are not read again before the next build.
+        self.gathered = false;
         // `cell_of` is build's scratch and is rewritten by the next build.
+    }
+}
+
+/// The pairs of [`CellList::pairs_within`] between the grain at slot `si` and the slots `r`,
+/// shifted by `(sx, sy)`, appended to `out`: four slots at a time in SIMD lanes (each lane the
+/// scalar traversal's arithmetic, `d = (x_i − (x_j + s_x), y_i − (y_j + s_y))`, `d_x² + d_y² <
+/// cut2`, the same bits), at least once; lanes past the run's end are masked out (they read
+/// the padding at worst).
+#[inline(always)]
+fn push_within(
+    sorted: &[u32],
+    (xs, ys): (&[f64], &[f64]),
+    si: usize,
+    r: std::ops::Range<usize>,
+    (sx, sy): (f64, f64),
+    cut2: f64,
+    out: &mut Vec<(u32, u32)>,
+) {
+    use wide::{f64x4, CmpLt};
+    let (Some(&i), Some(&xi), Some(&yi)) = (sorted.get(si), xs.get(si), ys.get(si)) else {
+        return;
+    };
+    let (xi, yi) = (f64x4::splat(xi), f64x4::splat(yi));
+    let (sx, sy, cut2) = (f64x4::splat(sx), f64x4::splat(sy), f64x4::splat(cut2));
+    let mut k = r.start;
+    loop {
+        let (Some(xw), Some(yw), Some(jw)) = (
+            xs.get(k..k + PAD),
+            ys.get(k..k + PAD),
+            sorted.get(k..k + PAD),
+        ) else {
+            return;
+        };
+        let dx = xi - (f64x4::new([xw[0], xw[1], xw[2], xw[3]]) + sx);
+        let dy = yi - (f64x4::new([yw[0], yw[1], yw[2], yw[3]]) + sy);
+        let near = (dx * dx + dy * dy).cmp_lt(cut2).move_mask() as u32;
+        let valid = (1u32 << r.end.saturating_sub(k).min(PAD)) - 1;
+        let keep = near & valid;
+        // Each slot written at the cursor, which advances if the pair is kept.
+        let mut chunk = [(i, 0u32); PAD];
+        let mut c = 0;
+        for (l, &j) in jw.iter().enumerate() {
+            chunk[c & (PAD - 1)].1 = j;
+            c += (keep >> l & 1) as usize;
+        }
+        let base = out.len();
+        out.extend_from_slice(&chunk);
+        out.truncate(base + c);
+        k += PAD;
+        if k >= r.end {
+            return;
+        }
     }
 }
 
@@ -416,6 +629,27 @@ mod tests {
                 });
             }
             assert_eq!(joined, whole, "slot ranges, {lx} {ly} {px} {py}");
+            // The chunked search lists the pairs of the traversal with the cutoff test, in
+            // its order, for cutoffs below, at and above the cell side.
+            for cut in [0.6, 0.999, 1.0] {
+                let mut want = Vec::new();
+                cl.for_each_candidate_by_grain(&x, &y, |i, j, dx, dy| {
+                    if dx * dx + dy * dy < cut * cut {
+                        want.push((i as u32, j as u32));
+                    }
+                });
+                let mut gathered = CellList::new(n, lx, ly, 1.0, px, py);
+                gathered.build_gathered(&x, &y);
+                let mut got = vec![(7, 7)];
+                gathered.pairs_within(&x, &y, cut * cut, &mut got);
+                assert_eq!(got[0], (7, 7), "appends");
+                assert_eq!(
+                    &got[1..],
+                    &want[..],
+                    "chunked, cut {cut}, {lx} {ly} {px} {py}"
+                );
+                assert!(!want.is_empty());
+            }
             let want = brute_force_pairs(&x, &y, lx, ly, 1.0, px, py);
             assert_eq!(got.len(), want.len(), "{lx} {ly} {px} {py}");
             for (g, w) in got.iter().zip(&want) {

@@ -362,14 +362,10 @@ impl VerletList {
             }
         } else {
             if self.grain_pairs {
-                self.cells.build(x, y);
-                let pairs = &mut self.pairs;
-                self.cells
-                    .for_each_candidate_by_grain(x, y, |i, j, dx, dy| {
-                        if dx * dx + dy * dy < cut2 {
-                            pairs.push((i as u32, j as u32));
-                        }
-                    });
+                // The traversal of `for_each_candidate_by_grain` over positions copied into
+                // cell order, without a branch per candidate: the same pairs in the same order.
+                self.cells.build_gathered(x, y);
+                self.cells.pairs_within(x, y, cut2, &mut self.pairs);
             }
             let mut lists = [
                 std::mem::take(&mut self.near_obstacle),
