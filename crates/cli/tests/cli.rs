@@ -306,7 +306,7 @@ fn theory_and_collide_json_contracts() {
 /// bit, the inputs and constants in use.
 #[test]
 fn theory_layer_json_contract() {
-    let phi = -0.7853981633974483;
+    let phi = -std::f64::consts::FRAC_PI_4;
     let o = bin()
         .args([
             "theory",
