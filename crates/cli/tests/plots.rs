@@ -588,6 +588,26 @@ fn reproduce_draws_what_its_points_allow_and_resumes() {
     }
     let layer = std::fs::read_to_string(out.join("layer.csv")).unwrap();
     assert_eq!(layer.lines().count(), 1 + 2 * 2 * 3 + 2 * 3, "{layer}");
+    // The model's inputs, as the fit example (crates/theory/examples/layer_fit.rs) reads them:
+    // the paper's restitutions from the contact law, the wall friction of the standard set.
+    let head: Vec<&str> = layer.lines().next().unwrap().split(',').collect();
+    let row: Vec<&str> = layer.lines().nth(1).unwrap().split(',').collect();
+    let at = |name: &str| -> f64 {
+        row[head
+            .iter()
+            .position(|h| *h == name)
+            .unwrap_or_else(|| panic!("{name}"))]
+        .parse()
+        .unwrap()
+    };
+    assert_eq!(at("u"), 10.0);
+    assert!(
+        (at("e") - 0.932).abs() < 1e-3 || (at("e") - 0.486).abs() < 1e-3,
+        "{}",
+        at("e")
+    );
+    assert!(at("e_grains") > at("e"));
+    assert!((at("mu_wall") - 0.1 * (1.0f64 / 50000.0).sqrt()).abs() < 1e-12);
     assert!(claims["layer_ratio_a10"]["value"].as_f64().unwrap() > 0.0);
     assert!(claims["layer_ratio_a40"]["value"].is_null());
     assert!(claims["friction_coulomb_fraction_contacts_noguard"]["value"].is_null());

@@ -1205,7 +1205,8 @@ mod tests {
 
     /// The march is fourth order also with friction: the layer's start from rest, where static
     /// friction min(μp, source) has a kink, its coming to rest and its lift-off are split out
-    /// of the steps. Without the split 160 steps are ~10⁻⁶ of the drag off.
+    /// of the steps. Without the split the march is first order with friction (docs/theory.md,
+    /// "Numerics").
     #[test]
     fn the_march_converges_with_friction() {
         for (k, phi) in [(0.8, 0.0), (0.8, -PI / 4.0), (0.5, -0.3), (0.2, -1.1)] {

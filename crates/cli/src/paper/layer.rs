@@ -34,6 +34,10 @@ pub(super) struct LayerAt {
     pub drag: f64,
     /// Relative error of the model's lift from that of ν.
     pub lift_rel: Option<f64>,
+    /// The stream the model was evaluated with (its speed and restitution, for `layer.csv`).
+    pub stream: Stream,
+    /// The layer it was evaluated with (the grains' restitution and the wall friction).
+    pub layer: Layer,
 }
 
 /// A configuration value of a row: its column, or the value every point has.
@@ -148,6 +152,8 @@ pub(super) fn at(rows: &Rows, table: &Path, r: &[String]) -> Option<LayerAt> {
         lift: f.lift,
         drag: f.drag,
         lift_rel: rel.filter(|x| x.is_finite()),
+        stream,
+        layer,
     })
 }
 
@@ -162,7 +168,7 @@ pub(super) fn ratio(rows: &Rows, table: &Path, sel: &[&Vec<String>]) -> Option<V
 /// theories.
 pub(super) fn table_csv(rows: &Rows, table: &Path, out: &Path, force: bool) -> anyhow::Result<()> {
     let mut csv = String::from(
-        "point,a,k,gamma_n,gamma_t,mu,phi,nu,nu_free,lift_mean,lift_sem,theory_lift,layer_lift,lift_over_layer,drag_mean,drag_sem,theory_drag_enlarged,layer_drag,drag_over_layer\n",
+        "point,a,k,gamma_n,gamma_t,mu,phi,nu,nu_free,lift_mean,lift_sem,theory_lift,layer_lift,lift_over_layer,drag_mean,drag_sem,theory_drag_enlarged,layer_drag,drag_over_layer,u,e,e_grains,mu_wall\n",
     );
     let cell = |v: Option<f64>| v.map_or(String::new(), |v| v.to_string());
     for &i in &rows.unique {
@@ -178,7 +184,7 @@ pub(super) fn table_csv(rows: &Rows, table: &Path, out: &Path, force: bool) -> a
             .map_or(String::new(), |c| r[c].clone());
         let _ = writeln!(
             csv,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             crate::csv::text_cell(&point),
             c("obstacle.a"),
             c("obstacle.k"),
@@ -203,6 +209,10 @@ pub(super) fn table_csv(rows: &Rows, table: &Path, out: &Path, force: bool) -> a
             cell(n("theory_drag_enlarged")),
             lay.drag,
             cell(n("drag_mean").map(|d| d / lay.drag)),
+            lay.stream.u,
+            lay.stream.e,
+            lay.layer.e_grains,
+            lay.layer.mu,
         );
     }
     write_new(&out.join("layer.csv"), csv.as_bytes(), force)
