@@ -2,7 +2,9 @@
 //! obstacle contacts are every contact of the step, in the order the force on the obstacle is
 //! summed (their forces add up to it bit for bit); the contacts that begin are the engine's
 //! contact events; the blocks it is told of are the force blocks; and a run with observers
-//! attached gives the same bits as one without, on one thread and on two with slabs.
+//! attached gives the same bits as one without, on one thread and on two with slabs; and an
+//! observer's panic reaches the caller of the run on either (the slab phases' own panics are
+//! tested in the engine's `neighbors::slabs`).
 
 use granlift::engine::{BlockEnd, Observer, ObstacleContact, Simulation};
 use std::collections::BTreeSet;

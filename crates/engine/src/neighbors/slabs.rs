@@ -312,6 +312,56 @@ mod tests {
         }
     }
 
+    /// Runs `f` on a thread of its own inside a two-thread pool and returns its panic's
+    /// message, or `None` if it returned; a run that hangs fails the test (after a generous
+    /// limit) instead of the suite.
+    fn panic_of(f: impl FnOnce() + Send + 'static) -> Option<String> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        std::thread::spawn(move || {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(2)
+                .build()
+                .unwrap();
+            let r = std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| pool.install(f)));
+            let _ = tx.send(r.err().map(|p| match p.downcast::<&str>() {
+                Ok(s) => s.to_string(),
+                Err(p) => p.downcast::<String>().map(|s| *s).unwrap_or_default(),
+            }));
+        });
+        rx.recv_timeout(std::time::Duration::from_secs(120))
+            .expect("the parallel phase hung instead of passing the panic on")
+    }
+
+    /// A panic in either half of a parallel slab phase, or in the work that
+    /// `keeping_workers_awake` runs, reaches the caller: the half or the pollers that wait
+    /// for a flag are released by it (they spun for ever when the second half panicked).
+    #[test]
+    fn a_panic_in_a_slab_phase_reaches_the_caller() {
+        for bad in [0usize, 1] {
+            let got = panic_of(move || {
+                let b = slab_bounds(100, 2);
+                let mut v = vec![0u8; 100];
+                over_slabs(
+                    &mut v[..],
+                    &b,
+                    0,
+                    true,
+                    &|t, _: &mut [u8]| {
+                        if t == bad {
+                            panic!("slab {t} panics");
+                        }
+                    },
+                    &|(), ()| (),
+                );
+            });
+            assert_eq!(got.as_deref(), Some(format!("slab {bad} panics").as_str()));
+        }
+        let got = panic_of(|| {
+            keeping_workers_awake(|| panic!("the work panics"));
+        });
+        assert_eq!(got.as_deref(), Some("the work panics"));
+    }
+
     #[test]
     fn over_slabs_hands_each_slab_its_own_piece() {
         let b = slab_bounds(103, 4);
