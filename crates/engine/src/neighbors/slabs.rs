@@ -340,7 +340,7 @@ mod tests {
         for bad in [0usize, 1] {
             let got = panic_of(move || {
                 let b = slab_bounds(100, 2);
-                let mut v = vec![0u8; 100];
+                let mut v = [0u8; 100];
                 over_slabs(
                     &mut v[..],
                     &b,
