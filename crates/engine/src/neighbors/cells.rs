@@ -40,9 +40,12 @@ pub struct CellList {
     gathered: bool,
 }
 
-/// Entries past the last grain of the cell-ordered arrays: the chunked pair search reads up to
-/// `PAD − 1` slots past the end of a run.
+/// Entries past the last grain of the cell-ordered arrays, and the lanes of the chunked pair
+/// search, which reads up to `PAD` slots past the end of a run (`PAD` for an empty one).
 const PAD: usize = 4;
+// `push_within` spells out four lanes (the `f64x4`s, a four-bit mask) and takes a slot's
+// lane as `c & (PAD − 1)`.
+const _: () = assert!(PAD == 4);
 
 /// The map from positions to cells of a [`CellList`].
 #[derive(Debug, Clone, Copy)]
@@ -384,8 +387,10 @@ impl CellList {
     /// Appends to `out` every candidate pair of [`CellList::for_each_candidate_by_grain`]
     /// closer than `sqrt(cut2)` (`dx² + dy² < cut2`), in the same order, as `(i, j)`: the pairs
     /// that `for_each_candidate_by_grain` with that test and a push would list, bit for bit.
-    /// Needs the last build to be [`CellList::build_gathered`] of the same `x`, `y` (else it
-    /// falls back to that traversal).
+    /// Needs the last build to be [`CellList::build_gathered`] of the same `x`, `y`: it falls
+    /// back to that traversal when the last build was another or gathered another number of
+    /// grains; positions changed since, at the same count, it cannot see (its one caller, the
+    /// rebuild, gathers and searches the same arrays back to back).
     ///
     /// Each run of candidate slots is read from the gathered positions in order (no gather
     /// through `sorted` per candidate) four slots at a time, at least once per run: the slots
@@ -396,7 +401,12 @@ impl CellList {
     /// the free stream).
     pub(crate) fn pairs_within(&self, x: &[f64], y: &[f64], cut2: f64, out: &mut Vec<(u32, u32)>) {
         let n = self.n();
-        if !self.gathered || self.in_order || x.len() != n || y.len() != n {
+        if !self.gathered
+            || self.in_order
+            || x.len() != n
+            || y.len() != n
+            || self.xs.len() != n + PAD
+        {
             self.for_each_candidate_by_grain(x, y, |i, j, dx, dy| {
                 if dx * dx + dy * dy < cut2 {
                     out.push((i as u32, j as u32));
@@ -514,6 +524,7 @@ fn push_within(
 ) {
     use wide::{f64x4, CmpLt};
     let (Some(&i), Some(&xi), Some(&yi)) = (sorted.get(si), xs.get(si), ys.get(si)) else {
+        debug_assert!(false, "slot {si} past the gathered grains");
         return;
     };
     let (xi, yi) = (f64x4::splat(xi), f64x4::splat(yi));
@@ -525,6 +536,7 @@ fn push_within(
             ys.get(k..k + PAD),
             sorted.get(k..k + PAD),
         ) else {
+            debug_assert!(false, "run {r:?} reads past the padding");
             return;
         };
         let dx = xi - (f64x4::new([xw[0], xw[1], xw[2], xw[3]]) + sx);
@@ -630,7 +642,7 @@ mod tests {
             }
             assert_eq!(joined, whole, "slot ranges, {lx} {ly} {px} {py}");
             // The chunked search lists the pairs of the traversal with the cutoff test, in
-            // its order, for cutoffs below, at and above the cell side.
+            // its order, for cutoffs below the cell side and at (about) it.
             for cut in [0.6, 0.999, 1.0] {
                 let mut want = Vec::new();
                 cl.for_each_candidate_by_grain(&x, &y, |i, j, dx, dy| {
