@@ -305,15 +305,9 @@ impl CellList {
         slots: std::ops::Range<usize>,
         mut f: impl FnMut(usize, usize, f64, f64),
     ) {
-        let (nx, ny) = (self.nx, self.ny);
         let n = x.len();
         let (x, y) = (&x[..n], &y[..n]);
-        let start = &self.start[..nx * ny + 1];
         let sorted = &self.sorted[..self.n()];
-        let slots = slots.start..slots.end.min(sorted.len());
-        if slots.is_empty() {
-            return;
-        }
         let mut run = |i: usize, range: std::ops::Range<usize>, sx: f64, sy: f64| {
             if IN_ORDER {
                 let (xi, yi) = (x[i], y[i]);
@@ -330,6 +324,30 @@ impl CellList {
                 }
             }
         };
+        self.runs_of_slots(slots, |_, i, range, sx, sy| run(i, range, sx, sy));
+    }
+
+    /// The candidate runs of the grains at positions `slots` of the cell order, in the order
+    /// of the traversal ([`CellList::for_each_candidate_by_grain`]): for each slot, in order,
+    /// `run(slot, grain, range, sx, sy)` for each run `range` of slots of its candidate
+    /// partners (the rest of its own cell and the cell to the east, then the three cells of
+    /// the row above), `(sx, sy)` the image shift of that run across a periodic edge. Only the
+    /// cells from the first slot's to the last slot's are visited.
+    #[inline(always)]
+    // `slot` is needed as a position (the runs start after it), as in the traversal it serves.
+    #[allow(clippy::needless_range_loop)]
+    fn runs_of_slots(
+        &self,
+        slots: std::ops::Range<usize>,
+        mut run: impl FnMut(usize, usize, std::ops::Range<usize>, f64, f64),
+    ) {
+        let (nx, ny) = (self.nx, self.ny);
+        let start = &self.start[..nx * ny + 1];
+        let sorted = &self.sorted[..self.n()];
+        let slots = slots.start..slots.end.min(sorted.len());
+        if slots.is_empty() {
+            return;
+        }
         // The cells holding the first and last slot.
         let cell_of_slot = |s: usize| start.partition_point(|&b| b as usize <= s) - 1;
         let (c0, c1) = (cell_of_slot(slots.start), cell_of_slot(slots.end - 1));
@@ -352,18 +370,24 @@ impl CellList {
                     let i = sorted[slot] as usize;
                     let own_end = start[c + 1] as usize;
                     if cx + 1 < nx {
-                        run(i, slot + 1..start[c + 2] as usize, 0.0, 0.0);
+                        run(slot, i, slot + 1..start[c + 2] as usize, 0.0, 0.0);
                     } else {
-                        run(i, slot + 1..own_end, 0.0, 0.0);
+                        run(slot, i, slot + 1..own_end, 0.0, 0.0);
                         if self.periodic_x {
                             let e = cy * nx;
-                            run(i, start[e] as usize..start[e + 1] as usize, self.lx, 0.0);
+                            run(
+                                slot,
+                                i,
+                                start[e] as usize..start[e + 1] as usize,
+                                self.lx,
+                                0.0,
+                            );
                         }
                     }
                     let Some((r0, sy)) = up else { continue };
                     if cx >= 1 && cx + 1 < nx {
                         let range = start[r0 + cx - 1] as usize..start[r0 + cx + 2] as usize;
-                        run(i, range, 0.0, sy);
+                        run(slot, i, range, 0.0, sy);
                         continue;
                     }
                     for ox in [-1isize, 0, 1] {
@@ -377,7 +401,7 @@ impl CellList {
                             ncx = ncx.rem_euclid(nx as isize);
                         }
                         let nc = r0 + ncx as usize;
-                        run(i, start[nc] as usize..start[nc + 1] as usize, sx, sy);
+                        run(slot, i, start[nc] as usize..start[nc + 1] as usize, sx, sy);
                     }
                 }
             }
@@ -417,72 +441,14 @@ impl CellList {
         if n == 0 {
             return;
         }
-        let (nx, ny) = (self.nx, self.ny);
-        let start = &self.start[..nx * ny + 1];
         let (sorted, xs, ys) = (
             &self.sorted[..n + PAD],
             &self.xs[..n + PAD],
             &self.ys[..n + PAD],
         );
-        let run = |out: &mut Vec<(u32, u32)>, si: usize, r: std::ops::Range<usize>, sx, sy| {
-            push_within(sorted, (xs, ys), si, r, (sx, sy), cut2, out)
-        };
-        for cy in 0..ny {
-            // The row above, and its image shift across a periodic top edge.
-            let up = if cy + 1 < ny {
-                Some(((cy + 1) * nx, 0.0))
-            } else if self.periodic_y {
-                Some((0, self.ly))
-            } else {
-                None
-            };
-            for cx in 0..nx {
-                let c = cy * nx + cx;
-                for slot in start[c] as usize..start[c + 1] as usize {
-                    let own_end = start[c + 1] as usize;
-                    if cx + 1 < nx {
-                        run(out, slot, slot + 1..start[c + 2] as usize, 0.0, 0.0);
-                    } else {
-                        run(out, slot, slot + 1..own_end, 0.0, 0.0);
-                        if self.periodic_x {
-                            let e = cy * nx;
-                            run(
-                                out,
-                                slot,
-                                start[e] as usize..start[e + 1] as usize,
-                                self.lx,
-                                0.0,
-                            );
-                        }
-                    }
-                    let Some((r0, sy)) = up else { continue };
-                    if cx >= 1 && cx + 1 < nx {
-                        let range = start[r0 + cx - 1] as usize..start[r0 + cx + 2] as usize;
-                        run(out, slot, range, 0.0, sy);
-                        continue;
-                    }
-                    for ox in [-1isize, 0, 1] {
-                        let mut ncx = cx as isize + ox;
-                        let mut sx = 0.0;
-                        if ncx < 0 || ncx >= nx as isize {
-                            if !self.periodic_x {
-                                continue;
-                            }
-                            sx = if ncx < 0 { -self.lx } else { self.lx };
-                            ncx = ncx.rem_euclid(nx as isize);
-                        }
-                        let nc = r0 + ncx as usize;
-                        run(
-                            out,
-                            slot,
-                            start[nc] as usize..start[nc + 1] as usize,
-                            sx,
-                            sy,
-                        );
-                    }
-                }
-            }
-        }
+        self.runs_of_slots(0..n, |slot, _, r, sx, sy| {
+            push_within(sorted, (xs, ys), slot, r, (sx, sy), cut2, out)
+        });
     }
 
     /// The grains in cell order after [`CellList::build`]: position `k` of the order holds
