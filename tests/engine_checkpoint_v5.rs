@@ -1,6 +1,7 @@
 //! The compatibility promise of checkpoints (docs/outputs.md, "Checkpoints"): checkpoints
 //! written by format 5, committed under tests/checkpoints/, must keep restoring and
-//! continuing to the same bits in every later version. Each is restored, stepped on 300 steps
+//! continuing to the same bits in every later version that does not change results on
+//! purpose (one that does rewrites the pinned values, as below). Each is restored, stepped on 300 steps
 //! (across rebuilds, reinsertions and force blocks) and a few sums of the result are compared
 //! bit for bit with the pinned values beside it, so a change of the engine's internals that
 //! breaks reading them, or that reads them into another run, fails here.
@@ -120,20 +121,29 @@ fn committed_checkpoints_continue_to_pinned_values() {
     }
 }
 
-/// The committed files are of the configurations above, and a run of them to the same step
-/// continues to the same bits as the file restored: the pinned values are those of the
-/// uninterrupted run.
+/// The committed files are of the configurations above, at the step a checkpoint of them
+/// written today is taken, and that checkpoint continues to the same bits as the
+/// uninterrupted run. (The committed files themselves were written by the engine of their
+/// day: where a later change of results is intended, they continue with today's engine to
+/// other bits than today's uninterrupted run, and their pinned values are rewritten with the
+/// change.)
 #[test]
 fn committed_checkpoints_are_the_uninterrupted_runs() {
     for name in CASES {
         let bytes = std::fs::read(format!("{DIR}/{name}.ckpt")).expect("committed checkpoint");
         let restored = Simulation::from_checkpoint(&bytes).unwrap();
         assert_eq!(restored.config(), &case(name), "{name}");
+        let today = Simulation::from_checkpoint(&write(name)).unwrap();
+        assert_eq!(
+            (restored.steps(), restored.is_measuring()),
+            (today.steps(), today.is_measuring()),
+            "{name}"
+        );
         let mut whole = Simulation::new(case(name)).unwrap();
         whole.advance(150, &mut |_| {}).unwrap();
         whole.set_measuring(true);
         whole.advance(473, &mut |_| {}).unwrap();
-        let mut sim = restored;
+        let mut sim = today;
         sim.advance(300, &mut |_| {}).unwrap();
         assert_eq!(
             crate::engine_checkpoint::fingerprint(&whole),

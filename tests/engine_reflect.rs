@@ -53,6 +53,26 @@ fn gas(ballistic: bool) -> Simulation {
     sim
 }
 
+/// The stored grains (half-step velocities, forces) in identity order: the storage order
+/// follows the cells under the ballistic scheme, so grains are matched across steps by
+/// identity.
+fn by_identity(sim: &Simulation) -> Particles {
+    let (p, ids) = (sim.particles(), sim.ids());
+    let mut q = p.clone();
+    for (k, &id) in ids.iter().enumerate() {
+        let i = id as usize;
+        q.x[i] = p.x[k];
+        q.y[i] = p.y[k];
+        q.vx[i] = p.vx[k];
+        q.vy[i] = p.vy[k];
+        q.omega[i] = p.omega[k];
+        q.fx[i] = p.fx[k];
+        q.fy[i] = p.fy[k];
+        q.torque[i] = p.torque[k];
+    }
+    q
+}
+
 /// Σ ½ m v² + ½ I ω² in index order (m = 1, I = 1/8), Σ v_x and Σ |v_y|.
 fn sums(p: &Particles) -> (f64, f64, f64) {
     let mut e = 0.0;
@@ -67,13 +87,13 @@ fn mirrors_conserve_energy_and_x_momentum_exactly_over_many_reflections() {
     for ballistic in [false, true] {
         let mut sim = gas(ballistic);
         let ly = sim.config().system.ly;
-        let start = sums(sim.particles());
+        let start = sums(&by_identity(&sim));
         let mut reflections = 0u64;
         let mut reflected = vec![0u32; sim.particles().len()];
         for step in 0..6000 {
-            let before = sim.particles().clone();
+            let before = by_identity(&sim);
             sim.step().unwrap();
-            let p = sim.particles();
+            let p = &by_identity(&sim);
             for (i, count) in reflected.iter_mut().enumerate() {
                 assert_eq!(p.vx[i].to_bits(), before.vx[i].to_bits());
                 assert_eq!(p.omega[i].to_bits(), before.omega[i].to_bits());
@@ -135,10 +155,10 @@ fn the_obstacle_force_balances_the_stream_s_momentum_change() {
         let (mut px, mut py) = (0.0f64, 0.0f64);
         let (mut scale, mut contact_steps) = (0.0f64, 0u64);
         for step in 0..4000 {
-            let before = sim.particles().clone();
+            let before = by_identity(&sim);
             let on_obstacle = sim.obstacle_force();
             sim.step().unwrap();
-            let p = sim.particles();
+            let p = &by_identity(&sim);
             // The grains' forces at the step before are the obstacle's, reversed.
             let (fx, fy): (f64, f64) = (before.fx.iter().sum(), before.fy.iter().sum());
             assert!(

@@ -2,7 +2,8 @@
 //! gives read-only numpy arrays over the engine's own storage, valid only inside the block.
 //!
 //! The arrays are in **storage order** (`s.ids[k]` is the identity of row `k`; the order
-//! changes when `run.reorder` sorts the grains at a neighbour-list rebuild) and the velocities
+//! changes at every neighbour-list rebuild under the ballistic scheme, the default, and under
+//! `run.reorder`, which sort the grains by cell) and the velocities
 //! are as stored: the leapfrog's half-step ones between steps (`Simulation.velocities` gives
 //! full-step ones, in identity order). The fields are `x`, `y`, `vx`, `vy`, `omega`, `fx`,
 //! `fy`, `torque` and `ids`.

@@ -46,7 +46,8 @@ pub fn run(args: &LammpsDataArgs) -> anyhow::Result<ExitCode> {
         bail!("LAMMPS has no ellipse: set obstacle.k=1 (a circle) or obstacle.enabled=false");
     }
     let sim = Simulation::new(cfg.clone())?;
-    // In identity order (the storage order differs under `run.reorder`).
+    // In identity order (the storage order follows the cells under the ballistic scheme and
+    // `run.reorder`).
     let p = &sim.full_step_state();
     let n_obs = usize::from(cfg.obstacle.enabled);
     let mut s = String::new();

@@ -411,10 +411,12 @@ impl CellList {
     /// Appends to `out` every candidate pair of [`CellList::for_each_candidate_by_grain`]
     /// closer than `sqrt(cut2)` (`dx² + dy² < cut2`), in the same order, as `(i, j)`: the pairs
     /// that `for_each_candidate_by_grain` with that test and a push would list, bit for bit.
-    /// Needs the last build to be [`CellList::build_gathered`] of the same `x`, `y`: it falls
-    /// back to that traversal when the last build was another or gathered another number of
-    /// grains; positions changed since, at the same count, it cannot see (its one caller, the
-    /// rebuild, gathers and searches the same arrays back to back).
+    /// Needs the last build to be [`CellList::build_gathered`] of the same `x`, `y` (or of
+    /// the grains before they were permuted into its order,
+    /// [`CellList::renumber_gathered_in_order`]): it falls back to that traversal when the
+    /// last build was another or gathered another number of grains; positions changed since,
+    /// at the same count, it cannot see (its callers, the rebuilds, gather and search the same
+    /// grains back to back).
     ///
     /// Each run of candidate slots is read from the gathered positions in order (no gather
     /// through `sorted` per candidate) four slots at a time, at least once per run: the slots
@@ -425,12 +427,7 @@ impl CellList {
     /// the free stream).
     pub(crate) fn pairs_within(&self, x: &[f64], y: &[f64], cut2: f64, out: &mut Vec<(u32, u32)>) {
         let n = self.n();
-        if !self.gathered
-            || self.in_order
-            || x.len() != n
-            || y.len() != n
-            || self.xs.len() != n + PAD
-        {
+        if !self.gathered || x.len() != n || y.len() != n || self.xs.len() != n + PAD {
             self.for_each_candidate_by_grain(x, y, |i, j, dx, dy| {
                 if dx * dx + dy * dy < cut2 {
                     out.push((i as u32, j as u32));
@@ -449,6 +446,23 @@ impl CellList {
         self.runs_of_slots(0..n, |slot, _, r, sx, sy| {
             push_within(sorted, (xs, ys), slot, r, (sx, sy), cut2, out)
         });
+    }
+
+    /// The positions copied into cell order by the last [`CellList::build_gathered`]
+    /// (`n` each), or `None` when the last build did not gather.
+    pub(crate) fn gathered_positions(&self) -> Option<(&[f64], &[f64])> {
+        let n = self.n();
+        (self.gathered && self.xs.len() == n + PAD).then(|| (&self.xs[..n], &self.ys[..n]))
+    }
+
+    /// [`CellList::renumber_in_order`] after a [`CellList::build_gathered`] whose copies
+    /// ([`CellList::gathered_positions`]) the caller made the grains' positions: the copies
+    /// are then the positions of the grains in their new order, and
+    /// [`CellList::pairs_within`] reads them as they are.
+    pub(crate) fn renumber_gathered_in_order(&mut self) {
+        let gathered = self.gathered;
+        self.renumber_in_order();
+        self.gathered = gathered;
     }
 
     /// The grains in cell order after [`CellList::build`]: position `k` of the order holds

@@ -28,11 +28,25 @@
 //! reinserted since, in order. A list rebuilt from those is the list that was saved, so a
 //! restored run rebuilds when the saved one would and sums its forces in the same order.
 
+pub(crate) mod cell_order;
 pub mod cells;
 pub mod slabs;
 
 use cells::CellList;
 use slabs::{over_slabs, owner, slab_bounds, PerSlab};
+
+/// How a rebuild has its cells ([`VerletList::rebuild`]).
+#[derive(Debug, Clone, Copy)]
+enum Search {
+    /// Builds them from the positions (gathered), then searches.
+    Build,
+    /// The grains were just permuted into the cells' gathered order
+    /// ([`VerletList::rebuild_in_cell_order`]): searches them as they are.
+    Gathered,
+    /// The grains are sorted into slabs and the cells built
+    /// ([`VerletList::rebuild_sorted`]); each slab searched on its own thread when `true`.
+    Slabs(bool),
+}
 
 /// The listed pairs of one slab when the grains are sorted into slabs ([`crate::neighbors::slabs`]).
 #[derive(Debug, Clone, Default)]
@@ -303,7 +317,7 @@ impl VerletList {
     /// Rebuilds the list if it is stale.
     pub fn update(&mut self, x: &[f64], y: &[f64], range: f64) {
         if !self.valid {
-            self.rebuild(x, y, range, None);
+            self.rebuild(x, y, range, Search::Build);
         }
     }
 
@@ -312,16 +326,24 @@ impl VerletList {
     /// ([`CellList::renumber_in_order`]). Each slab's pairs are found on its own thread when
     /// `parallel` (on the current rayon pool).
     pub(crate) fn rebuild_sorted(&mut self, x: &[f64], y: &[f64], range: f64, parallel: bool) {
-        self.rebuild(x, y, range, Some(parallel));
+        self.rebuild(x, y, range, Search::Slabs(parallel));
     }
 
-    /// `sorted`: `Some(parallel)` for grains sorted into slabs, with the cells already built.
-    fn rebuild(&mut self, x: &[f64], y: &[f64], range: f64, sorted: Option<bool>) {
+    /// Rebuilds the list of grains just permuted into the cell order of
+    /// [`VerletList::cells`]' last [`CellList::build_gathered`], whose copies are now their
+    /// positions `x`, `y` ([`CellList::renumber_gathered_in_order`]; [`cell_order`]): the
+    /// pairs of the search over them, without a second build.
+    pub(crate) fn rebuild_in_cell_order(&mut self, x: &[f64], y: &[f64], range: f64) {
+        self.rebuild(x, y, range, Search::Gathered);
+    }
+
+    /// `search`: how the cells are had (module [`Search`]).
+    fn rebuild(&mut self, x: &[f64], y: &[f64], range: f64, search: Search) {
         let cut = range + self.skin;
         let cut2 = cut * cut;
         self.pairs.clear();
         let bands = Bands::of(self, range);
-        if let Some(parallel) = sorted {
+        if let Search::Slabs(parallel) = search {
             // Each slab's pairs and band lists on its own thread; the band lists are then
             // joined in slab order, which is index order.
             let (cells, bounds, grain_pairs) = (&self.cells, &self.bounds[..], self.grain_pairs);
@@ -364,7 +386,9 @@ impl VerletList {
             if self.grain_pairs {
                 // The traversal of `for_each_candidate_by_grain` over positions copied into
                 // cell order, without a branch per candidate: the same pairs in the same order.
-                self.cells.build_gathered(x, y);
+                if let Search::Build = search {
+                    self.cells.build_gathered(x, y);
+                }
                 self.cells.pairs_within(x, y, cut2, &mut self.pairs);
             }
             let mut lists = [
@@ -431,7 +455,7 @@ impl VerletList {
             ));
         }
         if self.bounds.is_empty() {
-            self.rebuild(r.x, r.y, range, None);
+            self.rebuild(r.x, r.y, range, Search::Build);
         } else {
             self.cells.build(r.x, r.y);
             if self
@@ -444,7 +468,7 @@ impl VerletList {
                 return Err("the grains are not in the cell order of their last rebuild".into());
             }
             self.cells.renumber_in_order();
-            self.rebuild(r.x, r.y, range, Some(false));
+            self.rebuild(r.x, r.y, range, Search::Slabs(false));
         }
         self.moved = r.moved;
         for &i in r.fresh {

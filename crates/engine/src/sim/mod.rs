@@ -181,7 +181,9 @@ impl Simulation {
         &self.config
     }
     /// The grains, in storage order: grain `k` here is the one with identity `ids()[k]`
-    /// (the same unless `run.reorder` sorts them). Velocities are the half-step ones between
+    /// (the ballistic scheme, the default, and `run.reorder` sort the grains by cell at every
+    /// neighbour-list rebuild, the first one included; the stepped scheme keeps them in
+    /// identity order). Velocities are the half-step ones between
     /// steps ([`Simulation::full_step_state`] gives full-step ones, in identity order).
     pub fn particles(&self) -> &Particles {
         &self.state.p

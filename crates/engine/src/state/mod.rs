@@ -8,8 +8,9 @@
 //!
 //! - every array of `p` and `ids` has one length, the number of grains, fixed for the run;
 //! - `ids` is a permutation: `ids[k]` is the identity (index in the initial state) of the
-//!   grain stored at `k` — the identity permutation unless `run.reorder` sorts the grains by
-//!   cell ([`crate::neighbors::slabs`]);
+//!   grain stored at `k` — the identity permutation until the ballistic scheme
+//!   ([`crate::neighbors::cell_order`]) or `run.reorder` ([`crate::neighbors::slabs`]) sorts
+//!   the grains by cell at a rebuild;
 //! - between steps (`half_step`) the velocities are the leapfrog's half-step ones
 //!   `v(n − ½)`; after construction or `Simulation::particles_mut` they are full-step ones
 //!   (the stepping converts, [`crate::stepping`]);

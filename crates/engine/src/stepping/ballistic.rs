@@ -196,6 +196,24 @@ impl Ballistic {
         self.engaged = false;
     }
 
+    /// Follows the grains into a new order (`order[k]`: the old index of the grain now at
+    /// `k`, [`crate::neighbors::cell_order`]) at a rebuild, before the classification: of
+    /// what outlives it, only the flags of who was stepped (the missed-contact check reads
+    /// them).
+    pub(crate) fn permute(&mut self, order: &[u32]) {
+        let n = order.len();
+        if self.active.len() != n {
+            // Not the grains' flags: the classification starts them afresh.
+            return;
+        }
+        self.was_active.resize(n, true);
+        let active = &self.active[..n];
+        for (w, &o) in self.was_active[..n].iter_mut().zip(order) {
+            *w = active.get(o as usize).copied().unwrap_or(true);
+        }
+        std::mem::swap(&mut self.active, &mut self.was_active);
+    }
+
     /// Writes the current position of every ballistic grain (`all`) or of the watched ones
     /// into `p`. Idempotent: the references do not change.
     pub(crate) fn materialise(&mut self, p: &mut Particles, all: bool, c: &Classify<'_>) {

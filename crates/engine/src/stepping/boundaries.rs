@@ -19,7 +19,9 @@ use rand::Rng;
 impl Parts<'_> {
     /// Reinserts the grains that left through an edge they exit by (`Boundary::EXITS`; the
     /// drift has done what the other boundaries do): lateral exits first, then those along x,
-    /// each in index order.
+    /// each in order of identity ([`crate::Simulation::ids`]), so that which grain gets which
+    /// draw does not depend on the storage order (sorted by cell under the ballistic scheme
+    /// and `run.reorder`).
     /// The grains looked at come from the neighbour list's edge band when it is current (every
     /// grain outside the box is in it), else from all grains; sorted, they are visited in the
     /// same order either way, so the random draws and the result do not depend on the choice.
@@ -41,6 +43,10 @@ impl Parts<'_> {
                     exits.dedup();
                 }
                 None => exits.extend((0..x.len()).filter(|&i| out(i)).map(|i| i as u32)),
+            }
+            let ids = &self.state.ids;
+            if exits.len() > 1 && ids.len() == x.len() {
+                exits.sort_unstable_by_key(|&i| ids[i as usize]);
             }
         }
         // A reinsertion without the inlet band (no grain–grain contacts, so no band: the ideal

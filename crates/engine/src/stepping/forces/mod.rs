@@ -151,8 +151,14 @@ impl Parts<'_> {
                 self.ballistic.materialise(&mut self.state.p, false, &c);
             } else {
                 self.materialise_all();
-                self.nlist
-                    .update(&self.state.p.x, &self.state.p.y, 2.0 * RADIUS);
+                // The grains into cell order, then the list for their new indices.
+                let b = &mut *self.ballistic;
+                crate::neighbors::cell_order::sort_into_cells(
+                    self.state,
+                    self.nlist,
+                    &mut self.scratch.sort_scratch,
+                    |order| b.permute(order),
+                );
                 let c = Classify::of(self.config, self.nlist);
                 self.meas.diagnostics.missed_contacts += self.ballistic.classify(&self.state.p, &c);
             }
