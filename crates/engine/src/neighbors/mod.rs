@@ -314,6 +314,11 @@ impl VerletList {
         }
     }
 
+    /// The bound on every grain's displacement since the last rebuild.
+    pub(crate) fn displacement_bound(&self) -> f64 {
+        self.moved
+    }
+
     /// Rebuilds the list if it is stale.
     pub fn update(&mut self, x: &[f64], y: &[f64], range: f64) {
         if !self.valid {

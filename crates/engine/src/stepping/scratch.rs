@@ -47,9 +47,9 @@ pub(crate) struct Scratch {
     /// The history entries of each slab when the grains are sorted into slabs.
     pub(crate) slab_history: Vec<Vec<Entry>>,
     /// The grains of the near-obstacle list that can touch the obstacle before the next
-    /// rebuild (a subset in the same order, `forces::obstacle`), and the neighbour-list
-    /// rebuild they were found after.
-    pub(crate) obstacle_touch: (Option<u64>, Vec<u32>),
+    /// rebuild (a subset in the same order, `forces::obstacle`), the neighbour-list
+    /// rebuild they were found after, and each one's distance from the obstacle then.
+    pub(crate) obstacle_touch: (Option<u64>, Vec<u32>, Vec<f64>),
 }
 
 impl Scratch {

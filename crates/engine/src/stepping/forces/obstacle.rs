@@ -7,7 +7,9 @@
 //! those of the near-obstacle list whose centre lies within `d/2 + skin/2` of the boundary
 //! (the signed distance changes by at most a grain's displacement, which stays below
 //! `skin/2` until the next rebuild). It is a subset in the list's order, so the contacts and
-//! the order of their sums are the same as over the whole near list.
+//! the order of their sums are the same as over the whole near list. Each step, a grain of
+//! it whose distance when the list was built, less the displacement bound since, is still
+//! `d/2` or more is not tried (it cannot touch; most of the list does touch).
 
 use super::{fixed_body_force, writes, HistoryView};
 use crate::measure::observe::ObstacleContact;
@@ -169,22 +171,47 @@ impl<'a, M: Model> ObstacleKernel<'a, M> {
 /// changes by at most the displacement, and every grain moves less than `skin/2` between
 /// rebuilds, so a grain left out cannot touch before the next one: the contacts, and their
 /// order, are those of the whole list, whose other grains the broad and narrow phase would
-/// reject one by one at every step.
+/// reject one by one at every step. `dist` gets each one's distance from the boundary now
+/// (centre to closest point).
 fn touch_candidates(
     e: &granlift_geom::Shape,
     nl: &crate::neighbors::VerletList,
     x: &[f64],
     y: &[f64],
-    touch: &mut Vec<u32>,
+    (touch, dist): (&mut Vec<u32>, &mut Vec<f64>),
 ) {
-    let r = RADIUS + 0.5 * nl.skin + 1e-6;
+    let r = RADIUS + 0.5 * nl.skin + TOUCH_MARGIN;
     touch.clear();
-    touch.extend(nl.near_obstacle.iter().copied().filter(|&i| {
-        let i = i as usize;
-        let q = Point::new(x[i], y[i]);
+    dist.clear();
+    for &i in &nl.near_obstacle {
+        let k = i as usize;
+        let q = Point::new(x[k], y[k]);
         // (A NaN position is left out: the broad phase rejects it too.)
-        e.may_touch(q, r) && e.closest_point(q).distance < r
-    }));
+        if !e.may_touch(q, r) {
+            continue;
+        }
+        let d = e.closest_point(q).distance;
+        if d < r {
+            touch.push(i);
+            dist.push(d);
+        }
+    }
+}
+
+/// Distance (over d) added to the reach of the touch list's tests: far above the closest
+/// point's rounding (≈ 1e-14 for the paper's obstacles), far below the skin.
+const TOUCH_MARGIN: f64 = 1e-6;
+
+/// Whether a grain at distance `d0` from the obstacle's boundary when the touch list was
+/// built can touch it now, after moving at most `moved` since: the distance to a set changes
+/// by at most the displacement, so one still `d/2` away (plus [`TOUCH_MARGIN`]) cannot. A
+/// grain it rules out has no contact; the others are tried (broad and narrow phase) as
+/// before, in the list's order, so the contacts and their sums are the same bits.
+#[inline(always)]
+fn may_touch_since(d0: f64, moved: f64) -> bool {
+    let left = d0 - moved;
+    // (NaN counts as may touch.)
+    left < RADIUS + TOUCH_MARGIN || left.is_nan()
 }
 
 /// Grain `i`'s obstacle contact, if any, applied to it and recorded.
@@ -294,13 +321,16 @@ impl Parts<'_> {
                 }
             }
         } else {
-            let (built, touch) = &mut self.scratch.obstacle_touch;
+            let (built, touch, dist) = &mut self.scratch.obstacle_touch;
             if *built != Some(nl.rebuilds) {
-                touch_candidates(&ob.e, nl, &p.x, &p.y, touch);
+                touch_candidates(&ob.e, nl, &p.x, &p.y, (touch, dist));
                 *built = Some(nl.rebuilds);
             }
-            for &i in touch.iter().filter(|&&i| !nl.fresh[i as usize]) {
-                apply_hit(&ob, p, i as usize, self.meas, &mut total, (log, w));
+            let moved = nl.displacement_bound();
+            for (&i, &d0) in touch.iter().zip(&*dist) {
+                if !nl.fresh[i as usize] && may_touch_since(d0, moved) {
+                    apply_hit(&ob, p, i as usize, self.meas, &mut total, (log, w));
+                }
             }
         }
         for &i in &nl.fresh_list {
@@ -368,7 +398,8 @@ mod tests {
     }
     /// The touch list keeps every grain of the near-obstacle list that touches the obstacle
     /// at any step up to the next rebuild, under both schemes and for a curved and a flat
-    /// shape, and leaves most of the near list out.
+    /// shape, and leaves most of the near list out; the distance test of each step
+    /// (`may_touch_since`) rules some of it out, never a grain that touches.
     #[test]
     fn touch_list_keeps_every_grain_that_touches() {
         for shape in [
@@ -387,11 +418,13 @@ mod tests {
                     (false, false),
                     None,
                 );
-                let (mut hits, mut near, mut kept) = (0, 0, 0);
+                let (mut hits, mut near, mut kept, mut ruled_out) = (0, 0, 0, 0);
                 for _ in 0..3000 {
                     s.step().unwrap();
-                    let (built, touch) = &s.scratch.obstacle_touch;
+                    let (built, touch, dist) = &s.scratch.obstacle_touch;
                     assert_eq!(*built, Some(s.nlist.rebuilds));
+                    let moved = s.nlist.displacement_bound();
+                    ruled_out += dist.iter().filter(|&&d| !may_touch_since(d, moved)).count();
                     let p = &s.state.p;
                     for &i in &s.nlist.near_obstacle {
                         let k = i as usize;
@@ -402,13 +435,19 @@ mod tests {
                         kept += touch.contains(&i) as usize;
                         if ob.hit(k, p.x[k], p.y[k], || [0.0; 3]).is_some() {
                             hits += 1;
-                            assert!(touch.contains(&i), "{shape:?}, grain {i} touches");
+                            let at = touch.iter().position(|&t| t == i);
+                            assert!(at.is_some(), "{shape:?}, grain {i} touches");
+                            let d0 = at.map(|a| dist[a]).unwrap_or_default();
+                            assert!(
+                                may_touch_since(d0, moved),
+                                "{shape:?}, grain {i} touches but is ruled out ({d0}, {moved})"
+                            );
                         }
                     }
                 }
                 assert!(
-                    hits > 100 && 2 * kept < near,
-                    "{hits} hits, {kept} of {near}"
+                    hits > 100 && 2 * kept < near && ruled_out > 0,
+                    "{hits} hits, {kept} of {near}, {ruled_out} ruled out"
                 );
             }
         }
