@@ -32,6 +32,10 @@
 //! just ended that overlaps is a missed contact (the prediction promised it apart); it is
 //! counted in `diagnostics.missed_contacts` (expected 0), which the run's checks report.
 //!
+//! **Memory order.** Before each classification the grains are permuted into cell order
+//! ([`crate::neighbors::cell_order`]); of this bookkeeping only the flags of who was stepped
+//! outlive it and follow the grains ([`Ballistic::permute`]), the rest is made afresh.
+//!
 //! The slab layout (`run.reorder = true`) steps every grain: its grains are renumbered at each
 //! rebuild and its pair loop is split by owner, which this bookkeeping does not follow.
 
