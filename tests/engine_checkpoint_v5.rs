@@ -126,7 +126,9 @@ fn committed_checkpoints_continue_to_pinned_values() {
 /// uninterrupted run. (The committed files themselves were written by the engine of their
 /// day: where a later change of results is intended, they continue with today's engine to
 /// other bits than today's uninterrupted run, and their pinned values are rewritten with the
-/// change.)
+/// change. Both changed with the cell order: the ballistic case's sums, and in both the
+/// reinsertion in order of identity, which in the slab layout is another order than storage
+/// for some of the steps before the files were written.)
 #[test]
 fn committed_checkpoints_are_the_uninterrupted_runs() {
     for name in CASES {

@@ -187,15 +187,23 @@ fn one(cfg: &Config, c: &Collision, gap: f64) -> Result<(f64, u64), EngineError>
     let limit = (100.0 / c.dt) as u64 + 1_000_000;
     for _ in 0..limit {
         sim.step()?;
+        // The grains by identity: the storage order may follow the cells (docs/model.md).
+        let slot = |id: u32| {
+            sim.ids()
+                .iter()
+                .position(|&k| k == id)
+                .unwrap_or(id as usize)
+        };
+        let (a, b) = (slot(0), slot(1));
         let p = sim.particles();
-        let in_contact = p.fx[0] != 0.0;
+        let in_contact = p.fx[a] != 0.0;
         if in_contact {
             touched = true;
             steps_in_contact += 1;
         } else if touched {
             let rel = match c.target {
-                Target::Disk => p.vx[1] - p.vx[0],
-                Target::Obstacle => -p.vx[0],
+                Target::Disk => p.vx[b] - p.vx[a],
+                Target::Obstacle => -p.vx[a],
             };
             return Ok((rel / approach, steps_in_contact));
         }

@@ -400,8 +400,8 @@ pub struct RunConfig {
     pub threads: u64,
     /// Sort the grains by cell at every neighbour-list rebuild and give each of the
     /// `threads` threads its own slab of them (owner computes; docs/performance.md). Changes
-    /// the results (the order of pair sums and of reinsertions), identically for every thread
-    /// count, so a 1-thread run with it is the reference for a many-thread run with it.
+    /// the results (the order of pair sums), identically for every thread count, so a
+    /// 1-thread run with it is the reference for a many-thread run with it.
     pub reorder: bool,
     /// The ballistic scheme: grains that cannot touch anything before the next neighbour-list
     /// rebuild are not stepped but advanced in closed form where read (docs/model.md,

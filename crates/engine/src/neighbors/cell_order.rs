@@ -135,7 +135,7 @@ mod tests {
             }
             // A grain ballistic through the step kept its velocity: its identity names it.
             for (k, &(id, v)) in before.iter().enumerate() {
-                if was_ballistic[k] && s.state.p.x.len() == n {
+                if was_ballistic[k] {
                     let now = by_id[id as usize].unwrap();
                     assert_eq!(s.state.p.vx[now].to_bits(), v, "grain {id}");
                     moved += (now != k) as usize;

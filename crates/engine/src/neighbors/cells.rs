@@ -455,6 +455,13 @@ impl CellList {
         (self.gathered && self.xs.len() == n + PAD).then(|| (&self.xs[..n], &self.ys[..n]))
     }
 
+    /// Declares the copies of the last [`CellList::build_gathered`] stale (the positions
+    /// move on): [`CellList::pairs_within`] and [`CellList::gathered_positions`] then no
+    /// longer use them.
+    pub(crate) fn forget_gathered(&mut self) {
+        self.gathered = false;
+    }
+
     /// [`CellList::renumber_in_order`] after a [`CellList::build_gathered`] whose copies
     /// ([`CellList::gathered_positions`]) the caller made the grains' positions: the copies
     /// are then the positions of the grains in their new order, and

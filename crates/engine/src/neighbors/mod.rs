@@ -391,10 +391,17 @@ impl VerletList {
             if self.grain_pairs {
                 // The traversal of `for_each_candidate_by_grain` over positions copied into
                 // cell order, without a branch per candidate: the same pairs in the same order.
-                if let Search::Build = search {
-                    self.cells.build_gathered(x, y);
+                match search {
+                    Search::Build => self.cells.build_gathered(x, y),
+                    // The copies are the positions (the caller permuted the grains into them).
+                    _ => debug_assert!(matches!(
+                        self.cells.gathered_positions(),
+                        Some((xs, ys)) if xs == x && ys == y
+                    )),
                 }
                 self.cells.pairs_within(x, y, cut2, &mut self.pairs);
+                // The copies are not read again before the next build.
+                self.cells.forget_gathered();
             }
             let mut lists = [
                 std::mem::take(&mut self.near_obstacle),

@@ -81,7 +81,10 @@ impl Simulation {
     }
 
     /// Builds a simulation from a configuration and an explicit initial state (velocities
-    /// included), skipping random placement; `system.n` is taken from the state.
+    /// included), skipping random placement; `system.n` is taken from the state. Grain `k`
+    /// of `state` has identity `k`; under the ballistic scheme (the default) the grains are
+    /// sorted by cell already when this returns, so read them through [`Simulation::ids`] or
+    /// [`Simulation::full_step_state`] (identity order), not by storage slot.
     pub fn with_state(mut config: Config, state: Particles) -> Result<Self, EngineError> {
         let n = state.len();
         let lens = state.lens();
@@ -193,7 +196,8 @@ impl Simulation {
     pub fn ids(&self) -> &[u32] {
         &self.state.ids
     }
-    /// The grains' positions and velocities (full-step), mutably and in storage order, e.g.
+    /// The grains' positions and velocities (full-step), mutably and in storage order
+    /// ([`Simulation::ids`] names them; sorted by cell under the ballistic scheme), e.g.
     /// to set velocities before a run; their number is fixed. Call
     /// [`Simulation::refresh_forces`] after changing them (the next step otherwise starts
     /// from the forces of the old state).
@@ -337,7 +341,8 @@ impl Simulation {
         crate::stepping::forces::potential_energy(&self.config, &self.scene, &self.state)
     }
 
-    /// The grain–grain pairs `(min, max)` that the force loop treats as touching at the
+    /// The grain–grain pairs `(min, max)` of storage slots ([`Simulation::particles`]; their
+    /// identities are [`Simulation::ids`]) that the force loop treats as touching at the
     /// current positions, as found through the neighbour list (listed pairs plus the fresh
     /// grains' pairs), sorted. A diagnostic for tests against a brute-force search; allocates.
     pub fn touching_pairs(&self) -> Vec<(usize, usize)> {

@@ -36,8 +36,8 @@
 //! ([`crate::neighbors::cell_order`]); of this bookkeeping only the flags of who was stepped
 //! outlive it and follow the grains ([`Ballistic::permute`]), the rest is made afresh.
 //!
-//! The slab layout (`run.reorder = true`) steps every grain: its grains are renumbered at each
-//! rebuild and its pair loop is split by owner, which this bookkeeping does not follow.
+//! The slab layout (`run.reorder = true`) steps every grain: its pair loop, obstacle contacts
+//! and drift are split by owner, which this bookkeeping does not follow.
 
 use crate::config::Config;
 use crate::neighbors::VerletList;

@@ -8,8 +8,9 @@
 //! (the signed distance changes by at most a grain's displacement, which stays below
 //! `skin/2` until the next rebuild). It is a subset in the list's order, so the contacts and
 //! the order of their sums are the same as over the whole near list. Each step, a grain of
-//! it whose distance when the list was built, less the displacement bound since, is still
-//! `d/2` or more is not tried (it cannot touch; most of the list does touch).
+//! it whose distance when the touch list was found (the first evaluation after a rebuild or
+//! a restore), less the displacement bound since the rebuild (at least its displacement
+//! since), is still `d/2` or more is not tried (it cannot touch; most of the list does).
 
 use super::{fixed_body_force, writes, HistoryView};
 use crate::measure::observe::ObstacleContact;
