@@ -2,29 +2,19 @@
 //! (`granlift collide`) as functions returning the documents of their `--json` output, with
 //! the same keys and defaults.
 
-use crate::{chain, engine_error, ConfigError};
+use crate::{chain, config_error, engine_error, ConfigError};
+use granlift::report::{theory_document, TheoryModel, TheoryPoint};
 use granlift_engine::collide::{head_on, Collision, Target};
 use granlift_engine::ContactLawKind;
-use granlift_geom::ExtremalPoints;
-use granlift_theory::{dilute_force, layer_force, Layer, Obstacle, Stream};
+use granlift_theory::{Layer, Obstacle, Stream};
 use pyo3::prelude::*;
 use serde_json::json;
 
-/// A number for messages as the binary writes it: plain, or in exponent form when very large
-/// or small.
-fn num(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
 /// The lift and drag at one point, of the dilute-stream theory (`model = "dilute"`) or the
 /// layer model (`model = "layer"`, with `e_grains` and `mu`): the document of
-/// `granlift theory --model MODEL --phi PHI --json` (JSON text), the same keys and bits. As
-/// the binary does, `e_grains` and `mu` are refused with the dilute model, and the layer
-/// model always uses the obstacle enlarged by d/2.
+/// `granlift theory --model MODEL --phi PHI --json` (JSON text), built by the same function
+/// (`granlift::report::theory_document`). As the binary does, `e_grains` and `mu` are refused
+/// with the dilute model, and the layer model always uses the obstacle enlarged by d/2.
 #[pyfunction]
 #[pyo3(signature = (*, a = 10.0, k = 0.8, phi, nu = 0.196, e = 0.952, u = 10.0, m = 1.0, d = 1.0, enlarged = false, model = "dilute", e_grains = None, mu = None))]
 #[allow(clippy::too_many_arguments)]
@@ -42,16 +32,16 @@ pub fn theory(
     e_grains: Option<f64>,
     mu: Option<f64>,
 ) -> PyResult<String> {
-    let layer = match model {
+    let model = match model {
         "dilute" => {
             if e_grains.is_some() || mu.is_some() {
                 return Err(ConfigError::new_err(
                     "e_grains and mu are inputs of the layer model only (the dilute stream has no grain–grain collisions and no wall friction): pass model=\"layer\", or leave them out",
                 ));
             }
-            None
+            TheoryModel::Dilute { enlarged }
         }
-        "layer" => Some(Layer {
+        "layer" => TheoryModel::Layer(Layer {
             e_grains: e_grains.unwrap_or(Layer::PAPER.e_grains),
             mu: mu.unwrap_or(0.0),
             ..Layer::PAPER
@@ -63,85 +53,9 @@ pub fn theory(
         }
     };
     let stream = Stream { nu, u, m, d, e };
-    let obstacle = Obstacle { a, k, phi };
-    let at = |err: &(dyn std::error::Error + 'static)| {
-        ConfigError::new_err(format!(
-            "theory at --a {} --k {k} --phi {}: {}",
-            num(a),
-            num(phi),
-            chain(err)
-        ))
-    };
-    let mut v = match &layer {
-        None => {
-            let offset = if enlarged { 0.5 * d } else { 0.0 };
-            let f = dilute_force(&obstacle, &stream, offset).map_err(|err| at(&err))?;
-            force_json(
-                "dilute",
-                enlarged,
-                f.lift,
-                f.drag,
-                [f.lift_ad, f.lift_ac, f.drag_ad, f.drag_ac],
-                &f.points,
-            )
-        }
-        Some(layer) => {
-            let f = layer_force(&obstacle, &stream, layer).map_err(|err| at(&err))?;
-            let mut v = force_json(
-                "layer",
-                true,
-                f.lift,
-                f.drag,
-                [f.lift_ad, f.lift_ac, f.drag_ad, f.drag_ac],
-                &f.points,
-            );
-            let c = layer.constants;
-            v["e_grains"] = json!(layer.e_grains);
-            v["mu"] = json!(layer.mu);
-            v["centrifugal"] = json!(c.centrifugal);
-            v["escape"] = json!(c.escape);
-            v["packing"] = json!(c.packing);
-            v["thin"] = json!(c.thin);
-            v["separation_ad"] = json!(f.separation_ad);
-            v["separation_ac"] = json!(f.separation_ac);
-            v
-        }
-    };
-    for (key, val) in [
-        ("a", a),
-        ("k", k),
-        ("phi", phi),
-        ("e", e),
-        ("nu", nu),
-        ("u", u),
-        ("m", m),
-        ("d", d),
-    ] {
-        v[key] = json!(val);
-    }
-    Ok(v.to_string())
-}
-
-/// The keys both models' documents have, in the binary's order (the inputs are filled in by
-/// the caller, at the places this leaves for them).
-fn force_json(
-    model: &str,
-    enlarged: bool,
-    lift: f64,
-    drag: f64,
-    [lift_ad, lift_ac, drag_ad, drag_ac]: [f64; 4],
-    p: &ExtremalPoints,
-) -> serde_json::Value {
-    json!({
-        "model": model,
-        "a": null, "k": null, "phi": null, "e": null, "nu": null, "u": null,
-        "m": null, "d": null, "enlarged": enlarged,
-        "lift": lift, "drag": drag,
-        "lift_ad": lift_ad, "lift_ac": lift_ac,
-        "drag_ad": drag_ad, "drag_ac": drag_ac,
-        "A": [p.a.x, p.a.y], "B": [p.b.x, p.b.y], "C": [p.c.x, p.c.y], "D": [p.d.x, p.d.y],
-        "points_frame": "relative to the ellipse centre",
-    })
+    let point = TheoryPoint::evaluate(Obstacle { a, k, phi }, stream, model)
+        .map_err(|err| config_error(&err))?;
+    Ok(theory_document(&point).to_string())
 }
 
 /// The restitution the engine's integrator delivers in a head-on collision: the document of

@@ -6,10 +6,10 @@
 //! with `--phi`, evaluates one point.
 
 use crate::plot::chart::{Chart, Series};
-use anyhow::{bail, Context};
+use anyhow::bail;
 use clap::{Args, ValueEnum};
-use granlift_geom::ExtremalPoints;
-use granlift_theory::{dilute_force, layer_force, Layer, LayerConstants, Obstacle, Stream};
+use granlift::report::{theory_document, TheoryModel, TheoryPoint};
+use granlift_theory::{Layer, LayerConstants, Obstacle, Stream};
 use serde_json::json;
 use std::f64::consts::PI;
 use std::path::PathBuf;
@@ -97,69 +97,6 @@ pub enum Model {
     Layer,
 }
 
-impl Model {
-    fn name(self) -> &'static str {
-        match self {
-            Model::Dilute => "dilute",
-            Model::Layer => "layer",
-        }
-    }
-}
-
-/// Either model's force, in the fields both have.
-struct Force {
-    lift: f64,
-    drag: f64,
-    lift_ad: f64,
-    lift_ac: f64,
-    drag_ad: f64,
-    drag_ac: f64,
-    points: ExtremalPoints,
-    /// Layer model: where the layer first lifts off each arc (normal angle θ).
-    separation: Option<(Option<f64>, Option<f64>)>,
-}
-
-struct Row {
-    k: f64,
-    phi: f64,
-    f: Force,
-}
-
-fn point_json(args: &TheoryArgs, r: &Row) -> serde_json::Value {
-    let p = &r.f.points;
-    let mut v = json!({
-        "model": args.model.name(),
-        "a": args.a, "k": r.k, "phi": r.phi, "e": args.e, "nu": args.nu, "u": args.u,
-        "m": args.m, "d": args.d, "enlarged": args.enlarged || args.model == Model::Layer,
-        "lift": r.f.lift, "drag": r.f.drag,
-        "lift_ad": r.f.lift_ad, "lift_ac": r.f.lift_ac,
-        "drag_ad": r.f.drag_ad, "drag_ac": r.f.drag_ac,
-        "A": [p.a.x, p.a.y], "B": [p.b.x, p.b.y], "C": [p.c.x, p.c.y], "D": [p.d.x, p.d.y],
-        "points_frame": "relative to the ellipse centre",
-    });
-    if let Some((ad, ac)) = r.f.separation {
-        let c = LayerConstants::FITTED;
-        v["e_grains"] = json!(args.e_grains());
-        v["mu"] = json!(args.mu());
-        v["centrifugal"] = json!(c.centrifugal);
-        v["escape"] = json!(c.escape);
-        v["packing"] = json!(c.packing);
-        v["thin"] = json!(c.thin);
-        v["separation_ad"] = json!(ad);
-        v["separation_ac"] = json!(ac);
-    }
-    v
-}
-
-/// A number for messages: plain, or in exponent form when very large or small.
-fn num(v: f64) -> String {
-    if v != 0.0 && v.is_finite() && !(1e-4..1e7).contains(&v.abs()) {
-        format!("{v:e}")
-    } else {
-        format!("{v}")
-    }
-}
-
 fn title(m: Model) -> &'static str {
     match m {
         Model::Dilute => "Dilute-stream",
@@ -216,46 +153,21 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         d: args.d,
         e: args.e,
     };
-    let offset = if args.enlarged { 0.5 * args.d } else { 0.0 };
-    let layer = Layer {
-        e_grains: args.e_grains(),
-        mu: args.mu(),
-        constants: LayerConstants::FITTED,
+    let model = match args.model {
+        Model::Dilute => TheoryModel::Dilute {
+            enlarged: args.enlarged,
+        },
+        Model::Layer => TheoryModel::Layer(Layer {
+            e_grains: args.e_grains(),
+            mu: args.mu(),
+            constants: LayerConstants::FITTED,
+        }),
     };
     let mut rows = Vec::new();
     for &k in &ks {
         for &phi in &phis {
             let o = Obstacle { a: args.a, k, phi };
-            let at = || format!("theory at --a {} --k {k} --phi {}", num(args.a), num(phi));
-            let f = match args.model {
-                Model::Dilute => {
-                    let f = dilute_force(&o, &stream, offset).with_context(at)?;
-                    Force {
-                        lift: f.lift,
-                        drag: f.drag,
-                        lift_ad: f.lift_ad,
-                        lift_ac: f.lift_ac,
-                        drag_ad: f.drag_ad,
-                        drag_ac: f.drag_ac,
-                        points: f.points,
-                        separation: None,
-                    }
-                }
-                Model::Layer => {
-                    let f = layer_force(&o, &stream, &layer).with_context(at)?;
-                    Force {
-                        lift: f.lift,
-                        drag: f.drag,
-                        lift_ad: f.lift_ad,
-                        lift_ac: f.lift_ac,
-                        drag_ad: f.drag_ad,
-                        drag_ac: f.drag_ac,
-                        points: f.points,
-                        separation: Some((f.separation_ad, f.separation_ac)),
-                    }
-                }
-            };
-            rows.push(Row { k, phi, f });
+            rows.push(TheoryPoint::evaluate(o, stream, model)?);
         }
     }
 
@@ -273,14 +185,14 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
             s += &format!(
                 "{},{},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e},{:.17e}\n",
                 args.a,
-                r.k,
-                r.phi,
-                r.f.lift,
-                r.f.drag,
-                r.f.lift_ad,
-                r.f.lift_ac,
-                r.f.drag_ad,
-                r.f.drag_ac
+                r.obstacle.k,
+                r.obstacle.phi,
+                r.force.lift,
+                r.force.drag,
+                r.force.lift_ad,
+                r.force.lift_ac,
+                r.force.drag_ad,
+                r.force.drag_ac
             );
         }
         crate::files::write_atomic(path, s.as_bytes())?;
@@ -302,8 +214,8 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         for (c, &k) in ks.iter().enumerate() {
             let pts = rows
                 .iter()
-                .filter(|r| r.k == k)
-                .map(|r| (r.phi / PI, r.f.lift, None))
+                .filter(|r| r.obstacle.k == k)
+                .map(|r| (r.obstacle.phi / PI, r.force.lift, None))
                 .collect();
             let mut s = Series::measured(format!("k = {k}"), c, pts);
             s.markers = rows.len() <= ks.len() * 11;
@@ -314,20 +226,20 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
 
     if args.json {
         let v = if args.phi.is_some() {
-            point_json(args, &rows[0])
+            theory_document(&rows[0])
         } else {
-            json!({ "rows": rows.iter().map(|r| point_json(args, r)).collect::<Vec<_>>() })
+            json!({ "rows": rows.iter().map(theory_document).collect::<Vec<_>>() })
         };
         println!("{}", serde_json::to_string_pretty(&v)?);
     } else if args.phi.is_some() {
         let r = &rows[0];
-        let p = &r.f.points;
+        let p = &r.force.points;
         println!(
             "{} (docs/theory.md), a = {}, k = {}, phi = {} rad, e = {}, nu = {}, U = {}{}",
             heading(args.model),
             args.a,
-            r.k,
-            r.phi,
+            r.obstacle.k,
+            r.obstacle.phi,
             args.e,
             args.nu,
             args.u,
@@ -335,15 +247,15 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         );
         println!(
             "lift = {:.10}   (AD {:.10}, AC {:.10})",
-            r.f.lift, r.f.lift_ad, r.f.lift_ac
+            r.force.lift, r.force.lift_ad, r.force.lift_ac
         );
         println!(
             "drag = {:.10}   (AD {:.10}, AC {:.10})",
-            r.f.drag, r.f.drag_ad, r.f.drag_ac
+            r.force.drag, r.force.drag_ad, r.force.drag_ac
         );
         println!("A = ({:.6}, {:.6})  B = ({:.6}, {:.6})  C = ({:.6}, {:.6})  D = ({:.6}, {:.6})  (relative to the centre)",
             p.a.x, p.a.y, p.b.x, p.b.y, p.c.x, p.c.y, p.d.x, p.d.y);
-        if let Some((ad, ac)) = r.f.separation {
+        if let Some((ad, ac)) = r.force.separation {
             let at = |s: Option<f64>| {
                 s.map_or("does not lift off".to_string(), |t| {
                     format!("lifts off at normal angle {t:.6} rad")
@@ -365,10 +277,10 @@ pub fn run(args: &TheoryArgs) -> anyhow::Result<ExitCode> {
         for (i, &phi) in phis.iter().enumerate() {
             let mut line = format!("{:>8.3} {:>10.6}", phi / PI, phi);
             for j in 0..ks.len() {
-                line += &format!(" {:>13.6}", rows[j * phis.len() + i].f.lift);
+                line += &format!(" {:>13.6}", rows[j * phis.len() + i].force.lift);
             }
             for j in 0..ks.len() {
-                line += &format!(" {:>13.6}", rows[j * phis.len() + i].f.drag);
+                line += &format!(" {:>13.6}", rows[j * phis.len() + i].force.drag);
             }
             println!("{line}");
         }
