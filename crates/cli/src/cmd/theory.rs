@@ -3,7 +3,9 @@
 //!
 //! With no `--phi`, prints lift and drag versus φ on the paper's 11-point grid
 //! φ = −π/2, −9π/20, …, 0 for each k (default k ∈ {0.8, 0.5, 0.2}: the paper's Fig. 2 curves);
-//! with `--phi`, evaluates one point.
+//! with `--phi`, evaluates one point. Each point is evaluated, and its JSON object built, by
+//! the facade (`granlift::report::TheoryPoint`, `theory_document`), as for Python's
+//! `granlift.theory()`.
 
 use crate::plot::chart::{Chart, Series};
 use anyhow::bail;
