@@ -57,20 +57,7 @@ fn gas(ballistic: bool) -> Simulation {
 /// follows the cells under the ballistic scheme, so grains are matched across steps by
 /// identity.
 fn by_identity(sim: &Simulation) -> Particles {
-    let (p, ids) = (sim.particles(), sim.ids());
-    let mut q = p.clone();
-    for (k, &id) in ids.iter().enumerate() {
-        let i = id as usize;
-        q.x[i] = p.x[k];
-        q.y[i] = p.y[k];
-        q.vx[i] = p.vx[k];
-        q.vy[i] = p.vy[k];
-        q.omega[i] = p.omega[k];
-        q.fx[i] = p.fx[k];
-        q.fy[i] = p.fy[k];
-        q.torque[i] = p.torque[k];
-    }
-    q
+    sim.particles().in_identity_order(sim.ids()).unwrap()
 }
 
 /// Σ ½ m v² + ½ I ω² in index order (m = 1, I = 1/8), Σ v_x and Σ |v_y|.

@@ -317,19 +317,8 @@ impl Simulation {
         {
             return s;
         }
-        let mut out = s.clone();
-        for (k, &id) in self.state.ids.iter().enumerate() {
-            let id = id as usize;
-            out.x[id] = s.x[k];
-            out.y[id] = s.y[k];
-            out.vx[id] = s.vx[k];
-            out.vy[id] = s.vy[k];
-            out.omega[id] = s.omega[k];
-            out.fx[id] = s.fx[k];
-            out.fy[id] = s.fy[k];
-            out.torque[id] = s.torque[k];
-        }
-        out
+        // The state's invariant: `ids` is a permutation (`State::check`).
+        s.in_identity_order(&self.state.ids).unwrap_or(s)
     }
 
     /// Elastic energy of all current contacts (grain–grain, grain–obstacle and grain–wall),

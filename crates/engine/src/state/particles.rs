@@ -50,6 +50,34 @@ impl Particles {
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
     }
+
+    /// These grains, stored in the order `ids` names (`ids[k]` the identity of grain `k`, as
+    /// [`crate::Simulation::ids`] gives them), in identity order: grain `i` of the result is
+    /// the one of identity `i`. A copy as it is when `ids` is the identity; `None` when `ids`
+    /// is not a permutation of the grains.
+    pub fn in_identity_order(&self, ids: &[u32]) -> Option<Particles> {
+        let n = self.len();
+        if ids.len() != n || self.lens().iter().any(|&l| l != n) {
+            return None;
+        }
+        let mut out = self.clone();
+        let mut seen = vec![false; n];
+        for (k, &id) in ids.iter().enumerate() {
+            let i = id as usize;
+            if i >= n || std::mem::replace(&mut seen[i], true) {
+                return None;
+            }
+            out.x[i] = self.x[k];
+            out.y[i] = self.y[k];
+            out.vx[i] = self.vx[k];
+            out.vy[i] = self.vy[k];
+            out.omega[i] = self.omega[k];
+            out.fx[i] = self.fx[k];
+            out.fy[i] = self.fy[k];
+            out.torque[i] = self.torque[k];
+        }
+        Some(out)
+    }
 }
 
 impl Particles {
@@ -94,5 +122,30 @@ impl ParticlesMut<'_> {
     /// Whether there are no grains.
     pub fn is_empty(&self) -> bool {
         self.x.is_empty()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Particles;
+
+    /// Grain `k` stored with identity `ids[k]` lands at `ids[k]`, every array alike; `ids`
+    /// that are not a permutation are refused.
+    #[test]
+    fn in_identity_order_puts_each_grain_at_its_identity() {
+        let mut p = Particles::zeroed(3);
+        for k in 0..3 {
+            let v = k as f64;
+            (p.x[k], p.y[k], p.vx[k], p.vy[k]) = (v, 10.0 + v, 20.0 + v, 30.0 + v);
+            (p.omega[k], p.fx[k], p.fy[k], p.torque[k]) = (40.0 + v, 50.0 + v, 60.0 + v, 70.0 + v);
+        }
+        let q = p.in_identity_order(&[2, 0, 1]).unwrap();
+        assert_eq!(q.x, [1.0, 2.0, 0.0]);
+        assert_eq!(q.torque, [71.0, 72.0, 70.0]);
+        assert_eq!(q.vy, [31.0, 32.0, 30.0]);
+        assert_eq!(p.in_identity_order(&[0, 1, 2]).unwrap(), p);
+        assert!(p.in_identity_order(&[0, 0, 1]).is_none());
+        assert!(p.in_identity_order(&[0, 1, 3]).is_none());
+        assert!(p.in_identity_order(&[0, 1]).is_none());
     }
 }
