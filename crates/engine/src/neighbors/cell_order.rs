@@ -81,13 +81,9 @@ pub(crate) fn sort_into_cells(
         std::mem::swap(&mut p.x, &mut scratch.x);
         std::mem::swap(&mut p.y, &mut scratch.y);
     }
-    std::mem::swap(&mut p.vx, &mut scratch.vx);
-    std::mem::swap(&mut p.vy, &mut scratch.vy);
-    std::mem::swap(&mut p.omega, &mut scratch.omega);
-    std::mem::swap(&mut state.ids, id_scratch);
-    debug_assert!(p.fx.iter().chain(&p.fy).chain(&p.torque).all(|&f| f == 0.0));
+    super::slabs::swap_sorted_in(state, (scratch, id_scratch));
     nl.cells.renumber_gathered_in_order();
-    nl.rebuild_in_cell_order(&p.x, &p.y, 2.0 * RADIUS);
+    nl.rebuild_in_cell_order(&state.p.x, &state.p.y, 2.0 * RADIUS);
 }
 
 #[cfg(test)]

@@ -280,16 +280,28 @@ pub(crate) fn sort_into_slabs(
         };
         over_slabs(piece, bounds, 0, parallel, &gather, &|(), ()| ());
     }
+    std::mem::swap(&mut state.p.x, &mut scratch.x);
+    std::mem::swap(&mut state.p.y, &mut scratch.y);
+    swap_sorted_in(state, (scratch, id_scratch));
+    let p = &state.p;
+    nl.cells.renumber_in_order();
+    nl.rebuild_sorted(&p.x, &p.y, 2.0 * RADIUS, parallel);
+}
+
+/// Swaps the velocities, spins and identities gathered into `scratch` (the new order) into
+/// `state`, the old ones into `scratch`: the end of a sort by cell, here and in
+/// [`crate::neighbors::cell_order`] (each places the positions itself). The forces are zero at
+/// a sort and need no permuting.
+pub(crate) fn swap_sorted_in(
+    state: &mut State,
+    (scratch, id_scratch): (&mut Particles, &mut Vec<u32>),
+) {
     let p = &mut state.p;
-    std::mem::swap(&mut p.x, &mut scratch.x);
-    std::mem::swap(&mut p.y, &mut scratch.y);
     std::mem::swap(&mut p.vx, &mut scratch.vx);
     std::mem::swap(&mut p.vy, &mut scratch.vy);
     std::mem::swap(&mut p.omega, &mut scratch.omega);
     std::mem::swap(&mut state.ids, id_scratch);
     debug_assert!(p.fx.iter().chain(&p.fy).chain(&p.torque).all(|&f| f == 0.0));
-    nl.cells.renumber_in_order();
-    nl.rebuild_sorted(&p.x, &p.y, 2.0 * RADIUS, parallel);
 }
 
 #[cfg(test)]
