@@ -12,7 +12,9 @@
 //! The neighbour list's search ([`CellList::pairs_within`]) walks the same traversal over the
 //! positions copied into cell order during the sort ([`CellList::build_gathered`]), four
 //! candidates at a time with the cutoff test as a lane mask: the same pairs in the same order,
-//! with no branch per candidate.
+//! with no branch per candidate. The slab layout searches each slab's slots the same way
+//! ([`CellList::pairs_within_slots`]) over copies taken once the grains are in cell order
+//! ([`CellList::gather_in_order`]).
 
 /// A cell list over the simulation box.
 #[derive(Debug, Clone)]
@@ -435,7 +437,44 @@ impl CellList {
             });
             return;
         }
-        if n == 0 {
+        self.gathered_pairs_of_slots(0..n, cut2, out);
+    }
+
+    /// [`CellList::pairs_within`] of the grains at the slots `slots` only (a slab of grains
+    /// in cell order, [`CellList::renumber_in_order`]): the pairs that
+    /// [`CellList::for_each_candidate_of_slots`] with the test `dx² + dy² < cut2` and a push
+    /// would list, bit for bit and in the same order. Reads the copies of
+    /// [`CellList::gather_in_order`] (or of [`CellList::build_gathered`]); without them, that
+    /// traversal.
+    pub(crate) fn pairs_within_slots(
+        &self,
+        x: &[f64],
+        y: &[f64],
+        slots: std::ops::Range<usize>,
+        cut2: f64,
+        out: &mut Vec<(u32, u32)>,
+    ) {
+        let n = self.n();
+        if !self.gathered || x.len() != n || y.len() != n || self.xs.len() != n + PAD {
+            self.for_each_candidate_of_slots(x, y, slots, |i, j, dx, dy| {
+                if dx * dx + dy * dy < cut2 {
+                    out.push((i as u32, j as u32));
+                }
+            });
+            return;
+        }
+        self.gathered_pairs_of_slots(slots, cut2, out);
+    }
+
+    /// The chunked search over the gathered copies, for the grains at `slots`.
+    fn gathered_pairs_of_slots(
+        &self,
+        slots: std::ops::Range<usize>,
+        cut2: f64,
+        out: &mut Vec<(u32, u32)>,
+    ) {
+        let n = self.n();
+        if n == 0 || self.sorted.len() < n + PAD || self.xs.len() != n + PAD {
             return;
         }
         let (sorted, xs, ys) = (
@@ -443,9 +482,27 @@ impl CellList {
             &self.xs[..n + PAD],
             &self.ys[..n + PAD],
         );
-        self.runs_of_slots(0..n, |slot, _, r, sx, sy| {
+        self.runs_of_slots(slots, |slot, _, r, sx, sy| {
             push_within(sorted, (xs, ys), slot, r, (sx, sy), cut2, out)
         });
+    }
+
+    /// After [`CellList::renumber_in_order`] (the grains permuted into cell order, `x`, `y`
+    /// their positions now): copies them into the padded arrays that the chunked search
+    /// ([`CellList::pairs_within_slots`]) reads, as [`CellList::build_gathered`] does in its
+    /// sort. Nothing is copied when the grains are not in order or the lengths do not fit
+    /// (the search then falls back to the traversal).
+    pub(crate) fn gather_in_order(&mut self, x: &[f64], y: &[f64]) {
+        let n = self.n();
+        if !self.in_order || x.len() != n || y.len() != n {
+            self.gathered = false;
+            return;
+        }
+        for (dst, src) in [(&mut self.xs, x), (&mut self.ys, y)] {
+            dst.resize(n + PAD, 0.0);
+            dst[..n].copy_from_slice(src);
+        }
+        self.gathered = true;
     }
 
     /// The positions copied into cell order by the last [`CellList::build_gathered`]
@@ -648,6 +705,39 @@ mod tests {
                     "chunked, cut {cut}, {lx} {ly} {px} {py}"
                 );
                 assert!(!want.is_empty());
+            }
+            // Grains permuted into cell order (the slab layout): the chunked search over slot
+            // ranges of the copies of `gather_in_order` lists, range by range, the pairs of
+            // the traversal of those ranges with the cutoff test, in its order.
+            let order = cl.order().to_vec();
+            let xo: Vec<f64> = order.iter().map(|&o| x[o as usize]).collect();
+            let yo: Vec<f64> = order.iter().map(|&o| y[o as usize]).collect();
+            let mut sorted = CellList::new(n, lx, ly, 1.0, px, py);
+            sorted.build(&xo, &yo);
+            sorted.renumber_in_order();
+            for cut in [0.6, 1.0] {
+                let mut want = Vec::new();
+                sorted.for_each_candidate_of_slots(&xo, &yo, 0..n, |i, j, dx, dy| {
+                    if dx * dx + dy * dy < cut * cut {
+                        want.push((i as u32, j as u32));
+                    }
+                });
+                sorted.gather_in_order(&xo, &yo);
+                let mut got = Vec::new();
+                for w in cuts.windows(2) {
+                    let at = got.len();
+                    sorted.pairs_within_slots(&xo, &yo, w[0]..w[1], cut * cut, &mut got);
+                    assert!(got[at..]
+                        .iter()
+                        .all(|&(i, _)| (w[0]..w[1]).contains(&(i as usize))));
+                }
+                assert_eq!(got, want, "slabs, cut {cut}, {lx} {ly} {px} {py}");
+                assert!(!want.is_empty());
+                // Without the copies (forgotten), the traversal: the same pairs.
+                sorted.forget_gathered();
+                let mut plain = Vec::new();
+                sorted.pairs_within_slots(&xo, &yo, 0..n, cut * cut, &mut plain);
+                assert_eq!(plain, want, "fallback, cut {cut}");
             }
             let want = brute_force_pairs(&x, &y, lx, ly, 1.0, px, py);
             assert_eq!(got.len(), want.len(), "{lx} {ly} {px} {py}");

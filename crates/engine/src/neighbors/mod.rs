@@ -358,16 +358,17 @@ impl VerletList {
                 sp.cross.iter_mut().for_each(Vec::clear);
                 let (b0, b1) = (bounds[t], bounds[t + 1]);
                 if grain_pairs {
+                    // The chunked search over the slab's slots (the positions copied at the
+                    // sort), then the pairs whose second grain another slab owns, in order.
                     let (own, cross) = (&mut sp.own, &mut sp.cross);
-                    cells.for_each_candidate_of_slots(x, y, b0..b1, |i, j, dx, dy| {
-                        if dx * dx + dy * dy < cut2 {
-                            debug_assert!((b0..b1).contains(&i));
-                            own.push((i as u32, j as u32));
-                            if j < b0 || j >= b1 {
-                                cross[owner(bounds, j)].push((i as u32, j as u32));
-                            }
+                    cells.pairs_within_slots(x, y, b0..b1, cut2, own);
+                    for &(i, j) in own.iter() {
+                        debug_assert!((b0..b1).contains(&(i as usize)));
+                        let j = j as usize;
+                        if j < b0 || j >= b1 {
+                            cross[owner(bounds, j)].push((i, j as u32));
                         }
-                    });
+                    }
                 }
                 sp.lists.iter_mut().for_each(Vec::clear);
                 bands.collect(x, y, b0..b1, &mut sp.lists);
@@ -380,6 +381,8 @@ impl VerletList {
                 &each,
                 &|(), ()| (),
             );
+            // The copies are not read again before the next sort.
+            self.cells.forget_gathered();
             let mut lists = [&mut self.near_obstacle, &mut self.band, &mut self.edge];
             lists.iter_mut().for_each(|l| l.clear());
             for sp in &self.slabs {

@@ -37,7 +37,9 @@
 //! outlive it and follow the grains ([`Ballistic::permute`]), the rest is made afresh.
 //!
 //! The slab layout (`run.reorder = true`) steps every grain: its pair loop, obstacle contacts
-//! and drift are split by owner, which this bookkeeping does not follow.
+//! and drift are split by owner. This bookkeeping split the same way gave the same bits but no
+//! speed on two threads (its serial phases touch both slabs' grains; docs/performance.md,
+//! "Two threads for one run").
 
 use crate::config::Config;
 use crate::neighbors::VerletList;
