@@ -35,10 +35,14 @@ pub struct CellList {
     /// Whether `sorted` is the identity ([`CellList::renumber_in_order`]).
     in_order: bool,
     /// The positions in cell order (`xs[k]` is the x of grain `sorted[k]`), then [`PAD`]
-    /// zeros: filled by [`CellList::build_gathered`], read by [`CellList::pairs_within`].
+    /// zeros: filled by [`CellList::build_gathered`] or, once the grains are in cell order,
+    /// [`CellList::gather_in_order`]; read by [`CellList::pairs_within`] and
+    /// [`CellList::pairs_within_slots`].
     xs: Vec<f64>,
     ys: Vec<f64>,
-    /// Whether `xs`, `ys` hold the positions of the last build.
+    /// Whether `xs`, `ys` hold the grains' current positions in cell order (set by the two
+    /// fills above, cleared by every build without a gather, by
+    /// [`CellList::renumber_in_order`] and by [`CellList::forget_gathered`]).
     gathered: bool,
 }
 
@@ -429,7 +433,8 @@ impl CellList {
     /// the free stream).
     pub(crate) fn pairs_within(&self, x: &[f64], y: &[f64], cut2: f64, out: &mut Vec<(u32, u32)>) {
         let n = self.n();
-        if !self.gathered || x.len() != n || y.len() != n || self.xs.len() != n + PAD {
+        let copies = self.xs.len() == n + PAD && self.sorted.len() >= n + PAD;
+        if !self.gathered || x.len() != n || y.len() != n || !copies {
             self.for_each_candidate_by_grain(x, y, |i, j, dx, dy| {
                 if dx * dx + dy * dy < cut2 {
                     out.push((i as u32, j as u32));
@@ -455,7 +460,8 @@ impl CellList {
         out: &mut Vec<(u32, u32)>,
     ) {
         let n = self.n();
-        if !self.gathered || x.len() != n || y.len() != n || self.xs.len() != n + PAD {
+        let copies = self.xs.len() == n + PAD && self.sorted.len() >= n + PAD;
+        if !self.gathered || x.len() != n || y.len() != n || !copies {
             self.for_each_candidate_of_slots(x, y, slots, |i, j, dx, dy| {
                 if dx * dx + dy * dy < cut2 {
                     out.push((i as u32, j as u32));
@@ -466,7 +472,9 @@ impl CellList {
         self.gathered_pairs_of_slots(slots, cut2, out);
     }
 
-    /// The chunked search over the gathered copies, for the grains at `slots`.
+    /// The chunked search over the gathered copies, for the grains at `slots`. Inlined into
+    /// each caller, as the search was before it served two.
+    #[inline(always)]
     fn gathered_pairs_of_slots(
         &self,
         slots: std::ops::Range<usize>,
@@ -474,6 +482,8 @@ impl CellList {
         out: &mut Vec<(u32, u32)>,
     ) {
         let n = self.n();
+        // The callers checked the lengths (they fall back to the traversal otherwise).
+        debug_assert!(self.sorted.len() >= n + PAD && self.xs.len() == n + PAD);
         if n == 0 || self.sorted.len() < n + PAD || self.xs.len() != n + PAD {
             return;
         }
@@ -499,22 +509,23 @@ impl CellList {
             return;
         }
         for (dst, src) in [(&mut self.xs, x), (&mut self.ys, y)] {
+            // The vector copy of the neighbour list (no `memcpy`), then the padding.
+            super::copy_positions(dst, src);
             dst.resize(n + PAD, 0.0);
-            dst[..n].copy_from_slice(src);
         }
         self.gathered = true;
     }
 
-    /// The positions copied into cell order by the last [`CellList::build_gathered`]
-    /// (`n` each), or `None` when the last build did not gather.
+    /// The positions copied into cell order by the last [`CellList::build_gathered`] or
+    /// [`CellList::gather_in_order`] (`n` each), or `None` when there are no current copies.
     pub(crate) fn gathered_positions(&self) -> Option<(&[f64], &[f64])> {
         let n = self.n();
         (self.gathered && self.xs.len() == n + PAD).then(|| (&self.xs[..n], &self.ys[..n]))
     }
 
-    /// Declares the copies of the last [`CellList::build_gathered`] stale (the positions
-    /// move on): [`CellList::pairs_within`] and [`CellList::gathered_positions`] then no
-    /// longer use them.
+    /// Declares the copies of the last [`CellList::build_gathered`] or
+    /// [`CellList::gather_in_order`] stale (the positions move on): the searches and
+    /// [`CellList::gathered_positions`] then no longer use them.
     pub(crate) fn forget_gathered(&mut self) {
         self.gathered = false;
     }
@@ -545,7 +556,9 @@ impl CellList {
         }
         self.in_order = true;
         // The gathered positions stay those of the slots, but the caller rebuilds from the
-        // permuted arrays: they are not read again before the next build.
+        // permuted arrays: they are not read again unless the caller says they are the
+        // positions now (`renumber_gathered_in_order`) or copies them again
+        // (`gather_in_order`).
         self.gathered = false;
         // `cell_of` is build's scratch and is rewritten by the next build.
     }
@@ -723,6 +736,10 @@ mod tests {
                     }
                 });
                 sorted.gather_in_order(&xo, &yo);
+                assert!(
+                    sorted.gathered_positions().is_some(),
+                    "the chunked search runs"
+                );
                 let mut got = Vec::new();
                 for w in cuts.windows(2) {
                     let at = got.len();
@@ -735,6 +752,7 @@ mod tests {
                 assert!(!want.is_empty());
                 // Without the copies (forgotten), the traversal: the same pairs.
                 sorted.forget_gathered();
+                assert!(sorted.gathered_positions().is_none());
                 let mut plain = Vec::new();
                 sorted.pairs_within_slots(&xo, &yo, 0..n, cut * cut, &mut plain);
                 assert_eq!(plain, want, "fallback, cut {cut}");
@@ -746,5 +764,111 @@ mod tests {
                 assert!((g.2 - w.2).abs() < 1e-12 && (g.3 - w.3).abs() < 1e-12);
             }
         }
+    }
+
+    /// The chunked search over slot ranges against the traversal, in depth: six boxes, from no
+    /// grain to dense cells (runs longer than the four lanes), grains on the edges, every single
+    /// slot (and slots past the end), random cuts into slabs (some empty), three cutoffs, and
+    /// the whole against the O(N²) reference. (Written by an independent review.)
+    #[test]
+    fn chunked_slot_search_equals_the_traversal() {
+        let mut rng = rand_pcg::Pcg64::seed_from_u64(99);
+        let mut pairs = 0usize;
+        for &(lx, ly, px, py) in &[
+            (10.0, 10.0, true, true),
+            (10.5, 7.3, false, true),
+            (9.7, 12.0, true, false),
+            (8.0, 8.0, false, false),
+            (3.0, 3.2, true, true),
+            (3.0, 3.0, false, false),
+        ] {
+            for &n in &[0usize, 1, 2, 3, 4, 5, 6, 9, 17, 40, 300, 900] {
+                let mut x: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * lx).collect();
+                let mut y: Vec<f64> = (0..n).map(|_| rng.random::<f64>() * ly).collect();
+                // Some grains at 0, at the far edges (clamped) and on a cell edge.
+                for k in 0..n.min(6) {
+                    (x[k], y[k]) = match k % 3 {
+                        0 => (0.0, ly * 0.999_999_999),
+                        1 => (lx, 0.0),
+                        _ => ((lx / lx.floor()) * 2.0, ly),
+                    };
+                }
+                let mut cl = CellList::new(n, lx, ly, 1.0, px, py);
+                cl.build(&x, &y);
+                let order = cl.order().to_vec();
+                let xo: Vec<f64> = order.iter().map(|&o| x[o as usize]).collect();
+                let yo: Vec<f64> = order.iter().map(|&o| y[o as usize]).collect();
+                let mut sorted = CellList::new(n, lx, ly, 1.0, px, py);
+                sorted.build(&xo, &yo);
+                assert!(sorted
+                    .order()
+                    .iter()
+                    .enumerate()
+                    .all(|(k, &o)| o as usize == k));
+                sorted.renumber_in_order();
+                for cut in [0.6, 0.999, 1.0] {
+                    let c2 = cut * cut;
+                    let trav =
+                        |s: &CellList, r: std::ops::Range<usize>, out: &mut Vec<(u32, u32)>| {
+                            s.for_each_candidate_of_slots(&xo, &yo, r, |i, j, dx, dy| {
+                                if dx * dx + dy * dy < c2 {
+                                    out.push((i as u32, j as u32));
+                                }
+                            })
+                        };
+                    let mut want = Vec::new();
+                    trav(&sorted, 0..n, &mut want);
+                    sorted.gather_in_order(&xo, &yo);
+                    assert!(
+                        sorted.gathered_positions().is_some(),
+                        "the chunked search runs"
+                    );
+                    let mut got = Vec::new();
+                    sorted.pairs_within_slots(&xo, &yo, 0..n, c2, &mut got);
+                    assert_eq!(got, want, "whole, {n} {lx} {ly} {px} {py} {cut}");
+                    let mut single = Vec::new();
+                    for k in 0..n + 2 {
+                        let (mut a, mut b) = (Vec::new(), Vec::new());
+                        trav(&sorted, k..k + 1, &mut a);
+                        sorted.pairs_within_slots(&xo, &yo, k..k + 1, c2, &mut b);
+                        assert_eq!(a, b, "slot {k}");
+                        single.extend(b);
+                    }
+                    assert_eq!(single, want);
+                    for _ in 0..20 {
+                        let m = rng.random_range(1..6usize);
+                        let mut cuts: Vec<usize> =
+                            (0..m).map(|_| rng.random_range(0..=n)).collect();
+                        cuts.extend([0, n]);
+                        cuts.sort();
+                        let mut joined = Vec::new();
+                        for w in cuts.windows(2) {
+                            let mut a = Vec::new();
+                            trav(&sorted, w[0]..w[1], &mut a);
+                            let at = joined.len();
+                            sorted.pairs_within_slots(&xo, &yo, w[0]..w[1], c2, &mut joined);
+                            assert_eq!(&joined[at..], &a[..]);
+                        }
+                        assert_eq!(joined, want);
+                    }
+                    pairs += want.len();
+                }
+                let mut got = Vec::new();
+                sorted.pairs_within_slots(&xo, &yo, 0..n, 1.0, &mut got);
+                let mut g: Vec<(usize, usize)> = got
+                    .iter()
+                    .map(|&(i, j)| (i.min(j) as usize, i.max(j) as usize))
+                    .collect();
+                g.sort();
+                let b: Vec<(usize, usize)> = brute_force_pairs(&xo, &yo, lx, ly, 1.0, px, py)
+                    .iter()
+                    .map(|p| (p.0, p.1))
+                    .collect();
+                assert_eq!(g, b, "brute force, {n} {lx} {ly} {px} {py}");
+                sorted.forget_gathered();
+                assert!(sorted.gathered_positions().is_none());
+            }
+        }
+        assert!(pairs > 1000, "{pairs} pairs");
     }
 }

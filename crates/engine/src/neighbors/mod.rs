@@ -139,6 +139,29 @@ pub(crate) fn copy_positions(dst: &mut Vec<f64>, src: &[f64]) {
 
 pub(crate) use crate::scene::boundary::min_image;
 
+/// Slab `t`'s pairs (of `bounds`) at positions `x`, `y` into `sp.own`, by the chunked search
+/// over its slots (over the positions copied at the sort; the traversal after a restore, which
+/// copies none), then those whose second grain another slab owns into `sp.cross` of that
+/// slab, in order.
+fn search_slab(
+    cells: &CellList,
+    (x, y): (&[f64], &[f64]),
+    (bounds, t): (&[usize], usize),
+    cut2: f64,
+    sp: &mut SlabPairs,
+) {
+    let (own, cross) = (&mut sp.own, &mut sp.cross);
+    let (b0, b1) = (bounds[t], bounds[t + 1]);
+    cells.pairs_within_slots(x, y, b0..b1, cut2, own);
+    for &(i, j) in own.iter() {
+        debug_assert!((b0..b1).contains(&(i as usize)));
+        let j = j as usize;
+        if j < b0 || j >= b1 {
+            cross[owner(bounds, j)].push((i, j as u32));
+        }
+    }
+}
+
 /// What the band lists of a rebuild need: the grains near the obstacle, near the inlet, and
 /// near a non-periodic edge.
 #[derive(Clone, Copy)]
@@ -328,8 +351,10 @@ impl VerletList {
 
     /// Rebuilds the list of grains sorted into slabs: the caller has just built
     /// [`VerletList::cells`] and permuted the grains into its order
-    /// ([`CellList::renumber_in_order`]). Each slab's pairs are found on its own thread when
-    /// `parallel` (on the current rayon pool).
+    /// ([`CellList::renumber_in_order`]), and may have copied the positions for the chunked
+    /// search ([`CellList::gather_in_order`]; without the copies the traversal finds the same
+    /// pairs). Each slab's pairs are found on its own thread when `parallel` (on the current
+    /// rayon pool).
     pub(crate) fn rebuild_sorted(&mut self, x: &[f64], y: &[f64], range: f64, parallel: bool) {
         self.rebuild(x, y, range, Search::Slabs(parallel));
     }
@@ -352,23 +377,17 @@ impl VerletList {
             // Each slab's pairs and band lists on its own thread; the band lists are then
             // joined in slab order, which is index order.
             let (cells, bounds, grain_pairs) = (&self.cells, &self.bounds[..], self.grain_pairs);
+            // Copies, if any, are these positions (the sort just made them).
+            debug_assert!(cells
+                .gathered_positions()
+                .is_none_or(|(xs, ys)| xs == x && ys == y));
             let each = |t: usize, s: PerSlab<SlabPairs>| {
                 let sp = &mut s.0[0];
                 sp.own.clear();
                 sp.cross.iter_mut().for_each(Vec::clear);
                 let (b0, b1) = (bounds[t], bounds[t + 1]);
                 if grain_pairs {
-                    // The chunked search over the slab's slots (the positions copied at the
-                    // sort), then the pairs whose second grain another slab owns, in order.
-                    let (own, cross) = (&mut sp.own, &mut sp.cross);
-                    cells.pairs_within_slots(x, y, b0..b1, cut2, own);
-                    for &(i, j) in own.iter() {
-                        debug_assert!((b0..b1).contains(&(i as usize)));
-                        let j = j as usize;
-                        if j < b0 || j >= b1 {
-                            cross[owner(bounds, j)].push((i, j as u32));
-                        }
-                    }
+                    search_slab(cells, (x, y), (bounds, t), cut2, sp);
                 }
                 sp.lists.iter_mut().for_each(Vec::clear);
                 bands.collect(x, y, b0..b1, &mut sp.lists);
@@ -403,9 +422,9 @@ impl VerletList {
                     )),
                 }
                 self.cells.pairs_within(x, y, cut2, &mut self.pairs);
-                // The copies are not read again before the next build.
-                self.cells.forget_gathered();
             }
+            // The copies are not read again before the next build.
+            self.cells.forget_gathered();
             let mut lists = [
                 std::mem::take(&mut self.near_obstacle),
                 std::mem::take(&mut self.band),
@@ -472,6 +491,8 @@ impl VerletList {
         if self.bounds.is_empty() {
             self.rebuild(r.x, r.y, range, Search::Build);
         } else {
+            // Without copies for the chunked search: the slabs' pairs come from the traversal,
+            // so that a checkpoint's continuation also checks that the two searches agree.
             self.cells.build(r.x, r.y);
             if self
                 .cells

@@ -285,8 +285,10 @@ pub(crate) fn sort_into_slabs(
     swap_sorted_in(state, (scratch, id_scratch));
     let p = &state.p;
     nl.cells.renumber_in_order();
-    // The positions as the chunked search reads them (padded copies).
-    nl.cells.gather_in_order(&p.x, &p.y);
+    // The positions as the chunked search reads them (padded copies), when pairs are listed.
+    if nl.grain_pairs {
+        nl.cells.gather_in_order(&p.x, &p.y);
+    }
     nl.rebuild_sorted(&p.x, &p.y, 2.0 * RADIUS, parallel);
 }
 

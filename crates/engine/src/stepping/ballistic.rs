@@ -38,7 +38,7 @@
 //!
 //! The slab layout (`run.reorder = true`) steps every grain: its pair loop, obstacle contacts
 //! and drift are split by owner. This bookkeeping split the same way gave the same bits but no
-//! speed on two threads (its serial phases touch both slabs' grains; docs/performance.md,
+//! speed-up on two threads (its serial phases touch both slabs' grains; docs/performance.md,
 //! "Two threads for one run").
 
 use crate::config::Config;
