@@ -1,4 +1,4 @@
-//! What sharing work between two cores costs on this machine, measured directly (issue 4:
+//! What sharing work between two cores costs on this machine, measured directly (that is,
 //! why parallelising one run inside the step does not pay here). Run with
 //! `cargo bench --bench threads`; prints, for the machine it runs on:
 //!

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
-# Side-by-side timing of granlift and LAMMPS on the same physics and the same initial state
-# (issue 4): 2D, periodic x and y, small case N = 2500, L = 100, a circle of radius 10 as a
+# Side-by-side timing of granlift and LAMMPS on the same physics and the same initial state:
+# 2D, periodic x and y, small case N = 2500, L = 100, a circle of radius 10 as a
 # frozen grain (large case: N = 10000, L = 200, radius 40),
 # pair gran/hooke 50000 0 GAMMA_N 0.1 1 1, Δt = 0.001, grains of mass 1 and diameter 1.
 #

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The force on the obstacle, block by block, from granlift and LAMMPS on the same stream and
-# the same initial state (issue 9): the physics of benches/lammps/compare.sh (small case,
+# the same initial state: the physics of benches/lammps/compare.sh (small case,
 # periodic x and y, a circle of radius 10 as a frozen grain), with either contact law:
 # `pair gran/hooke` / `contact.law = "hooke"` or `pair gran/hooke/history` /
 # `contact.law = "hooke_history"` or `pair gran/hertz/history` / `contact.law = "hertz_history"`

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The history contact law side by side with LAMMPS (issue 9; docs/model.md, "Tangential
+# The history contact law side by side with LAMMPS (docs/model.md, "Tangential
 # history"): a glancing collision of two free grains with `pair gran/hooke` and
 # `pair gran/hooke/history` and `pair gran/hertz/history` (κ = 50000, κ_t = 2κ/7, γ_n = 10,
 # γ_t = 0.1, μ = 1, Δt = 0.001),
