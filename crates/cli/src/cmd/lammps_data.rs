@@ -5,7 +5,8 @@
 //! diameter 1; the obstacle, which must be a circle (k = 1) since LAMMPS has no ellipse, is one
 //! type-2 grain of diameter 2a at the box centre, to be held by `fix freeze`. Densities are
 //! written as 1 and must be reset in the input with `set type 1 density/disc $(4.0/PI)` (LAMMPS
-//! reads the density column with the sphere volume even in 2D; see shared LAMMPS notes).
+//! reads the density column with the sphere volume even in 2D; `benches/lammps/in.granlift`
+//! resets it).
 
 use crate::cmd::run::load_config;
 use crate::files::write_atomic;

@@ -769,7 +769,7 @@ mod tests {
     /// The chunked search over slot ranges against the traversal, in depth: six boxes, from no
     /// grain to dense cells (runs longer than the four lanes), grains on the edges, every single
     /// slot (and slots past the end), random cuts into slabs (some empty), three cutoffs, and
-    /// the whole against the O(N²) reference. (Written by an independent review.)
+    /// the whole against the O(N²) reference.
     #[test]
     fn chunked_slot_search_equals_the_traversal() {
         let mut rng = rand_pcg::Pcg64::seed_from_u64(99);
